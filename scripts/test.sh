@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Runs every test of the project: Rust (unit, integration, doc) and the pytest suites that check
+# our FMUs, SSPs and rigid-body library against fmpy, fmutool, libcosim and Pinocchio.
+# Installs what it needs by itself: a Python venv in .venv with tests/python/requirements.txt.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+venv=.venv
+req=tests/python/requirements.txt
+stamp="$venv/.requirements.sha256"
+want=$(sha256sum "$req" | cut -d' ' -f1)
+if [ ! -x "$venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+    echo "== creating Python test venv in $venv"
+    python3 -m venv "$venv"
+    "$venv/bin/pip" install --quiet --upgrade pip
+    "$venv/bin/pip" install --quiet -r "$req"
+    echo "$want" > "$stamp"
+fi
+
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+echo "== cargo clippy"
+cargo clippy --workspace --all-targets --all-features -- -D warnings
+echo "== cargo test"
+cargo test --workspace
+echo "== building FMUs (cargo xtask fmus)"
+cargo xtask fmus
+echo "== pytest"
+PATH="$PWD/$venv/bin:$PATH" "$venv/bin/python" -m pytest -q tests/python "$@"
