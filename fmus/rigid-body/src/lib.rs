@@ -1,1 +1,89 @@
-//! rigid-body
+//! # rigid-body
+//!
+//! A serial robot arm from a URDF (revolute, continuous, prismatic and fixed joints; link
+//! inertials; position, velocity and effort limits) between a chosen base link and tip
+//! (flange) link, with its kinematics and rigid-body dynamics on nalgebra. The shape follows
+//! Pinocchio: a constant [`RobotModel`] (like `pinocchio::Model`) and a per-call
+//! [`Workspace`] (like `pinocchio::Data`) made once by [`RobotModel::workspace`]; the
+//! algorithms are free functions, one module each, and never allocate.
+//!
+//! ```no_run
+//! use rigid_body::{ModelOptions, RobotModel, JacobianFrame};
+//! let model = RobotModel::shipped("panda", std::path::Path::new("robots"), &ModelOptions::default())?;
+//! let mut ws = model.workspace();
+//! let q = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+//! let mut g = [0.0; 7];
+//! rigid_body::gravity_torques(&model, &mut ws, &q, &mut g);
+//! let j = rigid_body::tool_jacobian(&model, &mut ws, &q, JacobianFrame::BaseAligned);
+//! let w = rigid_body::manipulability(j);
+//! # Ok::<(), rigid_body::ModelError>(())
+//! ```
+//!
+//! ## Conventions
+//! - All poses, Jacobians and spatial vectors are in the **base frame** (the base link's frame)
+//!   unless a name says world; world = `options.base_pose_in_world` ∗ base-frame quantity.
+//! - Gravity in the base frame is R_world_base⁻¹ g_world ([`RobotModel::gravity_in_base_m_s2`]).
+//! - Jacobian rows are [linear (m/s); angular (rad/s)] of the tool frame's origin
+//!   ([`JacobianFrame::BaseAligned`]: base axes, [`JacobianFrame::Local`]: tool axes).
+//! - Tool frame = flange frame ∗ `options.tool_offset_in_flange`.
+//! - The payload is merged into the tip body; the mass multiplier scales every moving body's
+//!   mass and rotational inertia (not the payload). Both affect dynamics only.
+//! - Slices passed to algorithms have length `model.dof()`; this is checked by
+//!   `debug_assert` (a too-short slice panics on indexing in release builds).
+//! - Units: rad, rad/s, rad/s², N m for revolute joints (m, m/s, m/s², N for prismatic).
+
+// The recursions index several per-joint arrays by the joint number, as the literature writes them.
+#![allow(clippy::needless_range_loop)]
+
+pub use nalgebra;
+
+mod aba;
+mod coriolis;
+mod crba;
+mod error;
+mod jacobian;
+mod jacobian_derivative;
+mod kinematics;
+mod manipulability;
+mod model;
+mod options;
+mod rnea;
+mod shipped;
+pub mod spatial;
+mod urdf;
+mod workspace;
+
+pub use aba::aba;
+pub use coriolis::coriolis_matrix;
+pub use crba::mass_matrix;
+pub use error::{ModelError, ModelErrorKind};
+pub use jacobian::{JacobianFrame, tool_jacobian};
+pub use jacobian_derivative::jacobian_derivative_times_qd;
+pub use kinematics::forward_kinematics;
+pub use manipulability::{manipulability, manipulability_sqrt};
+pub use model::{BodyInertia, Joint, JointKind, RobotModel};
+pub use options::{ChainSpec, ModelOptions, Payload};
+pub use rnea::{gravity_torques, nonlinear_effects, rnea};
+pub use shipped::{SHIPPED_ROBOTS, ShippedRobot, shipped_robot};
+pub use workspace::Workspace;
+
+impl RobotModel {
+    /// Build the model of `chain` from a URDF file. Errors name the file, line and element.
+    pub fn from_urdf_file(
+        path: &std::path::Path,
+        chain: &ChainSpec,
+        options: &ModelOptions,
+    ) -> Result<Self, ModelError> {
+        urdf::model_from_urdf_file(path, chain, options)
+    }
+
+    /// Build the model of `chain` from URDF text; `source_name` names it in errors.
+    pub fn from_urdf_str(
+        urdf_xml: &str,
+        source_name: &str,
+        chain: &ChainSpec,
+        options: &ModelOptions,
+    ) -> Result<Self, ModelError> {
+        urdf::model_from_urdf_str(urdf_xml, source_name, chain, options)
+    }
+}
