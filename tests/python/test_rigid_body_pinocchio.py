@@ -1,0 +1,218 @@
+"""The rigid-body library against Pinocchio (PyPI `pin`) on the same URDF files.
+
+For each shipped robot, >= 1000 random states inside the joint limits, spread over 12 option
+sets (base upright / tilted / upside down x payload and tool offset on/off x mass multiplier
+1 / 1.37). The Rust side runs in `rigid_body_probe` (fmus/rigid-body/src/bin), which reads
+states on stdin and prints every algorithm's result. Tolerances (issue 2): forward kinematics
+and Jacobian 1e-12 absolute; RNEA, CRBA, gravity, nonlinear effects, ABA (and C, J̇q̇)
+1e-9 relative to the largest entry. `pytest -s` prints the largest deviation per algorithm.
+"""
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+ROBOTS = {
+    "panda": ("panda.urdf", "panda_link0", "panda_link8"),
+    "kinova_gen3": ("kinova_gen3.urdf", "base_link", "end_effector_link"),
+    "ur10": ("ur10.urdf", "base_link", "flange"),
+}
+STATES_PER_OPTION_SET = 90  # x 12 option sets = 1080 states per robot
+BASES = {
+    "upright": ([0.1, -0.2, 0.3], [0.0, 0.0, 0.0]),
+    "tilted": ([0.5, 0.2, 1.1], [0.4, -0.3, 0.7]),
+    "upside_down": ([0.0, 0.0, 2.0], [np.pi, 0.0, 0.0]),
+}
+GRAVITY_WORLD = [0.0, 0.0, -9.81]
+PAYLOAD = dict(mass=0.7, com=[0.01, -0.02, 0.05], inertia=[2e-3, 1e-4, -2e-4, 3e-3, 3e-4, 1.5e-3])
+TOOL = ([0.02, -0.01, 0.1], [0.1, 0.2, 0.3])
+ABS_KINEMATICS = 1e-12
+REL_DYNAMICS = 1e-9
+
+
+def cargo_target_dir() -> Path:
+    if os.environ.get("CARGO_TARGET_DIR"):
+        return Path(os.environ["CARGO_TARGET_DIR"])
+    meta = subprocess.run(
+        ["cargo", "metadata", "--format-version", "1", "--no-deps"],
+        cwd=REPO, check=True, capture_output=True, text=True,
+    )
+    return Path(json.loads(meta.stdout)["target_directory"])
+
+
+@pytest.fixture(scope="module")
+def rigid_body_probe() -> Path:
+    subprocess.run(
+        ["cargo", "build", "--quiet", "-p", "rigid-body", "--bin", "rigid_body_probe"],
+        cwd=REPO, check=True,
+    )
+    exe = cargo_target_dir() / "debug" / "rigid_body_probe"
+    assert exe.exists(), exe
+    return exe
+
+
+def option_sets():
+    for base_name, base in BASES.items():
+        for with_payload in (False, True):
+            for multiplier in (1.0, 1.37):
+                yield dict(base_name=base_name, base=base, payload=with_payload,
+                           multiplier=multiplier)
+
+
+def options_line(o) -> str:
+    xyz, rpy = o["base"]
+    p = PAYLOAD if o["payload"] else dict(mass=0.0, com=[0, 0, 0], inertia=[0] * 6)
+    tool = TOOL if o["payload"] else ([0, 0, 0], [0, 0, 0])
+    nums = [*xyz, *rpy, *GRAVITY_WORLD, o["multiplier"], p["mass"], *p["com"], *p["inertia"],
+            *tool[0], *tool[1]]
+    return "options " + " ".join(repr(float(x)) for x in nums)
+
+
+def inertia_matrix(i6):
+    ixx, ixy, ixz, iyy, iyz, izz = i6
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+
+
+def pinocchio_model(urdf: Path, base: str, tip: str, o):
+    model = pin.buildModelFromUrdf(str(urdf))
+    base_frame = model.frames[model.getFrameId(base)]
+    # The shipped robots' base link is the URDF root: pinocchio's world frame is our base frame.
+    assert base_frame.parentJoint == 0 and base_frame.placement.isIdentity()
+    tip_id = model.getFrameId(tip)
+    chain, j = set(), model.frames[tip_id].parentJoint
+    while j != 0:
+        chain.add(j)
+        j = model.parents[j]
+    lock = [j for j in range(1, model.njoints) if j not in chain]
+    if lock:
+        model = pin.buildReducedModel(model, lock, pin.neutral(model))
+        tip_id = model.getFrameId(tip)
+    assert model.nq == model.nv
+    r_world_base = pin.rpy.rpyToMatrix(*o["base"][1])
+    model.gravity = pin.Motion(r_world_base.T @ np.array(GRAVITY_WORLD), np.zeros(3))
+    k = o["multiplier"]
+    for j in range(1, model.njoints):
+        body = model.inertias[j]
+        model.inertias[j] = pin.Inertia(body.mass * k, body.lever, body.inertia * k)
+    tip_frame = model.frames[tip_id]
+    tool_in_flange = pin.SE3.Identity()
+    if o["payload"]:
+        payload = pin.Inertia(PAYLOAD["mass"], np.array(PAYLOAD["com"]),
+                              inertia_matrix(PAYLOAD["inertia"]))
+        model.inertias[tip_frame.parentJoint] += tip_frame.placement.act(payload)
+        tool_in_flange = pin.SE3(pin.rpy.rpyToMatrix(*TOOL[1]), np.array(TOOL[0]))
+    tool_id = model.addFrame(pin.Frame("probe_tool", tip_frame.parentJoint, tip_id,
+                                       tip_frame.placement * tool_in_flange,
+                                       pin.FrameType.OP_FRAME))
+    return model, tip_id, tool_id
+
+
+def random_states(model: pin.Model, rng, count):
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    vmax = np.minimum(model.velocityLimit, 3.0)
+    emax = np.minimum(model.effortLimit, 400.0)
+    for _ in range(count):
+        q = rng.uniform(lo, hi)
+        qd = rng.uniform(-vmax, vmax)
+        qdd = rng.uniform(-5.0, 5.0, model.nv)
+        tau = rng.uniform(-emax, emax)
+        yield q, qd, qdd, tau
+
+
+def pinocchio_results(model, data, tip_id, tool_id, q, qd, qdd, tau):
+    n = model.nv
+    pin.forwardKinematics(model, data, q)
+    pin.updateFramePlacements(model, data)
+    poses = [np.concatenate([data.oMi[j].rotation.ravel(), data.oMi[j].translation])
+             for j in range(1, model.njoints)]
+    flange = np.concatenate([data.oMf[tip_id].rotation.ravel(), data.oMf[tip_id].translation])
+    tool = np.concatenate([data.oMf[tool_id].rotation.ravel(), data.oMf[tool_id].translation])
+    j_base = pin.computeFrameJacobian(model, data, q, tool_id, pin.LOCAL_WORLD_ALIGNED).copy()
+    j_local = pin.computeFrameJacobian(model, data, q, tool_id, pin.LOCAL).copy()
+    pin.forwardKinematics(model, data, q, qd, np.zeros(n))
+    jd_base = pin.getFrameClassicalAcceleration(model, data, tool_id, pin.LOCAL_WORLD_ALIGNED).vector
+    jd_local = pin.getFrameAcceleration(model, data, tool_id, pin.LOCAL).vector
+    m = pin.crba(model, data, q).copy()
+    m = np.triu(m) + np.triu(m, 1).T
+    jjt = j_base @ j_base.T
+    return {
+        "fk": np.concatenate(poses + [flange, tool]),
+        "jacobian": np.concatenate([j_base.ravel(), j_local.ravel()]),
+        "jdot_qd": np.concatenate([jd_base, jd_local]),
+        "rnea": pin.rnea(model, data, q, qd, qdd).copy(),
+        "gravity": pin.computeGeneralizedGravity(model, data, q).copy(),
+        "nle": pin.nonLinearEffects(model, data, q, qd).copy(),
+        "crba": m.ravel(),
+        "coriolis": pin.computeCoriolisMatrix(model, data, q, qd).copy().ravel(),
+        "aba": pin.aba(model, data, q, qd, tau).copy(),
+        "manipulability": np.array([np.linalg.det(jjt)]),
+        # det(J Jᵀ) rounds with an absolute error ~ eps ‖J Jᵀ‖⁶: its natural scale near
+        # singular poses, where the value itself goes to 0.
+        "manipulability_scale": np.linalg.norm(jjt, 2) ** 6,
+    }
+
+
+def split_probe_line(line: str, n: int):
+    x = np.array([float(t) for t in line.split()[1:]])
+    sizes = [("fk", 12 * n + 24), ("jacobian", 12 * n), ("jdot_qd", 12), ("rnea", n),
+             ("gravity", n), ("nle", n), ("crba", n * n), ("coriolis", n * n), ("aba", n),
+             ("manipulability", 1), ("manipulability_sqrt", 1)]
+    out, k = {}, 0
+    for name, size in sizes:
+        out[name] = x[k:k + size]
+        k += size
+    assert k == len(x), (k, len(x))
+    return out
+
+
+ABSOLUTE = {"fk", "jacobian"}
+ALGORITHMS = ["fk", "jacobian", "jdot_qd", "rnea", "crba", "gravity", "nle", "coriolis", "aba",
+              "manipulability"]
+
+
+@pytest.mark.parametrize("robot", list(ROBOTS))
+def test_rigid_body_agrees_with_pinocchio(robot, rigid_body_probe):
+    file_name, base, tip = ROBOTS[robot]
+    urdf = REPO / "robots" / file_name
+    rng = np.random.default_rng(20261213)
+    commands = [f"model {urdf} {base} {tip}"]
+    expected = []
+    for o in option_sets():
+        model, tip_id, tool_id = pinocchio_model(urdf, base, tip, o)
+        data = model.createData()
+        commands.append(options_line(o))
+        for q, qd, qdd, tau in random_states(model, rng, STATES_PER_OPTION_SET):
+            commands.append("state " + " ".join(repr(float(v)) for v in (*q, *qd, *qdd, *tau)))
+            expected.append(pinocchio_results(model, data, tip_id, tool_id, q, qd, qdd, tau))
+    run = subprocess.run([str(rigid_body_probe)], input="\n".join(commands) + "\n",
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    lines = [l for l in run.stdout.splitlines() if l.startswith("result ")]
+    assert len(lines) == len(expected) >= 1000
+    n = len(expected[0]["aba"])
+    worst = dict.fromkeys(ALGORITHMS, 0.0)
+    for line, ref in zip(lines, expected):
+        got = split_probe_line(line, n)
+        assert np.isclose(got["manipulability_sqrt"][0] ** 2, got["manipulability"][0],
+                          rtol=1e-12, atol=1e-300)
+        for name in ALGORITHMS:
+            dev = np.max(np.abs(got[name] - ref[name]))
+            if name == "manipulability":
+                dev /= ref["manipulability_scale"]
+            elif name not in ABSOLUTE:
+                dev /= max(np.max(np.abs(ref[name])), 1e-300)
+            worst[name] = max(worst[name], dev)
+    print(f"\n{robot}: {len(expected)} states, largest deviation from Pinocchio "
+          "(fk, jacobian absolute; manipulability relative to ‖J Jᵀ‖⁶; others relative to the "
+          "largest entry):")
+    for name in ALGORITHMS:
+        print(f"  {name:15s} {worst[name]:.2e}")
+    for name in ALGORITHMS:
+        limit = ABS_KINEMATICS if name in ABSOLUTE else REL_DYNAMICS
+        assert worst[name] <= limit, f"{robot} {name}: {worst[name]:.3e} > {limit:.0e}"
