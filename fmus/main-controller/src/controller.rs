@@ -1,0 +1,646 @@
+//! The MainController state machine (thesis §3.4, §4.2), without FMI: at each communication point
+//! it takes the measured tool poses, the TrajectoryGenerator references and the IK outputs of
+//! both robots, and updates the segment commands and errors it will output from the next
+//! communication point on (no direct feedthrough).
+
+use crate::deviation::{self, DeviationLimits, DeviationPolicy};
+use crate::errors::{
+    PoseError, ScanError, Sender, offset_in_sender_tool, pose_error, projection_error, scan_error,
+};
+use crate::follower::FollowerRelation;
+use crate::phases::{Clocks, Phase, PhasePlan, check_continuity};
+use crate::pose::Pose;
+use crate::schedule::{ClockLimits, Profile};
+use crate::segment::{SegmentCommand, Twist};
+use crate::switching::{bumped_start, reached, waypoint_twist};
+use crate::time_scaling::{TimeScaler, TimeScalingConfig};
+use crate::track::Track;
+
+/// Stop codes (output `stop_code`).
+pub mod stop_code {
+    /// Running, or finished normally.
+    pub const NONE: i32 = 0;
+    /// The leader's reference deviates (IK residual above threshold or unreachable), policy stop.
+    pub const LEADER_DEVIATION: i32 = 1;
+    /// The follower's reference deviates, policy stop.
+    pub const FOLLOWER_DEVIATION: i32 = 2;
+}
+
+/// Settings of the controller.
+#[derive(Debug, Clone)]
+pub struct ControllerConfig {
+    pub phases: Vec<Phase>,
+    pub relation: FollowerRelation,
+    /// Waypoint switching tolerance (m); thesis 1 mm.
+    pub tolerance_m: f64,
+    pub sender: Sender,
+    pub deviation_policy: DeviationPolicy,
+    pub deviation_limits: DeviationLimits,
+    /// `None`: time scaling off (the default).
+    pub time_scaling: Option<TimeScalingConfig>,
+    pub profile: Profile,
+}
+
+/// One robot's inputs at a communication point (base frame of that robot).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotInputs {
+    pub tool: Pose,
+    pub reference: Pose,
+    pub residual_position_m: f64,
+    pub residual_orientation_rad: f64,
+    pub reachable: bool,
+    pub manipulability: f64,
+}
+
+impl RobotInputs {
+    /// Inputs of a robot that sits exactly on `pose` with a perfect IK.
+    pub fn ideal(pose: Pose) -> Self {
+        Self {
+            tool: pose,
+            reference: pose,
+            residual_position_m: 0.0,
+            residual_orientation_rad: 0.0,
+            reachable: true,
+            manipulability: 0.1,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inputs {
+    pub leader: RobotInputs,
+    pub follower: RobotInputs,
+}
+
+/// One robot's outputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotOutputs {
+    pub segment: SegmentCommand,
+    pub error: PoseError,
+    /// Projection error with this robot as the sender (m).
+    pub projection_error_m: f64,
+    /// Reached waypoints over all waypoints of the trajectory (0..1).
+    pub progress: f64,
+    /// Commanded speed at the target waypoint (m/s).
+    pub speed_target_m_s: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outputs {
+    pub leader: RobotOutputs,
+    pub follower: RobotOutputs,
+    pub scan: ScanError,
+    /// 1-based index of the current phase.
+    pub phase: i32,
+    pub done: bool,
+    pub stopped: bool,
+    pub stop_code: i32,
+    pub stop_reason: String,
+}
+
+/// Run state of one robot within the current phase.
+#[derive(Debug, Clone, Copy)]
+struct RobotRun {
+    reached: usize,
+    target: usize,
+    /// Progress rate (m/s of the clock's parameter) at the current segment's start and end.
+    w_start: f64,
+    w_end: f64,
+    /// Time from which the reference rests at the target (s); +∞ while it moves.
+    at_rest_from_s: f64,
+    /// Reference at the moment the target was reached.
+    reference_at_hit: Pose,
+    segment: SegmentCommand,
+}
+
+impl RobotRun {
+    fn holding(pose: Pose, t0_s: f64) -> Self {
+        Self {
+            reached: 0,
+            target: 0,
+            w_start: 0.0,
+            w_end: 0.0,
+            at_rest_from_s: t0_s,
+            reference_at_hit: pose,
+            segment: SegmentCommand::hold(pose, t0_s),
+        }
+    }
+
+    fn can_start(&self, t_next_s: f64) -> bool {
+        self.w_end > 0.0 || t_next_s >= self.at_rest_from_s
+    }
+
+    fn cruising(&self) -> bool {
+        self.w_end > 0.0 && (self.w_end - self.w_start).abs() <= 1e-3 * self.w_end
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Role {
+    Leader,
+    Follower,
+}
+
+pub struct MainController {
+    config: ControllerConfig,
+    plans: Vec<PhasePlan>,
+    /// Waypoints before each phase in the whole trajectory, and their total.
+    phase_offset: Vec<usize>,
+    total_segments: usize,
+    phase_index: usize,
+    leader: RobotRun,
+    follower: RobotRun,
+    leader_scaler: Option<TimeScaler>,
+    follower_scaler: Option<TimeScaler>,
+    outputs: Outputs,
+    /// Warnings for the logger, drained by the caller.
+    warnings: Vec<String>,
+    deviation_warned: [bool; 2],
+}
+
+impl MainController {
+    /// Builds the controller and issues the first segments at `t_start_s`.
+    pub fn new(config: ControllerConfig, t_start_s: f64) -> Result<Self, String> {
+        if config.phases.is_empty() {
+            return Err("the trajectory has no phase".into());
+        }
+        check_continuity(&config.phases, 1e-9)?;
+        let plans: Vec<PhasePlan> = config
+            .phases
+            .iter()
+            .map(|p| PhasePlan::new(p, &config.relation, config.profile))
+            .collect();
+        let mut phase_offset = Vec::with_capacity(plans.len());
+        let mut total = 0;
+        for p in &plans {
+            phase_offset.push(total);
+            total += p.last();
+        }
+        let start_l = plans[0].leader.waypoints[0];
+        let start_f = plans[0].follower.waypoints[0];
+        let scaler = config.time_scaling.map(|c| TimeScaler::new(c, t_start_s));
+        let blank = RobotOutputs {
+            segment: SegmentCommand::hold(start_l, t_start_s),
+            error: PoseError::default(),
+            projection_error_m: 0.0,
+            progress: 0.0,
+            speed_target_m_s: 0.0,
+        };
+        let mut mc = Self {
+            plans,
+            phase_offset,
+            total_segments: total,
+            phase_index: 0,
+            leader: RobotRun::holding(start_l, t_start_s),
+            follower: RobotRun::holding(start_f, t_start_s),
+            leader_scaler: scaler,
+            follower_scaler: scaler,
+            outputs: Outputs {
+                leader: blank,
+                follower: blank,
+                scan: ScanError::default(),
+                phase: 1,
+                done: false,
+                stopped: false,
+                stop_code: stop_code::NONE,
+                stop_reason: String::new(),
+            },
+            warnings: Vec::new(),
+            deviation_warned: [false; 2],
+            config,
+        };
+        mc.start_phase(t_start_s);
+        mc.publish();
+        Ok(mc)
+    }
+
+    pub fn outputs(&self) -> &Outputs {
+        &self.outputs
+    }
+
+    /// Plans of all phases (for inspection and tests).
+    pub fn plans(&self) -> &[PhasePlan] {
+        &self.plans
+    }
+
+    /// Index (0-based) of the phase running.
+    pub fn phase_index(&self) -> usize {
+        self.phase_index
+    }
+
+    /// Takes the warnings raised since the last call.
+    pub fn drain_warnings(&mut self) -> std::vec::Drain<'_, String> {
+        self.warnings.drain(..)
+    }
+
+    /// One communication step from `t_s` to `t_s + h_s` with the inputs at `t_s`.
+    pub fn step(&mut self, t_s: f64, h_s: f64, inputs: &Inputs) {
+        self.update_errors(inputs);
+        if self.outputs.stopped || self.outputs.done {
+            self.publish();
+            return;
+        }
+        if self.check_deviation(inputs) {
+            self.publish();
+            return;
+        }
+        self.update_time_scaling(t_s);
+        let t_next = t_s + h_s;
+        self.detect_hits(inputs);
+        self.advance(t_next, h_s);
+        self.finish_phase_if_done(t_next);
+        self.publish();
+    }
+
+    fn plan(&self) -> &PhasePlan {
+        &self.plans[self.phase_index]
+    }
+
+    fn update_errors(&mut self, inputs: &Inputs) {
+        let rel = &self.config.relation;
+        let el = pose_error(&inputs.leader.reference, &inputs.leader.tool);
+        let ef = pose_error(&inputs.follower.reference, &inputs.follower.tool);
+        // Distances between the tools, in each tool's frame (eq. 4.9).
+        let follower_in_leader_base = rel.to_leader_base(&inputs.follower.tool);
+        let leader_in_follower_base = rel
+            .follower_base_in_leader_base
+            .inv_mul(&inputs.leader.tool);
+        let proj_l = projection_error(
+            &el,
+            &offset_in_sender_tool(&inputs.leader.tool, &follower_in_leader_base),
+        );
+        let proj_f = projection_error(
+            &ef,
+            &offset_in_sender_tool(&inputs.follower.tool, &leader_in_follower_base),
+        );
+        self.outputs.scan = match self.config.sender {
+            Sender::Leader => scan_error(el.position_m, proj_l, ef.position_m),
+            Sender::Follower => scan_error(ef.position_m, proj_f, el.position_m),
+        };
+        self.outputs.leader.error = el;
+        self.outputs.leader.projection_error_m = proj_l;
+        self.outputs.follower.error = ef;
+        self.outputs.follower.projection_error_m = proj_f;
+    }
+
+    /// Returns true when the run stops.
+    fn check_deviation(&mut self, inputs: &Inputs) -> bool {
+        let limits = self.config.deviation_limits;
+        for (k, role) in [Role::Leader, Role::Follower].into_iter().enumerate() {
+            let (input, run, name, code) = match role {
+                Role::Leader => (
+                    &inputs.leader,
+                    &self.leader,
+                    "leader",
+                    stop_code::LEADER_DEVIATION,
+                ),
+                Role::Follower => (
+                    &inputs.follower,
+                    &self.follower,
+                    "follower",
+                    stop_code::FOLLOWER_DEVIATION,
+                ),
+            };
+            let Some(dev) = deviation::check(
+                input.residual_position_m,
+                input.residual_orientation_rad,
+                input.reachable,
+                &limits,
+            ) else {
+                self.deviation_warned[k] = false;
+                continue;
+            };
+            let plan = self.plan();
+            let message =
+                || deviation::describe(name, &dev, &limits, run.target, plan.last(), &plan.name);
+            match self.config.deviation_policy {
+                DeviationPolicy::Allow => {
+                    if !self.deviation_warned[k] {
+                        let m = message();
+                        self.warnings.push(format!("{m}; policy allow: continuing"));
+                        self.deviation_warned[k] = true;
+                    }
+                }
+                DeviationPolicy::Stop => {
+                    let m = message();
+                    self.warnings.push(format!(
+                        "{m}; policy stop: holding both robots at their measured poses"
+                    ));
+                    self.outputs.stop_reason = m;
+                    self.outputs.stop_code = code;
+                    self.outputs.stopped = true;
+                    // Hold where the robots are: the measured pose is reachable, the reference may not be.
+                    return self.hold_both(inputs);
+                }
+            }
+        }
+        false
+    }
+
+    fn hold_both(&mut self, inputs: &Inputs) -> bool {
+        // A hold is time-independent, so its start time does not matter; keep the current one.
+        let tl = self.leader.segment.t0_s;
+        let tf = self.follower.segment.t0_s;
+        self.leader.segment = SegmentCommand::hold(inputs.leader.tool, tl);
+        self.follower.segment = SegmentCommand::hold(inputs.follower.tool, tf);
+        self.leader.w_end = 0.0;
+        self.follower.w_end = 0.0;
+        true
+    }
+
+    fn update_time_scaling(&mut self, t_s: f64) {
+        let algorithm = self.plan().algorithm;
+        let (leader_error, follower_error) = if algorithm.shares_clock() {
+            (self.outputs.scan.total_m, self.outputs.scan.total_m)
+        } else {
+            (
+                self.outputs.leader.error.position_m,
+                self.outputs.follower.error.position_m,
+            )
+        };
+        let leader_cruising = self.leader.cruising();
+        let follower_cruising = self.follower.cruising();
+        if let Some(s) = self.leader_scaler.as_mut() {
+            s.update(t_s, leader_error, leader_cruising);
+        }
+        if !algorithm.shares_clock()
+            && let Some(s) = self.follower_scaler.as_mut()
+        {
+            s.update(t_s, follower_error, follower_cruising);
+        }
+    }
+
+    fn scales(&self) -> (f64, f64) {
+        let l = self.leader_scaler.map_or(1.0, |s| s.scale);
+        let f = self.follower_scaler.map_or(1.0, |s| s.scale);
+        (l, self.plan().algorithm.follower_scale(l, f))
+    }
+
+    fn detect_hits(&mut self, inputs: &Inputs) {
+        let tol = self.config.tolerance_m;
+        let plan = &self.plans[self.phase_index];
+        for (run, track, input) in [
+            (&mut self.leader, &plan.leader, &inputs.leader),
+            (&mut self.follower, &plan.follower, &inputs.follower),
+        ] {
+            if run.target > run.reached && reached(&input.tool, &track.waypoints[run.target], tol) {
+                run.reached = run.target;
+                run.reference_at_hit = input.reference;
+            }
+        }
+    }
+
+    fn advance(&mut self, t_next: f64, h_s: f64) {
+        let (scale_l, scale_f) = self.scales();
+        let plan = &self.plans[self.phase_index];
+        let last = plan.last();
+        let ready = |r: &RobotRun| r.reached == r.target && r.target < last && r.can_start(t_next);
+        match (&plan.clocks, plan.algorithm) {
+            (Clocks::Shared(clock), _) => {
+                if ready(&self.leader) && ready(&self.follower) {
+                    let (w1, t) = start_segment(
+                        &mut self.leader,
+                        &plan.leader,
+                        clock,
+                        scale_l,
+                        last,
+                        t_next,
+                        h_s,
+                        None,
+                    );
+                    start_segment(
+                        &mut self.follower,
+                        &plan.follower,
+                        clock,
+                        scale_l,
+                        last,
+                        t_next,
+                        h_s,
+                        Some((w1, t)),
+                    );
+                }
+            }
+            (Clocks::Separate { leader, follower }, algorithm) => {
+                if ready(&self.leader) {
+                    start_segment(
+                        &mut self.leader,
+                        &plan.leader,
+                        leader,
+                        scale_l,
+                        last,
+                        t_next,
+                        h_s,
+                        None,
+                    );
+                }
+                let next = self.follower.target + 1;
+                if ready(&self.follower) && algorithm.follower_may_target(next, self.leader.reached)
+                {
+                    let barrier = algorithm.follower_barrier(self.leader.reached, last);
+                    start_segment(
+                        &mut self.follower,
+                        &plan.follower,
+                        follower,
+                        scale_f,
+                        barrier,
+                        t_next,
+                        h_s,
+                        None,
+                    );
+                }
+            }
+        }
+    }
+
+    fn finish_phase_if_done(&mut self, t_next: f64) {
+        let last = self.plan().last();
+        let done = |r: &RobotRun| r.reached == last && t_next >= r.at_rest_from_s;
+        if !(done(&self.leader) && done(&self.follower)) {
+            return;
+        }
+        if self.phase_index + 1 < self.plans.len() {
+            self.phase_index += 1;
+            self.start_phase(t_next);
+        } else {
+            self.outputs.done = true;
+        }
+    }
+
+    /// Issues the first segments of the current phase at `t0_s`, both robots at rest on waypoint 0.
+    fn start_phase(&mut self, t0_s: f64) {
+        let plan = &self.plans[self.phase_index];
+        self.leader = RobotRun::holding(plan.leader.waypoints[0], t0_s);
+        self.follower = RobotRun::holding(plan.follower.waypoints[0], t0_s);
+        // Time scaling restarts with each phase's own V_EE.
+        if let Some(c) = self.config.time_scaling {
+            self.leader_scaler = Some(TimeScaler::new(c, t0_s));
+            self.follower_scaler = Some(TimeScaler::new(c, t0_s));
+        }
+        self.advance(t0_s, 0.0);
+    }
+
+    fn publish(&mut self) {
+        let offset = self.phase_offset[self.phase_index] as f64;
+        let total = self.total_segments.max(1) as f64;
+        for (out, run) in [
+            (&mut self.outputs.leader, &self.leader),
+            (&mut self.outputs.follower, &self.follower),
+        ] {
+            out.segment = run.segment;
+            out.progress = (offset + run.reached as f64) / total;
+            out.speed_target_m_s = run.segment.end_speed_m_s();
+        }
+        self.outputs.phase = self.phase_index as i32 + 1;
+    }
+}
+
+/// Starts `run`'s segment from its reached waypoint to the next one, at `t0_s`. With
+/// `shared = Some((w1, T))` the end rate and duration are imposed (perfect transformation);
+/// otherwise they come from `clock`. Returns the end rate and duration used.
+#[allow(clippy::too_many_arguments)]
+fn start_segment(
+    run: &mut RobotRun,
+    track: &Track,
+    clock: &ClockLimits,
+    scale: f64,
+    barrier: usize,
+    t0_s: f64,
+    h_s: f64,
+    shared: Option<(f64, f64)>,
+) -> (f64, f64) {
+    let i = run.reached;
+    let w0 = run.w_end;
+    let start_twist = if w0 > 0.0 {
+        waypoint_twist(track, i, w0)
+    } else {
+        Twist::zero()
+    };
+    let start = if w0 > 0.0 {
+        bumped_start(&run.reference_at_hit, &start_twist, h_s)
+    } else {
+        track.waypoints[i]
+    };
+    let end = track.waypoints[i + 1];
+    let (w1, duration) = shared.unwrap_or_else(|| {
+        // Progress left: the straight distance from the start, mapped onto the clock's parameter.
+        let d_own = (end.translation.vector - start.translation.vector).norm();
+        let d = (d_own * track.progress_segment_m(i) / track.segment_m[i].max(1e-12)).max(1e-9);
+        let w1 = clock.next_rate(i, w0, d, scale, barrier);
+        (
+            w1,
+            clock
+                .profile
+                .segment_duration(d, w0, w1, clock.acceleration[i]),
+        )
+    });
+    let end_twist = waypoint_twist(track, i + 1, w1);
+    run.segment = SegmentCommand::moving(t0_s, duration, start, start_twist, end, end_twist);
+    run.target = i + 1;
+    run.w_start = w0;
+    run.w_end = w1;
+    run.at_rest_from_s = if w1 > 0.0 {
+        f64::INFINITY
+    } else {
+        t0_s + duration
+    };
+    (w1, duration)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::leader_follower::Algorithm;
+    use crate::pose::pose_from_p_rpy;
+    use crate::schedule::MotionLimits;
+    use std::f64::consts::PI;
+
+    fn line_phase(algorithm: Algorithm) -> Phase {
+        let a = pose_from_p_rpy([0.4, 0.0, 0.4], [PI, 0.0, 0.0]);
+        let b = pose_from_p_rpy([0.4, 0.0, 0.5], [PI, 0.0, 0.0]);
+        Phase {
+            name: "line".into(),
+            algorithm,
+            leader_limits: MotionLimits::THESIS,
+            follower_limits: MotionLimits::THESIS,
+            leader_waypoints: crate::path::PathShape::Line { start: a, end: b }
+                .resample(0.03)
+                .unwrap(),
+        }
+    }
+
+    fn config(algorithm: Algorithm) -> ControllerConfig {
+        ControllerConfig {
+            phases: vec![line_phase(algorithm)],
+            relation: FollowerRelation::from_world_bases(
+                &pose_from_p_rpy([0.0; 3], [0.0; 3]),
+                &pose_from_p_rpy([1.0, 0.0, 0.0], [0.0, 0.0, PI]),
+                pose_from_p_rpy([0.0, 0.0, 0.2], [PI, 0.0, 0.0]),
+            ),
+            tolerance_m: 1e-3,
+            sender: Sender::Leader,
+            deviation_policy: DeviationPolicy::Stop,
+            deviation_limits: DeviationLimits::default(),
+            time_scaling: None,
+            profile: Profile::Quintic,
+        }
+    }
+
+    #[test]
+    fn first_segments_start_from_rest_at_the_first_waypoint() {
+        let mc = MainController::new(config(Algorithm::PerfectTransformation), 0.0).unwrap();
+        let o = mc.outputs();
+        assert_eq!(o.leader.segment.start_v.norm(), 0.0);
+        assert!(o.leader.segment.end_v.norm() > 0.0);
+        assert_eq!(o.leader.segment.t0_s, o.follower.segment.t0_s);
+        assert_eq!(o.leader.segment.duration_s, o.follower.segment.duration_s);
+        assert_eq!(o.phase, 1);
+    }
+
+    #[test]
+    fn deviation_stop_names_robot_and_waypoint_and_holds() {
+        let mut mc = MainController::new(config(Algorithm::Leaderless), 0.0).unwrap();
+        let start_l = mc.plans()[0].leader.waypoints[0];
+        let start_f = mc.plans()[0].follower.waypoints[0];
+        let mut inputs = Inputs {
+            leader: RobotInputs::ideal(start_l),
+            follower: RobotInputs::ideal(start_f),
+        };
+        inputs.follower.residual_position_m = 5e-3;
+        mc.step(0.0, 1e-3, &inputs);
+        let o = mc.outputs();
+        assert!(o.stopped);
+        assert_eq!(o.stop_code, stop_code::FOLLOWER_DEVIATION);
+        assert!(
+            o.stop_reason.starts_with("follower: reference deviation"),
+            "{}",
+            o.stop_reason
+        );
+        assert!(
+            o.stop_reason.contains("waypoint 1 of 4"),
+            "{}",
+            o.stop_reason
+        );
+        assert_eq!(o.follower.segment.start, o.follower.segment.end);
+        assert_eq!(o.follower.segment.end_v.norm(), 0.0);
+        assert_eq!(mc.drain_warnings().count(), 1);
+    }
+
+    #[test]
+    fn deviation_allowed_only_warns_once() {
+        let mut c = config(Algorithm::Leaderless);
+        c.deviation_policy = DeviationPolicy::Allow;
+        let mut mc = MainController::new(c, 0.0).unwrap();
+        let p = mc.plans()[0].leader.waypoints[0];
+        let q = mc.plans()[0].follower.waypoints[0];
+        let mut inputs = Inputs {
+            leader: RobotInputs::ideal(p),
+            follower: RobotInputs::ideal(q),
+        };
+        inputs.leader.reachable = false;
+        for k in 0..10 {
+            mc.step(k as f64 * 1e-3, 1e-3, &inputs);
+        }
+        assert!(!mc.outputs().stopped);
+        assert_eq!(mc.drain_warnings().count(), 1);
+    }
+}
