@@ -1,1 +1,146 @@
-fn main() {}
+//! `orchestrator`: run, check or describe an SSP 1.0 system of FMI 2.0 Co-Simulation FMUs.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use orchestrator::app::{self, RunOptions};
+use orchestrator::master::Algorithm;
+use orchestrator::results::PlotSpec;
+use orchestrator::{Error, exit_code, log};
+use std::path::PathBuf;
+
+const EXIT_CODES: &str = "Exit codes: 0 success, 2 usage error, 3 input error (SSD, SSV or FMU \
+problems, algebraic loop), 4 simulation failure (an FMU returned fmi2Discard/Error/Fatal, or results \
+could not be written).";
+
+#[derive(Parser)]
+#[command(name = "orchestrator", version, about = "Runs SSP 1.0 systems of FMI 2.0 Co-Simulation FMUs in dependency (sorted) order", after_help = EXIT_CODES)]
+struct Cli {
+    /// More messages (-v: FMU info messages, -vv: debug logging inside the FMUs).
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
+    /// Folder searched (by file name) for an FMU whose `source` does not exist; repeatable.
+    #[arg(long = "fmu-dir", global = true)]
+    fmu_dirs: Vec<PathBuf>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AlgorithmArg {
+    /// Gauss-Seidel in sorted (dependency) order: feedthrough chains see this step's values.
+    Sorted,
+    /// Plain Jacobi like libcosim and fmpy: one step of delay on every connection.
+    Jacobi,
+}
+
+impl From<AlgorithmArg> for Algorithm {
+    fn from(a: AlgorithmArg) -> Self {
+        match a {
+            AlgorithmArg::Sorted => Algorithm::Sorted,
+            AlgorithmArg::Jacobi => Algorithm::Jacobi,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate and write results.csv (and plots) to the output folder.
+    Run {
+        /// SystemStructure.ssd, a folder holding it, or an .ssp archive.
+        input: PathBuf,
+        /// Stop time (s); default: DefaultExperiment stopTime.
+        #[arg(long)]
+        stop: Option<f64>,
+        /// Communication step size (s); default: the SSD's dual-arm-xray.orchestrator annotation.
+        #[arg(long)]
+        step: Option<f64>,
+        #[arg(long, value_enum, default_value = "sorted")]
+        algorithm: AlgorithmArg,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Recorded signals, glob patterns on component.variable (`*`, `?`; brackets literal);
+        /// default: all outputs.
+        #[arg(long, num_args = 1..)]
+        signals: Vec<String>,
+        /// A plot NAME=PATTERN[,PATTERN...] written as NAME.png and NAME.svg; repeatable.
+        #[arg(long)]
+        plot: Vec<PlotSpec>,
+        /// Time between recorded rows (s), a multiple of the step; default: every step.
+        #[arg(long)]
+        output_interval: Option<f64>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Validate the SSD and its FMUs; print every problem found.
+    Check { input: PathBuf },
+    /// Show components, ports, connections and the evaluation order.
+    Info {
+        input: PathBuf,
+        #[arg(long, value_enum, default_value = "sorted")]
+        algorithm: AlgorithmArg,
+    },
+}
+
+fn main() {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() {
+                exit_code::USAGE
+            } else {
+                exit_code::SUCCESS
+            };
+            let _ = e.print();
+            std::process::exit(code);
+        }
+    };
+    log::set_verbosity(match cli.verbose {
+        0 => log::Level::Warning,
+        1 => log::Level::Info,
+        _ => log::Level::Debug,
+    });
+    let result: Result<(), Error> = match cli.command {
+        Command::Run {
+            input,
+            stop,
+            step,
+            algorithm,
+            out,
+            signals,
+            plot,
+            output_interval,
+            quiet,
+        } => {
+            let options = RunOptions {
+                input,
+                stop_time: stop,
+                step_size: step,
+                algorithm: algorithm.into(),
+                out_dir: out,
+                signals,
+                plots: plot,
+                output_interval,
+                fmu_dirs: cli.fmu_dirs,
+                show_progress: !quiet,
+            };
+            app::run(&options).map(|report| {
+                println!("{}", report.summary_line());
+                for p in &report.plots {
+                    println!("plot: {}", p.display());
+                }
+            })
+        }
+        Command::Check { input } => app::check(&input, &cli.fmu_dirs).map(|s| println!("{s}")),
+        Command::Info { input, algorithm } => {
+            app::info(&input, &cli.fmu_dirs, algorithm.into()).map(|s| print!("{s}"))
+        }
+    };
+    if let Err(e) = result {
+        match &e {
+            Error::Input(_) => eprintln!("{e}"),
+            other => eprintln!("error: {other}"),
+        }
+        std::process::exit(e.exit_code());
+    }
+}

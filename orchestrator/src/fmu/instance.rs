@@ -1,0 +1,297 @@
+//! One FMI 2.0 Co-Simulation instance of a loaded FMU, driven through [`Slave`].
+
+use super::fmi2::*;
+use super::library::Fmi2Library;
+use crate::log;
+use crate::master::slave::{CallError, CallResult, Slave};
+use std::cell::RefCell;
+use std::ffi::{CStr, CString, c_char, c_void};
+use std::rc::Rc;
+
+/// What the logger callback gets as its component environment.
+struct LoggerEnvironment {
+    /// The last message logged with status Discard/Error/Fatal, for the failure report.
+    last_error: RefCell<String>,
+}
+
+unsafe extern "C" {
+    fn calloc(count: usize, size: usize) -> *mut c_void;
+    fn free(ptr: *mut c_void);
+}
+
+unsafe extern "C" fn allocate_memory(count: usize, size: usize) -> *mut c_void {
+    // SAFETY: plain C allocation, as FMI 2.0 specifies (zero-initialised).
+    unsafe { calloc(count.max(1), size.max(1)) }
+}
+
+unsafe extern "C" fn free_memory(ptr: *mut c_void) {
+    // SAFETY: ptr came from allocate_memory (or is null, which free accepts).
+    unsafe { free(ptr) }
+}
+
+unsafe fn c_text(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        // SAFETY: FMI strings are NUL-terminated; the caller keeps them alive during the call.
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+/// Receives the fixed arguments of the variadic fmi2CallbackLogger. printf arguments are not
+/// formatted (stable Rust cannot read a va_list); `%%` is shown as `%`.
+unsafe extern "C" fn logger(
+    environment: fmi2ComponentEnvironment,
+    instance_name: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    message: fmi2String,
+) {
+    let _ = std::panic::catch_unwind(|| {
+        // SAFETY: the strings are valid for the duration of the callback.
+        let (instance, category, message) = unsafe {
+            (
+                c_text(instance_name),
+                c_text(category),
+                c_text(message).replace("%%", "%"),
+            )
+        };
+        let level = match status {
+            FMI2_OK | FMI2_PENDING => log::Level::Info,
+            FMI2_WARNING => log::Level::Warning,
+            _ => log::Level::Error,
+        };
+        if status >= FMI2_DISCARD && !environment.is_null() {
+            // SAFETY: environment is the LoggerEnvironment boxed by the instance, alive while it is.
+            let env = unsafe { &*(environment as *const LoggerEnvironment) };
+            if let Ok(mut last) = env.last_error.try_borrow_mut() {
+                *last = message.clone();
+            }
+        }
+        log::emit(
+            level,
+            &format!("[{instance}] {} {category}: {message}", status_name(status)),
+        );
+    });
+}
+
+/// A live FMU instance. Not `Send`: FMI 2.0 instances belong to the thread that created them.
+pub struct FmuInstance {
+    library: Rc<Fmi2Library>,
+    component: fmi2Component,
+    name: String,
+    environment: Box<LoggerEnvironment>,
+    _callbacks: Box<fmi2CallbackFunctions>,
+    string_buffer: Vec<u8>,
+}
+
+impl FmuInstance {
+    /// `fmi2Instantiate` for Co-Simulation.
+    pub fn instantiate(
+        library: Rc<Fmi2Library>,
+        instance_name: &str,
+        guid: &str,
+        resource_location: &str,
+        logging_on: bool,
+    ) -> Result<Self, String> {
+        let environment = Box::new(LoggerEnvironment {
+            last_error: RefCell::new(String::new()),
+        });
+        // SAFETY: our logger has the fixed-argument prefix of the variadic C signature; on the
+        // C ABI of supported platforms a callee ignoring trailing variadic arguments is sound.
+        let logger_fn: fmi2CallbackLogger = unsafe {
+            std::mem::transmute::<
+                unsafe extern "C" fn(
+                    fmi2ComponentEnvironment,
+                    fmi2String,
+                    fmi2Status,
+                    fmi2String,
+                    fmi2String,
+                ),
+                fmi2CallbackLogger,
+            >(logger)
+        };
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(logger_fn),
+            allocate_memory: Some(allocate_memory),
+            free_memory: Some(free_memory),
+            step_finished: None,
+            component_environment: &*environment as *const LoggerEnvironment as *mut c_void,
+        });
+        let c_name =
+            CString::new(instance_name).map_err(|_| "instance name contains NUL".to_string())?;
+        let c_guid = CString::new(guid).map_err(|_| "guid contains NUL".to_string())?;
+        let c_resources = CString::new(resource_location)
+            .map_err(|_| "resource path contains NUL".to_string())?;
+        // SAFETY: all pointers are valid NUL-terminated strings / a callbacks struct that outlives
+        // the instance (boxed and owned by it).
+        let component = unsafe {
+            (library.instantiate)(
+                c_name.as_ptr(),
+                FMI2_CO_SIMULATION,
+                c_guid.as_ptr(),
+                c_resources.as_ptr(),
+                &*callbacks,
+                FMI2_FALSE,
+                if logging_on { FMI2_TRUE } else { FMI2_FALSE },
+            )
+        };
+        if component.is_null() {
+            let last = environment.last_error.borrow().clone();
+            return Err(format!(
+                "fmi2Instantiate returned NULL{}",
+                if last.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({last})")
+                }
+            ));
+        }
+        Ok(Self {
+            library,
+            component,
+            name: instance_name.to_string(),
+            environment,
+            _callbacks: callbacks,
+            string_buffer: Vec::new(),
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn check(&self, function: &'static str, status: fmi2Status) -> CallResult {
+        match status {
+            FMI2_OK => Ok(()),
+            FMI2_WARNING => {
+                log::warn(&format!("[{}] {function} returned fmi2Warning", self.name));
+                Ok(())
+            }
+            _ => Err(CallError {
+                function,
+                status: status_name(status),
+                message: self.environment.last_error.borrow().clone(),
+            }),
+        }
+    }
+}
+
+impl Slave for FmuInstance {
+    fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> CallResult {
+        // SAFETY: component is a live instance of this library.
+        let status = unsafe {
+            (self.library.setup_experiment)(
+                self.component,
+                FMI2_FALSE,
+                0.0,
+                start_time,
+                if stop_time.is_some() {
+                    FMI2_TRUE
+                } else {
+                    FMI2_FALSE
+                },
+                stop_time.unwrap_or(0.0),
+            )
+        };
+        self.check("fmi2SetupExperiment", status)
+    }
+    fn enter_initialization_mode(&mut self) -> CallResult {
+        // SAFETY: as above.
+        let status = unsafe { (self.library.enter_initialization_mode)(self.component) };
+        self.check("fmi2EnterInitializationMode", status)
+    }
+    fn exit_initialization_mode(&mut self) -> CallResult {
+        // SAFETY: as above.
+        let status = unsafe { (self.library.exit_initialization_mode)(self.component) };
+        self.check("fmi2ExitInitializationMode", status)
+    }
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        debug_assert_eq!(vrs.len(), values.len());
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: slices of equal length, valid for the call.
+        let status = unsafe {
+            (self.library.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.check("fmi2SetReal", status)
+    }
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> CallResult {
+        debug_assert_eq!(vrs.len(), values.len());
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: as above; the FMU writes vrs.len() values.
+        let status = unsafe {
+            (self.library.get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
+        self.check("fmi2GetReal", status)
+    }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: as above.
+        let status = unsafe {
+            (self.library.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.check("fmi2SetInteger", status)
+    }
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: as above.
+        let status = unsafe {
+            (self.library.get_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
+        self.check("fmi2GetInteger", status)
+    }
+    fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: as above.
+        let status = unsafe {
+            (self.library.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.check("fmi2SetBoolean", status)
+    }
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        // SAFETY: as above.
+        let status = unsafe {
+            (self.library.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
+        self.check("fmi2GetBoolean", status)
+    }
+    fn set_string(&mut self, vr: u32, value: &str) -> CallResult {
+        self.string_buffer.clear();
+        self.string_buffer.extend_from_slice(value.as_bytes());
+        self.string_buffer.push(0);
+        let ptr = self.string_buffer.as_ptr() as fmi2String;
+        // SAFETY: one NUL-terminated string, valid for the call (FMUs copy strings they keep).
+        let status = unsafe { (self.library.set_string)(self.component, &vr, 1, &ptr) };
+        self.check("fmi2SetString", status)
+    }
+    fn do_step(&mut self, t: f64, h: f64) -> CallResult {
+        // SAFETY: as above.
+        let status = unsafe { (self.library.do_step)(self.component, t, h, FMI2_TRUE) };
+        self.check("fmi2DoStep", status)
+    }
+    fn terminate(&mut self) -> CallResult {
+        // SAFETY: as above.
+        let status = unsafe { (self.library.terminate)(self.component) };
+        self.check("fmi2Terminate", status)
+    }
+}
+
+impl Drop for FmuInstance {
+    fn drop(&mut self) {
+        // SAFETY: the instance is live and freed exactly once; the library outlives it (Rc).
+        unsafe { (self.library.free_instance)(self.component) };
+    }
+}

@@ -1,0 +1,162 @@
+//! The evaluation order of a communication point, like Simulink's sorted order: a topological
+//! order over ports, where each connection is an edge output → input and, inside a component, an
+//! edge input → output exists only when ModelStructure says that output depends on that input.
+//! A component without direct feedthrough (outputs depend on state only) thus breaks loops; a
+//! cycle left over is an algebraic loop, reported with its components and variables.
+
+use crate::system::{Port, ResolvedSystem};
+
+/// One step of the evaluation order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Node {
+    /// Set the input driven by connection `.0` (index into `ResolvedSystem::connections`).
+    Input(usize),
+    /// Get this output.
+    Output(Port),
+}
+
+impl Node {
+    pub fn component(self, system: &ResolvedSystem) -> usize {
+        match self {
+            Node::Input(c) => system.connections[c].to.component,
+            Node::Output(p) => p.component,
+        }
+    }
+}
+
+/// An algebraic loop: the ports on the cycle, in order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AlgebraicLoop {
+    pub ports: Vec<Port>,
+}
+
+impl AlgebraicLoop {
+    pub fn describe(&self, system: &ResolvedSystem) -> String {
+        let mut components: Vec<&str> = Vec::new();
+        for p in &self.ports {
+            let name = system.components[p.component].name.as_str();
+            if !components.contains(&name) {
+                components.push(name);
+            }
+        }
+        let mut chain: Vec<String> = self.ports.iter().map(|p| system.port_name(*p)).collect();
+        if let Some(first) = chain.first().cloned() {
+            chain.push(first);
+        }
+        format!(
+            "algebraic loop between components {}: {} (every output on it depends directly on the input before it; break it with a component without direct feedthrough)",
+            components.join(", "),
+            chain.join(" -> ")
+        )
+    }
+}
+
+/// The sorted evaluation order over the connected inputs and the `outputs` to read (every
+/// connection source must be among them).
+pub fn sorted_order(system: &ResolvedSystem, outputs: &[Port]) -> Result<Vec<Node>, AlgebraicLoop> {
+    let mut nodes: Vec<Node> = outputs.iter().map(|p| Node::Output(*p)).collect();
+    nodes.extend((0..system.connections.len()).map(Node::Input));
+    let index_of_output = |p: Port| outputs.iter().position(|o| *o == p);
+    let n_out = outputs.len();
+    // successors[i]: nodes that must come after node i.
+    let mut successors: Vec<Vec<usize>> = vec![Vec::new(); nodes.len()];
+    for (ci, conn) in system.connections.iter().enumerate() {
+        let input_node = n_out + ci;
+        let source = index_of_output(conn.from).expect("every connection source is an output node");
+        successors[source].push(input_node);
+        for (oi, out) in outputs.iter().enumerate() {
+            if out.component == conn.to.component
+                && system.depends_on(out.component, out.variable, conn.to.variable)
+            {
+                successors[input_node].push(oi);
+            }
+        }
+    }
+    let mut in_degree = vec![0usize; nodes.len()];
+    for s in &successors {
+        for &j in s {
+            in_degree[j] += 1;
+        }
+    }
+    let mut done = vec![false; nodes.len()];
+    let mut order = Vec::with_capacity(nodes.len());
+    let mut current: Option<usize> = None;
+    while order.len() < nodes.len() {
+        let ready = |i: usize| !done[i] && in_degree[i] == 0;
+        let component_of = |i: usize| nodes[i].component(system);
+        let is_input = |i: usize| matches!(nodes[i], Node::Input(_));
+        // Keep working on the current component (inputs first, then outputs) so its calls batch;
+        // otherwise move on to the first component (SSD order) with ready work.
+        let pick = current
+            .and_then(|c| {
+                (0..nodes.len())
+                    .filter(|&i| ready(i) && component_of(i) == c)
+                    .min_by_key(|&i| (!is_input(i), i))
+            })
+            .or_else(|| {
+                (0..nodes.len())
+                    .filter(|&i| ready(i))
+                    .min_by_key(|&i| (component_of(i), !is_input(i), i))
+            });
+        let Some(i) = pick else {
+            return Err(find_cycle(system, &nodes, &successors, &done));
+        };
+        done[i] = true;
+        current = Some(component_of(i));
+        order.push(nodes[i]);
+        for &j in &successors[i] {
+            in_degree[j] -= 1;
+        }
+    }
+    Ok(order)
+}
+
+fn find_cycle(
+    system: &ResolvedSystem,
+    nodes: &[Node],
+    successors: &[Vec<usize>],
+    done: &[bool],
+) -> AlgebraicLoop {
+    // Every remaining node still has a remaining predecessor (its in-degree is not zero), so
+    // walking backwards through remaining predecessors must revisit a node: that closes a cycle.
+    let mut predecessors: Vec<Vec<usize>> = vec![Vec::new(); nodes.len()];
+    for (i, s) in successors.iter().enumerate() {
+        for &j in s {
+            predecessors[j].push(i);
+        }
+    }
+    let start = (0..nodes.len())
+        .find(|&i| !done[i])
+        .expect("a node remains");
+    let mut path = vec![start];
+    let mut seen = vec![usize::MAX; nodes.len()];
+    seen[start] = 0;
+    loop {
+        let last = *path.last().expect("non-empty");
+        let prev = *predecessors[last]
+            .iter()
+            .find(|&&j| !done[j])
+            .expect("remaining nodes have remaining predecessors");
+        if seen[prev] != usize::MAX {
+            let mut cycle: Vec<usize> = path[seen[prev]..].to_vec();
+            cycle.reverse();
+            // Start the report at an output for readability.
+            if let Some(k) = cycle
+                .iter()
+                .position(|&i| matches!(nodes[i], Node::Output(_)))
+            {
+                cycle.rotate_left(k);
+            }
+            let ports = cycle
+                .iter()
+                .map(|&i| match nodes[i] {
+                    Node::Output(p) => p,
+                    Node::Input(c) => system.connections[c].to,
+                })
+                .collect();
+            return AlgebraicLoop { ports };
+        }
+        seen[prev] = path.len();
+        path.push(prev);
+    }
+}

@@ -1,0 +1,14 @@
+//! The master algorithm: evaluation order, execution plan and the fixed-step loop.
+
+pub mod graph;
+pub mod plan;
+pub mod run;
+pub mod slave;
+
+pub use graph::{AlgebraicLoop, Node, sorted_order};
+pub use plan::{Algorithm, Buffers, Column, Plan, build};
+pub use run::{Observer, Settings, Summary, simulate};
+pub use slave::{CallError, CallResult, Slave};
+
+#[cfg(test)]
+mod tests;

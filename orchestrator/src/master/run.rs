@@ -1,0 +1,374 @@
+//! The fixed-step co-simulation loop, for both algorithms.
+//!
+//! Sorted (default), at each communication point t: (a) in sorted order, set each component's
+//! connected inputs from the current outputs of their sources and get its outputs, (b) record,
+//! (c) step every component from t to t + h. Initialization: bindings, setupExperiment, enter
+//! initialization mode, one pass of (a), exit initialization mode, then (a) at t0.
+//!
+//! Jacobi (libcosim 0.0.6's fixed_step_algorithm): bindings, setupExperiment and enter
+//! initialization mode; N passes (N = number of components) of "set the transferred inputs (none
+//! in the first pass), get outputs" followed by a transfer of all outputs to the inputs; exit
+//! initialization mode, get outputs, transfer; then per step: set inputs, doStep, get outputs for
+//! every component, then transfer. Every connection thus delays by one step.
+
+use super::plan::{Algorithm, Buffers, Op, OpKind, Plan};
+use super::slave::{CallError, Slave};
+use crate::error::Error;
+use crate::value::Value;
+use std::time::{Duration, Instant};
+
+/// Time grid and recording of a run.
+#[derive(Debug, Clone, Copy)]
+pub struct Settings {
+    /// s
+    pub start_time: f64,
+    /// s
+    pub stop_time: f64,
+    /// Communication step h (s).
+    pub step_size: f64,
+    /// Record every this many steps (1 = every communication point).
+    pub record_every: u64,
+}
+
+impl Settings {
+    /// Number of steps so that t0 + n·h reaches the stop time (a ratio within 1e-9 of an integer
+    /// counts as that integer).
+    pub fn step_count(&self) -> u64 {
+        let ratio = (self.stop_time - self.start_time) / self.step_size;
+        let nearest = ratio.round();
+        if (ratio - nearest).abs() <= 1e-9 * nearest.max(1.0) {
+            nearest.max(0.0) as u64
+        } else {
+            ratio.ceil().max(0.0) as u64
+        }
+    }
+
+    /// Communication point n: t0 + n·h, computed from n so rounding does not accumulate.
+    pub fn time(&self, n: u64) -> f64 {
+        self.start_time + n as f64 * self.step_size
+    }
+}
+
+/// Receives the recorded values at each output point.
+pub trait Observer {
+    fn record(&mut self, time: f64, buffers: &Buffers) -> Result<(), String>;
+    /// Called once at the end, also after a failure, so what was written is kept.
+    fn finish(&mut self) -> Result<(), String>;
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct Summary {
+    pub steps: u64,
+    /// s of simulated time
+    pub simulated_time: f64,
+    pub wall_time: Duration,
+}
+
+impl Summary {
+    /// Simulated seconds per wall-clock second (> 1: faster than real time).
+    pub fn real_time_factor(&self) -> f64 {
+        self.simulated_time / self.wall_time.as_secs_f64().max(1e-12)
+    }
+}
+
+struct Failure {
+    component: usize,
+    time: f64,
+    error: CallError,
+}
+
+fn at(component: usize, time: f64) -> impl FnOnce(CallError) -> Failure {
+    move |error| Failure {
+        component,
+        time,
+        error,
+    }
+}
+
+/// Runs the plan. `progress(step, total)` is called every few steps.
+pub fn simulate(
+    plan: &Plan,
+    slaves: &mut [Box<dyn Slave + '_>],
+    settings: Settings,
+    observer: &mut dyn Observer,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<Summary, Error> {
+    assert_eq!(slaves.len(), plan.component_names.len());
+    let started = Instant::now();
+    let mut buffers = plan.buffers();
+    let mut steps_done = 0;
+    let result = match plan.algorithm {
+        Algorithm::Sorted => run_sorted(
+            plan,
+            slaves,
+            settings,
+            &mut buffers,
+            observer,
+            progress,
+            &mut steps_done,
+        ),
+        Algorithm::Jacobi => run_jacobi(
+            plan,
+            slaves,
+            settings,
+            &mut buffers,
+            observer,
+            progress,
+            &mut steps_done,
+        ),
+    };
+    let finished = observer.finish();
+    match result {
+        Err(RunError::Call(f)) => Err(Error::Simulation(format!(
+            "simulation failed at t = {} s in component '{}': {}",
+            f.time, plan.component_names[f.component], f.error
+        ))),
+        Err(RunError::Observer(m)) => {
+            Err(Error::Simulation(format!("cannot write the results: {m}")))
+        }
+        Ok(()) => {
+            finished.map_err(|m| Error::Simulation(format!("cannot write the results: {m}")))?;
+            for (k, slave) in slaves.iter_mut().enumerate() {
+                slave.terminate().map_err(|e| {
+                    Error::Simulation(format!("component '{}': {e}", plan.component_names[k]))
+                })?;
+            }
+            Ok(Summary {
+                steps: steps_done,
+                simulated_time: settings.time(steps_done) - settings.start_time,
+                wall_time: started.elapsed(),
+            })
+        }
+    }
+}
+
+enum RunError {
+    Call(Failure),
+    Observer(String),
+}
+
+impl From<Failure> for RunError {
+    fn from(f: Failure) -> Self {
+        RunError::Call(f)
+    }
+}
+
+fn apply_bindings(plan: &Plan, slaves: &mut [Box<dyn Slave + '_>], t0: f64) -> Result<(), Failure> {
+    for (component, vr, value) in &plan.bindings {
+        let slave = &mut slaves[*component];
+        let vr = std::slice::from_ref(vr);
+        match value {
+            Value::Real(v) => slave.set_real(vr, &[*v]),
+            Value::Integer(v) => slave.set_integer(vr, &[*v]),
+            Value::Boolean(v) => slave.set_boolean(vr, &[*v as i32]),
+            Value::String(v) => slave.set_string(vr[0], v),
+        }
+        .map_err(at(*component, t0))?;
+    }
+    Ok(())
+}
+
+fn initialize_common(
+    plan: &Plan,
+    slaves: &mut [Box<dyn Slave + '_>],
+    settings: Settings,
+) -> Result<(), Failure> {
+    let t0 = settings.start_time;
+    apply_bindings(plan, slaves, t0)?;
+    for (k, s) in slaves.iter_mut().enumerate() {
+        s.setup_experiment(t0, Some(settings.stop_time))
+            .map_err(at(k, t0))?;
+    }
+    for (k, s) in slaves.iter_mut().enumerate() {
+        s.enter_initialization_mode().map_err(at(k, t0))?;
+    }
+    Ok(())
+}
+
+/// Computes the inputs of a Set op from the current outputs (no call).
+fn transfer(plan: &Plan, op: &Op, b: &mut Buffers) {
+    for i in op.real.clone() {
+        b.real_in[i] = plan.real_in.map[i].apply(b.real_out[plan.real_in.source[i]]);
+    }
+    for i in op.integer.clone() {
+        b.integer_in[i] = b.integer_out[plan.integer_in.source[i]];
+    }
+    for i in op.boolean.clone() {
+        b.boolean_in[i] = b.boolean_out[plan.boolean_in.source[i]];
+    }
+}
+
+fn set_inputs(plan: &Plan, op: &Op, slave: &mut dyn Slave, b: &Buffers) -> Result<(), CallError> {
+    slave.set_real(
+        &plan.real_in.vr[op.real.clone()],
+        &b.real_in[op.real.clone()],
+    )?;
+    slave.set_integer(
+        &plan.integer_in.vr[op.integer.clone()],
+        &b.integer_in[op.integer.clone()],
+    )?;
+    slave.set_boolean(
+        &plan.boolean_in.vr[op.boolean.clone()],
+        &b.boolean_in[op.boolean.clone()],
+    )
+}
+
+fn get_outputs(
+    plan: &Plan,
+    op: &Op,
+    slave: &mut dyn Slave,
+    b: &mut Buffers,
+) -> Result<(), CallError> {
+    slave.get_real(
+        &plan.real_out_vr[op.real.clone()],
+        &mut b.real_out[op.real.clone()],
+    )?;
+    slave.get_integer(
+        &plan.integer_out_vr[op.integer.clone()],
+        &mut b.integer_out[op.integer.clone()],
+    )?;
+    slave.get_boolean(
+        &plan.boolean_out_vr[op.boolean.clone()],
+        &mut b.boolean_out[op.boolean.clone()],
+    )
+}
+
+/// Pass (a) of the sorted algorithm.
+fn evaluate_sorted(
+    plan: &Plan,
+    slaves: &mut [Box<dyn Slave + '_>],
+    b: &mut Buffers,
+    t: f64,
+) -> Result<(), Failure> {
+    for op in &plan.ops {
+        let slave = slaves[op.component].as_mut();
+        match op.kind {
+            OpKind::Set => {
+                transfer(plan, op, b);
+                set_inputs(plan, op, slave, b).map_err(at(op.component, t))?;
+            }
+            OpKind::Get => get_outputs(plan, op, slave, b).map_err(at(op.component, t))?,
+        }
+    }
+    Ok(())
+}
+
+fn record(
+    plan: &Plan,
+    slaves: &mut [Box<dyn Slave + '_>],
+    b: &mut Buffers,
+    t: f64,
+    observer: &mut dyn Observer,
+) -> Result<(), RunError> {
+    for op in &plan.record_ops {
+        get_outputs(plan, op, slaves[op.component].as_mut(), b).map_err(at(op.component, t))?;
+    }
+    observer.record(t, b).map_err(RunError::Observer)
+}
+
+fn run_sorted(
+    plan: &Plan,
+    slaves: &mut [Box<dyn Slave + '_>],
+    settings: Settings,
+    b: &mut Buffers,
+    observer: &mut dyn Observer,
+    progress: &mut dyn FnMut(u64, u64),
+    steps_done: &mut u64,
+) -> Result<(), RunError> {
+    let t0 = settings.start_time;
+    initialize_common(plan, slaves, settings)?;
+    evaluate_sorted(plan, slaves, b, t0)?;
+    for (k, s) in slaves.iter_mut().enumerate() {
+        s.exit_initialization_mode().map_err(at(k, t0))?;
+    }
+    evaluate_sorted(plan, slaves, b, t0)?;
+    record(plan, slaves, b, t0, observer)?;
+    let total = settings.step_count();
+    let h = settings.step_size;
+    for n in 0..total {
+        let t = settings.time(n);
+        for (k, s) in slaves.iter_mut().enumerate() {
+            s.do_step(t, h).map_err(at(k, t))?;
+        }
+        *steps_done = n + 1;
+        let t_next = settings.time(n + 1);
+        evaluate_sorted(plan, slaves, b, t_next)?;
+        if (n + 1) % settings.record_every == 0 {
+            record(plan, slaves, b, t_next, observer)?;
+        }
+        if n % 64 == 0 {
+            progress(n + 1, total);
+        }
+    }
+    progress(total, total);
+    Ok(())
+}
+
+fn run_jacobi(
+    plan: &Plan,
+    slaves: &mut [Box<dyn Slave + '_>],
+    settings: Settings,
+    b: &mut Buffers,
+    observer: &mut dyn Observer,
+    progress: &mut dyn FnMut(u64, u64),
+    steps_done: &mut u64,
+) -> Result<(), RunError> {
+    let t0 = settings.start_time;
+    let (gets, sets): (Vec<&Op>, Vec<&Op>) = plan.ops.iter().partition(|op| op.kind == OpKind::Get);
+    let transfer_all = |b: &mut Buffers| {
+        for op in &sets {
+            transfer(plan, op, b);
+        }
+    };
+    let set_component = |k: usize, slave: &mut dyn Slave, b: &Buffers| -> Result<(), CallError> {
+        for op in sets.iter().filter(|op| op.component == k) {
+            set_inputs(plan, op, slave, b)?;
+        }
+        Ok(())
+    };
+    let get_component =
+        |k: usize, slave: &mut dyn Slave, b: &mut Buffers| -> Result<(), CallError> {
+            for op in gets.iter().filter(|op| op.component == k) {
+                get_outputs(plan, op, slave, b)?;
+            }
+            Ok(())
+        };
+
+    initialize_common(plan, slaves, settings)?;
+    for pass in 0..slaves.len() {
+        for (k, s) in slaves.iter_mut().enumerate() {
+            if pass > 0 {
+                set_component(k, s.as_mut(), b).map_err(at(k, t0))?;
+            }
+            get_component(k, s.as_mut(), b).map_err(at(k, t0))?;
+        }
+        transfer_all(b);
+    }
+    for (k, s) in slaves.iter_mut().enumerate() {
+        s.exit_initialization_mode().map_err(at(k, t0))?;
+        get_component(k, s.as_mut(), b).map_err(at(k, t0))?;
+    }
+    transfer_all(b);
+    record(plan, slaves, b, t0, observer)?;
+    let total = settings.step_count();
+    let h = settings.step_size;
+    for n in 0..total {
+        let t = settings.time(n);
+        for (k, s) in slaves.iter_mut().enumerate() {
+            set_component(k, s.as_mut(), b).map_err(at(k, t))?;
+            s.do_step(t, h).map_err(at(k, t))?;
+            get_component(k, s.as_mut(), b).map_err(at(k, t))?;
+        }
+        transfer_all(b);
+        *steps_done = n + 1;
+        let t_next = settings.time(n + 1);
+        if (n + 1) % settings.record_every == 0 {
+            record(plan, slaves, b, t_next, observer)?;
+        }
+        if n % 64 == 0 {
+            progress(n + 1, total);
+        }
+    }
+    progress(total, total);
+    Ok(())
+}

@@ -1,0 +1,109 @@
+//! CSV results: `time` plus one column per recorded signal, named `component.variable`; the
+//! header of units is kept in memory for the plots.
+
+use crate::master::{Buffers, Column, Observer};
+use crate::value::ScalarType;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+/// Writes rows as they come and keeps the series that will be plotted.
+pub struct ResultsWriter {
+    writer: BufWriter<File>,
+    columns: Vec<Column>,
+    /// Indices into `columns` of the series to keep in memory.
+    kept: Vec<usize>,
+    pub times: Vec<f64>,
+    /// One series per entry of `kept`.
+    pub series: Vec<Vec<f64>>,
+}
+
+impl ResultsWriter {
+    /// `kept`: column indices whose values are stored for plotting; `capacity`: expected rows.
+    pub fn create(
+        path: &Path,
+        columns: Vec<Column>,
+        kept: Vec<usize>,
+        capacity: usize,
+    ) -> Result<Self, String> {
+        let file =
+            File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        let mut writer = BufWriter::with_capacity(1 << 16, file);
+        let mut header = String::from("time");
+        for c in &columns {
+            header.push(',');
+            header.push_str(&quote(&c.name));
+        }
+        writeln!(writer, "{header}").map_err(|e| e.to_string())?;
+        let series = kept.iter().map(|_| Vec::with_capacity(capacity)).collect();
+        Ok(Self {
+            writer,
+            columns,
+            kept,
+            times: Vec::with_capacity(if capacity > 0 { capacity } else { 0 }),
+            series,
+        })
+    }
+
+    pub fn columns(&self) -> &[Column] {
+        &self.columns
+    }
+
+    pub fn kept(&self) -> &[usize] {
+        &self.kept
+    }
+}
+
+fn quote(name: &str) -> String {
+    if name.contains([',', '"', '\n']) {
+        format!("\"{}\"", name.replace('"', "\"\""))
+    } else {
+        name.to_string()
+    }
+}
+
+/// Writes a float round-trippably; scientific notation for very small or large magnitudes.
+fn write_real(w: &mut impl Write, v: f64) -> std::io::Result<()> {
+    let a = v.abs();
+    if v == 0.0 || (1e-4..1e15).contains(&a) || !v.is_finite() {
+        write!(w, "{v}")
+    } else {
+        write!(w, "{v:e}")
+    }
+}
+
+fn value_of(c: &Column, b: &Buffers) -> f64 {
+    match c.ty {
+        ScalarType::Real => b.real_out[c.slot],
+        ScalarType::Boolean => b.boolean_out[c.slot] as f64,
+        _ => b.integer_out[c.slot] as f64,
+    }
+}
+
+impl Observer for ResultsWriter {
+    fn record(&mut self, time: f64, b: &Buffers) -> Result<(), String> {
+        let w = &mut self.writer;
+        let io = |e: std::io::Error| e.to_string();
+        write_real(w, time).map_err(io)?;
+        for c in &self.columns {
+            match c.ty {
+                ScalarType::Real => {
+                    w.write_all(b",").map_err(io)?;
+                    write_real(w, b.real_out[c.slot]).map_err(io)?;
+                }
+                ScalarType::Boolean => write!(w, ",{}", b.boolean_out[c.slot]).map_err(io)?,
+                _ => write!(w, ",{}", b.integer_out[c.slot]).map_err(io)?,
+            }
+        }
+        w.write_all(b"\n").map_err(io)?;
+        self.times.push(time);
+        for (k, &ci) in self.kept.iter().enumerate() {
+            self.series[k].push(value_of(&self.columns[ci], b));
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<(), String> {
+        self.writer.flush().map_err(|e| e.to_string())
+    }
+}

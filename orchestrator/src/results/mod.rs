@@ -1,0 +1,9 @@
+//! Results of a run: signal selection, CSV, plots.
+
+pub mod csv;
+pub mod plot;
+pub mod select;
+
+pub use csv::ResultsWriter;
+pub use plot::{PlotSpec, Series, write_plot};
+pub use select::{glob_match, select_signals};

@@ -1,0 +1,167 @@
+//! Plots of recorded signals against time, PNG and SVG, with units on the axes.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// DejaVu Sans (Bitstream Vera licence, see assets/DejaVuSans-LICENSE.txt), bundled so PNG text
+/// needs no system fonts.
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+/// `--plot name=pattern,pattern`
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlotSpec {
+    pub name: String,
+    pub patterns: Vec<String>,
+}
+
+impl std::str::FromStr for PlotSpec {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, String> {
+        let (name, patterns) = text
+            .split_once('=')
+            .ok_or_else(|| format!("--plot '{text}': expected name=pattern[,pattern...]"))?;
+        let name = name.trim();
+        if name.is_empty()
+            || !name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_".contains(c))
+        {
+            return Err(format!(
+                "--plot '{text}': the name must be letters, digits, '-' or '_' (it names the files)"
+            ));
+        }
+        let patterns: Vec<String> = patterns
+            .split(',')
+            .map(|p| p.trim().to_string())
+            .filter(|p| !p.is_empty())
+            .collect();
+        if patterns.is_empty() {
+            return Err(format!("--plot '{text}': no signal pattern"));
+        }
+        Ok(Self {
+            name: name.to_string(),
+            patterns,
+        })
+    }
+}
+
+/// One curve.
+pub struct Series<'a> {
+    pub label: &'a str,
+    pub unit: Option<&'a str>,
+    pub values: &'a [f64],
+}
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The bundled file is a valid TTF; a failure would only lose text in PNGs.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// Writes `<dir>/<name>.png` and `<dir>/<name>.svg`.
+pub fn write_plot(dir: &Path, name: &str, times: &[f64], series: &[Series]) -> Result<(), String> {
+    register_font();
+    let png = dir.join(format!("{name}.png"));
+    let svg = dir.join(format!("{name}.svg"));
+    {
+        let root = BitMapBackend::new(&png, (1200, 700)).into_drawing_area();
+        draw(&root, name, times, series).map_err(|e| format!("{}: {e}", png.display()))?;
+        root.present()
+            .map_err(|e| format!("{}: {e}", png.display()))?;
+    }
+    {
+        let root = SVGBackend::new(&svg, (1200, 700)).into_drawing_area();
+        draw(&root, name, times, series).map_err(|e| format!("{}: {e}", svg.display()))?;
+        root.present()
+            .map_err(|e| format!("{}: {e}", svg.display()))?;
+    }
+    Ok(())
+}
+
+fn y_label(series: &[Series]) -> String {
+    let mut units: Vec<&str> = Vec::new();
+    for s in series {
+        let u = s.unit.unwrap_or("1");
+        if !units.contains(&u) {
+            units.push(u);
+        }
+    }
+    format!("value ({})", units.join(", "))
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    times: &[f64],
+    series: &[Series],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let (t0, t1) = match (times.first(), times.last()) {
+        (Some(a), Some(b)) if b > a => (*a, *b),
+        (Some(a), _) => (*a, *a + 1.0),
+        _ => (0.0, 1.0),
+    };
+    let finite = series
+        .iter()
+        .flat_map(|s| s.values.iter().copied())
+        .filter(|v| v.is_finite());
+    let (mut lo, mut hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+        (l.min(v), h.max(v))
+    });
+    if !lo.is_finite() {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    if hi - lo < 1e-12 {
+        let pad = if lo.abs() > 0.0 { lo.abs() * 0.1 } else { 1.0 };
+        lo -= pad;
+        hi += pad;
+    }
+    let margin = 0.05 * (hi - lo);
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 26))
+        .margin(12)
+        .x_label_area_size(50)
+        .y_label_area_size(90)
+        .build_cartesian_2d(t0..t1, (lo - margin)..(hi + margin))
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc(y_label(series))
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(e)?;
+    for (i, s) in series.iter().enumerate() {
+        let color = Palette99::pick(i).to_rgba();
+        let label = match s.unit {
+            Some(u) => format!("{} ({u})", s.label),
+            None => s.label.to_string(),
+        };
+        chart
+            .draw_series(LineSeries::new(
+                times.iter().copied().zip(s.values.iter().copied()),
+                color.stroke_width(2),
+            ))
+            .map_err(e)?
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()
+        .map_err(e)?;
+    Ok(())
+}

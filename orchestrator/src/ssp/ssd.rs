@@ -1,0 +1,454 @@
+//! Reader of `SystemStructure.ssd` (SSP 1.0), namespace-aware, collecting every problem found.
+
+use super::model::*;
+use super::ssv;
+use super::xml::*;
+use crate::error::Problem;
+use crate::units::{Unit, parse_base_unit};
+use crate::value::{ScalarType, parse_xs_boolean};
+use roxmltree::Node;
+use std::path::{Path, PathBuf};
+
+/// The `ssc:Annotation` type of this project's vendor annotation. Its content is one element
+/// (any namespace) with a `stepSize` attribute in seconds, e.g.
+/// `<ssc:Annotation type="dual-arm-xray.orchestrator"><o:Orchestrator
+/// xmlns:o="urn:dual-arm-xray:orchestrator" stepSize="0.001"/></ssc:Annotation>`,
+/// placed in the `ssd:DefaultExperiment`'s or the root's `ssd:Annotations`.
+pub const ANNOTATION_TYPE: &str = "dual-arm-xray.orchestrator";
+
+const FMU_TYPE: &str = "application/x-fmu-sharedlibrary";
+const SSV_TYPE: &str = "application/x-ssp-parameter-set";
+
+/// Parses an SSD. `base_dir` is the folder relative URIs are resolved against. Returns the
+/// structure when no problem was found, every problem otherwise.
+pub fn parse_ssd(
+    text: &str,
+    file: &Path,
+    base_dir: &Path,
+) -> Result<SystemStructure, Vec<Problem>> {
+    let doc = parse_document(text, file).map_err(|p| vec![p])?;
+    let mut reader = Reader {
+        file,
+        base_dir,
+        problems: Vec::new(),
+    };
+    let structure = reader.read_root(doc.root_element());
+    if reader.problems.is_empty() {
+        structure.ok_or_else(Vec::new)
+    } else {
+        Err(reader.problems)
+    }
+}
+
+struct Reader<'p> {
+    file: &'p Path,
+    base_dir: &'p Path,
+    problems: Vec<Problem>,
+}
+
+impl Reader<'_> {
+    fn problem(&mut self, node: Node, message: impl Into<String>) {
+        self.problems
+            .push(Problem::at(location_of(node, self.file), message));
+    }
+
+    fn keep<T>(&mut self, result: Result<T, Problem>) -> Option<T> {
+        match result {
+            Ok(v) => Some(v),
+            Err(p) => {
+                self.problems.push(p);
+                None
+            }
+        }
+    }
+
+    fn read_root(&mut self, root: Node) -> Option<SystemStructure> {
+        if !is(root, SSD_NS, "SystemStructureDescription") {
+            self.problem(
+                root,
+                format!(
+                    "root element is <{}> in namespace {:?}; expected <ssd:SystemStructureDescription> in {SSD_NS}",
+                    root.tag_name().name(),
+                    root.tag_name().namespace().unwrap_or("(none)")
+                ),
+            );
+            return None;
+        }
+        match root.attribute("version") {
+            Some("1.0") => {}
+            Some(other) => self.problem(
+                root,
+                format!("SSP version \"{other}\" is not supported (only 1.0)"),
+            ),
+            None => self.problem(
+                root,
+                "<SystemStructureDescription> lacks the required attribute 'version'",
+            ),
+        }
+        let name = root.attribute("name").unwrap_or("").to_string();
+        let units = child(root, SSD_NS, "Units")
+            .map(|u| self.read_units(u))
+            .unwrap_or_default();
+        let mut default_experiment = DefaultExperiment::default();
+        if let Some(de) = child(root, SSD_NS, "DefaultExperiment") {
+            default_experiment.start_time =
+                self.keep(double_attr(de, "startTime", self.file)).flatten();
+            default_experiment.stop_time =
+                self.keep(double_attr(de, "stopTime", self.file)).flatten();
+            default_experiment.step_size = self.read_step_annotation(de);
+        }
+        if default_experiment.step_size.is_none() {
+            default_experiment.step_size = self.read_step_annotation(root);
+        }
+        let Some(system) = child(root, SSD_NS, "System") else {
+            self.problem(root, "no <ssd:System> element");
+            return None;
+        };
+        let system_name = system.attribute("name").unwrap_or("").to_string();
+        if let Some(connectors) = child(system, SSD_NS, "Connectors")
+            && connectors.children().any(|c| c.is_element())
+        {
+            self.problem(
+                connectors,
+                format!("system '{system_name}' has system-level connectors: only flat systems (component-to-component connections) are supported"),
+            );
+        }
+        let system_bindings = self.read_bindings(system, true);
+        let mut components = Vec::new();
+        if let Some(elements) = child(system, SSD_NS, "Elements") {
+            for element in elements.children().filter(|c| c.is_element()) {
+                if is(element, SSD_NS, "Component") {
+                    if let Some(c) = self.read_component(element) {
+                        if components.iter().any(|o: &Component| o.name == c.name) {
+                            self.problem(
+                                element,
+                                format!("component name '{}' is used twice", c.name),
+                            );
+                        }
+                        components.push(c);
+                    }
+                } else if is(element, SSD_NS, "System") {
+                    self.problem(
+                        element,
+                        "nested <ssd:System> elements are not supported: flatten the system",
+                    );
+                } else {
+                    self.problem(
+                        element,
+                        format!(
+                            "element <{}> is not supported in <ssd:Elements>",
+                            element.tag_name().name()
+                        ),
+                    );
+                }
+            }
+        }
+        let mut connections = Vec::new();
+        if let Some(conns) = child(system, SSD_NS, "Connections") {
+            for c in children(conns, SSD_NS, "Connection") {
+                if let Some(conn) = self.read_connection(c) {
+                    connections.push(conn);
+                }
+            }
+        }
+        Some(SystemStructure {
+            ssd_file: self.file.to_path_buf(),
+            name,
+            system_name,
+            components,
+            connections,
+            units,
+            system_bindings,
+            default_experiment,
+        })
+    }
+
+    fn read_step_annotation(&mut self, parent: Node) -> Option<f64> {
+        let annotations = child(parent, SSD_NS, "Annotations")?;
+        for a in children(annotations, SSC_NS, "Annotation") {
+            if a.attribute("type") != Some(ANNOTATION_TYPE) {
+                continue;
+            }
+            for content in a.children().filter(|c| c.is_element()) {
+                match self
+                    .keep(double_attr(content, "stepSize", self.file))
+                    .flatten()
+                {
+                    Some(h) if h > 0.0 && h.is_finite() => return Some(h),
+                    Some(h) => {
+                        self.problem(content, format!("stepSize {h} must be positive and finite"))
+                    }
+                    None => self.problem(
+                        content,
+                        format!("annotation '{ANNOTATION_TYPE}' needs a stepSize attribute (s)"),
+                    ),
+                }
+            }
+        }
+        None
+    }
+
+    fn read_units(&mut self, units: Node) -> Vec<Unit> {
+        let mut out = Vec::new();
+        for u in children(units, SSC_NS, "Unit") {
+            let Some(name) = self.keep(required_attr(u, "name", self.file)) else {
+                continue;
+            };
+            match parse_base_unit(name, child(u, SSC_NS, "BaseUnit")) {
+                Ok(unit) => out.push(unit),
+                Err(message) => self.problem(u, message),
+            }
+        }
+        out
+    }
+
+    fn read_component(&mut self, node: Node) -> Option<Component> {
+        let name = self
+            .keep(required_attr(node, "name", self.file))?
+            .to_string();
+        let source = self
+            .keep(required_attr(node, "source", self.file))?
+            .to_string();
+        let ty = node.attribute("type").unwrap_or(FMU_TYPE);
+        if ty != FMU_TYPE {
+            self.problem(
+                node,
+                format!("component '{name}': type \"{ty}\" is not supported (only {FMU_TYPE})"),
+            );
+        }
+        if let Some(imp) = node.attribute("implementation")
+            && imp != "CoSimulation"
+            && imp != "any"
+        {
+            self.problem(node, format!("component '{name}': implementation \"{imp}\" is not supported (only CoSimulation)"));
+        }
+        let fmu_path = match resolve_uri(&source, self.base_dir) {
+            Ok(p) => p,
+            Err(message) => {
+                self.problem(
+                    node,
+                    format!("component '{name}': source \"{source}\": {message}"),
+                );
+                PathBuf::from(&source)
+            }
+        };
+        let mut connectors = Vec::new();
+        if let Some(cs) = child(node, SSD_NS, "Connectors") {
+            for c in children(cs, SSD_NS, "Connector") {
+                if let Some(conn) = self.read_connector(c, &name) {
+                    if connectors.iter().any(|o: &Connector| o.name == conn.name) {
+                        self.problem(
+                            c,
+                            format!(
+                                "component '{name}': connector '{}' is declared twice",
+                                conn.name
+                            ),
+                        );
+                    }
+                    connectors.push(conn);
+                }
+            }
+        }
+        let bindings = self.read_bindings(node, false);
+        Some(Component {
+            name,
+            source,
+            fmu_path,
+            connectors,
+            bindings,
+            location: location_of(node, self.file),
+        })
+    }
+
+    fn read_connector(&mut self, node: Node, component: &str) -> Option<Connector> {
+        let name = self
+            .keep(required_attr(node, "name", self.file))?
+            .to_string();
+        let kind_text = self.keep(required_attr(node, "kind", self.file))?;
+        let Some(kind) = ConnectorKind::parse(kind_text) else {
+            self.problem(node, format!("component '{component}', connector '{name}': kind \"{kind_text}\" is not one of input, output, inout, parameter, calculatedParameter"));
+            return None;
+        };
+        let mut ty = None;
+        let mut unit = None;
+        for c in node
+            .children()
+            .filter(|c| c.is_element() && c.tag_name().namespace() == Some(SSC_NS))
+        {
+            if let Some(t) = ScalarType::from_element_name(c.tag_name().name()) {
+                ty = Some(t);
+                unit = c.attribute("unit").map(str::to_string);
+            } else if c.tag_name().name() == "Binary" {
+                self.problem(c, format!("component '{component}', connector '{name}': Binary connectors are not supported"));
+            }
+        }
+        Some(Connector {
+            name,
+            kind,
+            ty,
+            unit,
+            location: location_of(node, self.file),
+        })
+    }
+
+    fn read_connection(&mut self, node: Node) -> Option<Connection> {
+        let start_connector = self
+            .keep(required_attr(node, "startConnector", self.file))?
+            .to_string();
+        let end_connector = self
+            .keep(required_attr(node, "endConnector", self.file))?
+            .to_string();
+        let (Some(start_element), Some(end_element)) =
+            (node.attribute("startElement"), node.attribute("endElement"))
+        else {
+            self.problem(node, format!("connection {start_connector} -> {end_connector} without startElement/endElement connects to the system boundary: only component-to-component connections are supported"));
+            return None;
+        };
+        let suppress_unit_conversion = match node.attribute("suppressUnitConversion") {
+            None => false,
+            Some(t) => match parse_xs_boolean(t) {
+                Some(b) => b,
+                None => {
+                    self.problem(
+                        node,
+                        format!("suppressUnitConversion=\"{t}\" is not a boolean"),
+                    );
+                    false
+                }
+            },
+        };
+        let mut transformation = None;
+        for t in node
+            .children()
+            .filter(|c| c.is_element() && c.tag_name().namespace() == Some(SSC_NS))
+        {
+            match t.tag_name().name() {
+                "LinearTransformation" => {
+                    let factor = self.keep(double_attr(t, "factor", self.file)).flatten().unwrap_or(1.0);
+                    let offset = self.keep(double_attr(t, "offset", self.file)).flatten().unwrap_or(0.0);
+                    transformation = Some(LinearTransformation { factor, offset });
+                }
+                other => self.problem(t, format!("connection {start_element}.{start_connector} -> {end_element}.{end_connector}: transformation <{other}> is not supported (only LinearTransformation)")),
+            }
+        }
+        Some(Connection {
+            start_element: start_element.to_string(),
+            start_connector,
+            end_element: end_element.to_string(),
+            end_connector,
+            transformation,
+            suppress_unit_conversion,
+            location: location_of(node, self.file),
+        })
+    }
+
+    /// Reads `ssd:ParameterBindings` of a component or system: inline `ssv:ParameterSet`s and
+    /// referenced `.ssv` files, with the binding's `prefix` prepended to every name.
+    fn read_bindings(&mut self, owner: Node, system_level: bool) -> Vec<ParameterValue> {
+        let mut out = Vec::new();
+        let Some(bindings) = child(owner, SSD_NS, "ParameterBindings") else {
+            return out;
+        };
+        for b in children(bindings, SSD_NS, "ParameterBinding") {
+            let ty = b.attribute("type").unwrap_or(SSV_TYPE);
+            if ty != SSV_TYPE {
+                self.problem(
+                    b,
+                    format!("parameter binding type \"{ty}\" is not supported (only {SSV_TYPE})"),
+                );
+                continue;
+            }
+            if child(b, SSD_NS, "ParameterMapping").is_some() {
+                self.problem(
+                    b,
+                    "ssd:ParameterMapping is not supported: name the variables directly",
+                );
+            }
+            let prefix = b.attribute("prefix").unwrap_or("");
+            let mut values = Vec::new();
+            if let Some(source) = b.attribute("source") {
+                match resolve_uri(source, self.base_dir) {
+                    Ok(path) => match ssv::read_ssv_file(&path) {
+                        Ok(v) => values.extend(v),
+                        Err(problems) => self.problems.extend(problems),
+                    },
+                    Err(message) => self.problem(
+                        b,
+                        format!("parameter binding source \"{source}\": {message}"),
+                    ),
+                }
+            }
+            if let Some(pv) = child(b, SSD_NS, "ParameterValues") {
+                for set in children(pv, SSV_NS, "ParameterSet") {
+                    match ssv::read_parameter_set(set, self.file) {
+                        Ok(v) => values.extend(v),
+                        Err(problems) => self.problems.extend(problems),
+                    }
+                }
+            }
+            for mut v in values {
+                v.name = format!("{prefix}{}", v.name);
+                if system_level && !v.name.contains('.') {
+                    self.problems.push(Problem::at(
+                        v.location.clone(),
+                        format!(
+                            "system-level parameter '{}' must be named Component.variable",
+                            v.name
+                        ),
+                    ));
+                    continue;
+                }
+                out.push(v);
+            }
+        }
+        out
+    }
+}
+
+/// Resolves an SSP `source` URI (relative reference, `file:/…`, `file:///…`, percent-encoded) to a
+/// path. Other schemes are refused.
+pub fn resolve_uri(uri: &str, base_dir: &Path) -> Result<PathBuf, String> {
+    let decoded = percent_decode(uri)?;
+    if let Some(rest) = decoded.strip_prefix("file:") {
+        // file:///abs, file:/abs, file://localhost/abs
+        let path = rest
+            .strip_prefix("//localhost")
+            .or_else(|| rest.strip_prefix("//"))
+            .unwrap_or(rest);
+        if !path.starts_with('/') {
+            return Err("a file: URI must hold an absolute path".into());
+        }
+        return Ok(PathBuf::from(path));
+    }
+    if let Some(colon) = decoded.find(':')
+        && decoded[..colon]
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c))
+        && colon > 1
+    {
+        return Err(format!(
+            "URI scheme '{}' is not supported",
+            &decoded[..colon]
+        ));
+    }
+    Ok(base_dir.join(decoded))
+}
+
+fn percent_decode(text: &str) -> Result<String, String> {
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = text.get(i + 1..i + 3).ok_or("truncated percent escape")?;
+            out.push(
+                u8::from_str_radix(hex, 16).map_err(|_| format!("bad percent escape %{hex}"))?,
+            );
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).map_err(|_| "percent escapes do not decode to UTF-8".into())
+}
