@@ -599,6 +599,60 @@ def test_unnormalised_quaternion_is_normalised_with_a_warning(tg_fmu):
     assert any(status == WARNING and "start_quat" in text for status, _, text in messages), messages
 
 
+def measured_dependencies(fmu, profile, inputs, t=0.40625, step=1.0 / 64):
+    """Which inputs change which outputs at time t (inside the segment, off its symmetric
+    midpoint where some basis derivatives vanish), by perturbing each input
+    of a running instance: {output name: set of input names}."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    unzipped = extract(fmu)
+    md = read_model_description(unzipped)
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    instance = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName="deps")
+    instance.instantiate()
+    try:
+        instance.setupExperiment(startTime=0.0)
+        instance.setInteger([refs["profile"]], [PROFILES[profile]])
+        instance.setReal([refs[n] for n in inputs], list(inputs.values()))
+        instance.enterInitializationMode()
+        instance.exitInitializationMode()
+        time = 0.0
+        while time < t:
+            instance.doStep(currentCommunicationPoint=time, communicationStepSize=step)
+            time += step
+        out_refs = [refs[n] for n in OUTPUT_NAMES]
+        baseline = np.array(instance.getReal(out_refs))
+        found = {name: set() for name in OUTPUT_NAMES}
+        for name, value in inputs.items():
+            instance.setReal([refs[name]], [value + 0.01])
+            changed = np.array(instance.getReal(out_refs)) != baseline
+            instance.setReal([refs[name]], [value])
+            for out_name, c in zip(OUTPUT_NAMES, changed):
+                if c:
+                    found[out_name].add(name)
+        return found, md
+    finally:
+        instance.freeInstance()
+        shutil.rmtree(unzipped, ignore_errors=True)
+
+
+def test_model_structure_dependencies_are_exact(tg_fmu):
+    inputs = lively_segment(t0=0.25, duration=0.5)
+    quintic, md = measured_dependencies(tg_fmu, "quintic", inputs)
+    declared = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
+    initial = {u.variable.name: {d.name for d in u.dependencies} for u in md.initialUnknowns}
+    for name in OUTPUT_NAMES:
+        # The quintic uses every boundary value: it shows each declared dependency.
+        assert quintic[name] == declared[name], name
+        assert initial[name] == declared[name] | {"profile", "trapezoid_accel_fraction"}, name
+    for profile in ("septic", "cubic", "trapezoidal"):
+        found, _ = measured_dependencies(tg_fmu, profile, inputs)
+        for name in OUTPUT_NAMES:
+            assert found[name] <= declared[name], (profile, name, found[name] - declared[name])
+
+
 def test_reference_csv_matches_the_python_model():
     """The committed CSV is what the independent model computes now (not stale)."""
     stored = read_reference_csv()
