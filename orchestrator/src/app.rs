@@ -60,14 +60,13 @@ fn apply_fmu_dirs(structure: &mut SystemStructure, fmu_dirs: &[PathBuf]) {
         if c.fmu_path.exists() {
             continue;
         }
-        if let Some(file_name) = c.fmu_path.file_name() {
-            if let Some(found) = fmu_dirs
+        if let Some(file_name) = c.fmu_path.file_name()
+            && let Some(found) = fmu_dirs
                 .iter()
                 .map(|d| d.join(file_name))
                 .find(|p| p.is_file())
-            {
-                c.fmu_path = found;
-            }
+        {
+            c.fmu_path = found;
         }
     }
 }
@@ -436,7 +435,7 @@ fn settings(system: &ResolvedSystem, options: &RunOptions) -> Result<Settings> {
             "step size {step_size} must be positive"
         )));
     }
-    if !(stop_time >= start_time) {
+    if stop_time < start_time || stop_time.is_nan() {
         return Err(Error::Usage(format!(
             "stop time {stop_time} s is before the start time {start_time} s"
         )));

@@ -19,4 +19,7 @@ pub mod system;
 pub mod units;
 pub mod value;
 
+#[cfg(test)]
+mod testing;
+
 pub use error::{Error, Result, exit_code};

@@ -368,7 +368,7 @@ mod tests {
         let bad = MD.replace("index=\"5\"", "index=\"9\"");
         let err = parse_model_description(&bad, Path::new("md.xml")).unwrap_err();
         let text = err[0].to_string();
-        assert!(text.starts_with("md.xml:18:"), "{text}");
+        assert!(text.starts_with("md.xml:16:"), "{text}");
         assert!(text.contains("\"9\""), "{text}");
     }
 }

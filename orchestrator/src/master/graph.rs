@@ -32,13 +32,13 @@ pub struct AlgebraicLoop {
 
 impl AlgebraicLoop {
     pub fn describe(&self, system: &ResolvedSystem) -> String {
-        let mut components: Vec<&str> = Vec::new();
-        for p in &self.ports {
-            let name = system.components[p.component].name.as_str();
-            if !components.contains(&name) {
-                components.push(name);
-            }
-        }
+        let mut indices: Vec<usize> = self.ports.iter().map(|p| p.component).collect();
+        indices.sort();
+        indices.dedup();
+        let components: Vec<&str> = indices
+            .iter()
+            .map(|&c| system.components[c].name.as_str())
+            .collect();
         let mut chain: Vec<String> = self.ports.iter().map(|p| system.port_name(*p)).collect();
         if let Some(first) = chain.first().cloned() {
             chain.push(first);
@@ -140,11 +140,16 @@ fn find_cycle(
         if seen[prev] != usize::MAX {
             let mut cycle: Vec<usize> = path[seen[prev]..].to_vec();
             cycle.reverse();
-            // Start the report at an output for readability.
-            if let Some(k) = cycle
+            // Start the report at the first component's output, so the message is stable.
+            let first_output = cycle
                 .iter()
-                .position(|&i| matches!(nodes[i], Node::Output(_)))
-            {
+                .enumerate()
+                .filter_map(|(k, &i)| match nodes[i] {
+                    Node::Output(p) => Some((p, k)),
+                    Node::Input(_) => None,
+                })
+                .min();
+            if let Some((_, k)) = first_output {
                 cycle.rotate_left(k);
             }
             let ports = cycle

@@ -1,1 +1,329 @@
+//! Master algorithm tests with mock slaves: sorted order, Jacobi delay, loops, failures.
 
+use super::*;
+use crate::error::Error;
+use crate::results::select_signals;
+use crate::system::ResolvedSystem;
+use crate::testing::*;
+
+const H: f64 = 0.1;
+
+fn chain() -> ResolvedSystem {
+    let ssd = ssd(
+        &[
+            ("clock", "Clock.fmu", &[("y", "output")]),
+            ("g1", "Gain.fmu", &[("u", "input"), ("y", "output")]),
+            ("g2", "Gain.fmu", &[("u", "input"), ("y", "output")]),
+        ],
+        &[("clock", "y", "g1", "u"), ("g1", "y", "g2", "u")],
+    );
+    system(&ssd, &[("Clock.fmu", clock_md()), ("Gain.fmu", gain_md())])
+}
+
+fn mocks(system: &ResolvedSystem) -> Vec<Box<dyn Slave>> {
+    system
+        .components
+        .iter()
+        .map(|c| {
+            let behaviour = match system.fmus[c.fmu].model_description.model_name.as_str() {
+                "Clock" => Behaviour::Clock,
+                "Gain" => Behaviour::Gain,
+                _ => Behaviour::Integrator,
+            };
+            Box::new(Mock::new(behaviour)) as Box<dyn Slave>
+        })
+        .collect()
+}
+
+fn settings(start: f64, stop: f64) -> Settings {
+    Settings {
+        start_time: start,
+        stop_time: stop,
+        step_size: H,
+        record_every: 1,
+    }
+}
+
+fn run(
+    system: &ResolvedSystem,
+    algorithm: Algorithm,
+    slaves: &mut [Box<dyn Slave>],
+    s: Settings,
+) -> (Plan, MemoryObserver, Result<Summary, Error>) {
+    let recorded = select_signals(system, &[]).unwrap();
+    let plan = build(system, algorithm, &recorded).unwrap();
+    let mut observer = MemoryObserver::default();
+    let result = simulate(&plan, slaves, s, &mut observer, &mut |_, _| {});
+    (plan, observer, result)
+}
+
+fn column(plan: &Plan, observer: &MemoryObserver, name: &str) -> Vec<f64> {
+    let c = plan
+        .columns
+        .iter()
+        .find(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    observer.rows.iter().map(|(_, v)| v[c.slot]).collect()
+}
+
+#[test]
+fn sorted_feedthrough_chain_sees_this_steps_values() {
+    let mut system = chain();
+    // g1.k = 2, g2.k = 3 via bindings
+    let g1 = system.component_index("g1").unwrap();
+    let g2 = system.component_index("g2").unwrap();
+    for (c, k) in [(g1, 2.0), (g2, 3.0)] {
+        let (vi, _) = system.model_description(c).variable("k").unwrap();
+        system.bindings.push(crate::system::ResolvedBinding {
+            port: crate::system::Port {
+                component: c,
+                variable: vi,
+            },
+            value: crate::value::Value::Real(k),
+            location: crate::error::Location::file(std::path::Path::new("test.ssd")),
+        });
+    }
+    let mut slaves = mocks(&system);
+    let (plan, obs, result) = run(&system, Algorithm::Sorted, &mut slaves, settings(1.0, 2.0));
+    let summary = result.unwrap();
+    assert_eq!(summary.steps, 10);
+    assert_eq!(obs.rows.len(), 11);
+    let y2 = column(&plan, &obs, "g2.y");
+    for (n, ((t, _), y)) in obs.rows.iter().zip(&y2).enumerate() {
+        assert_eq!(*t, 1.0 + n as f64 * H, "communication points are t0 + n h");
+        assert!(
+            (y - 6.0 * t).abs() < 1e-12,
+            "g2.y({t}) = {y}, expected {}",
+            6.0 * t
+        );
+    }
+    assert!(obs.finished);
+}
+
+#[test]
+fn sorted_order_puts_sources_before_feedthrough_sinks() {
+    let system = chain();
+    let plan = build(
+        &system,
+        Algorithm::Sorted,
+        &select_signals(&system, &[]).unwrap(),
+    )
+    .unwrap();
+    let names: Vec<(OpKindName, &str)> = plan
+        .ops
+        .iter()
+        .map(|op| {
+            (
+                OpKindName::from(op.kind),
+                plan.component_names[op.component].as_str(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        names,
+        vec![
+            (OpKindName::Get, "clock"),
+            (OpKindName::Set, "g1"),
+            (OpKindName::Get, "g1"),
+            (OpKindName::Set, "g2"),
+            (OpKindName::Get, "g2"),
+        ]
+    );
+}
+
+#[derive(Debug, PartialEq)]
+enum OpKindName {
+    Get,
+    Set,
+}
+impl From<plan::OpKind> for OpKindName {
+    fn from(k: plan::OpKind) -> Self {
+        match k {
+            plan::OpKind::Get => OpKindName::Get,
+            plan::OpKind::Set => OpKindName::Set,
+        }
+    }
+}
+
+#[test]
+fn jacobi_delays_every_connection_by_one_step() {
+    let system = chain();
+    let mut slaves = mocks(&system);
+    let (plan, obs, result) = run(&system, Algorithm::Jacobi, &mut slaves, settings(1.0, 2.0));
+    result.unwrap();
+    let t: Vec<f64> = obs.rows.iter().map(|(t, _)| *t).collect();
+    let y1 = column(&plan, &obs, "g1.y");
+    let y2 = column(&plan, &obs, "g2.y");
+    // Initialization runs one pass per component, so t0 values are consistent.
+    assert_eq!(y1[0], t[0]);
+    assert_eq!(y2[0], t[0]);
+    for n in 1..t.len() {
+        assert!(
+            (y1[n] - t[n - 1]).abs() < 1e-12,
+            "g1.y(t{n}) = clock(t{})",
+            n - 1
+        );
+        let two_back = t[n.saturating_sub(2)];
+        assert!(
+            (y2[n] - two_back).abs() < 1e-12,
+            "g2.y(t{n}) = {} expected {two_back}",
+            y2[n]
+        );
+    }
+}
+
+#[test]
+fn algebraic_loop_names_components_and_variables() {
+    let ssd = ssd(
+        &[
+            ("a", "Gain.fmu", &[("u", "input"), ("y", "output")]),
+            ("b", "Gain.fmu", &[("u", "input"), ("y", "output")]),
+        ],
+        &[("a", "y", "b", "u"), ("b", "y", "a", "u")],
+    );
+    let system = system(&ssd, &[("Gain.fmu", gain_md())]);
+    let err = build(&system, Algorithm::Sorted, &[]).unwrap_err();
+    let text = err.describe(&system);
+    assert!(
+        text.contains("algebraic loop between components a, b"),
+        "{text}"
+    );
+    for port in ["a.y", "b.u", "b.y", "a.u"] {
+        assert!(text.contains(port), "{port} missing in: {text}");
+    }
+    // Jacobi has no algebraic loops: every connection is delayed.
+    assert!(build(&system, Algorithm::Jacobi, &[]).is_ok());
+}
+
+#[test]
+fn a_component_without_feedthrough_breaks_the_loop() {
+    let ssd = ssd(
+        &[
+            (
+                "plant",
+                "Integrator.fmu",
+                &[("u", "input"), ("y", "output")],
+            ),
+            ("ctrl", "Gain.fmu", &[("u", "input"), ("y", "output")]),
+        ],
+        &[("plant", "y", "ctrl", "u"), ("ctrl", "y", "plant", "u")],
+    );
+    let ssd = ssd.replace(
+        "</ssd:Connectors>\n</ssd:Component>\n<ssd:Component name=\"ctrl\"",
+        "</ssd:Connectors>\n<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version=\"1.0\" name=\"p\"><ssv:Parameters><ssv:Parameter name=\"x0\"><ssv:Real value=\"1\"/></ssv:Parameter></ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>\n</ssd:Component>\n<ssd:Component name=\"ctrl\"",
+    );
+    let system = system(
+        &ssd,
+        &[("Integrator.fmu", integrator_md()), ("Gain.fmu", gain_md())],
+    );
+    assert_eq!(system.bindings.len(), 1, "x0 binding read");
+    let mut slaves = mocks(&system);
+    // ctrl gain -1 by setting its k before the run via a binding on the mock itself
+    let ctrl = system.component_index("ctrl").unwrap();
+    slaves[ctrl].set_real(&[2], &[-1.0]).unwrap();
+    let (plan, obs, result) = run(&system, Algorithm::Sorted, &mut slaves, settings(0.0, 1.0));
+    result.unwrap();
+    let x = column(&plan, &obs, "plant.y");
+    let u = column(&plan, &obs, "ctrl.y");
+    assert_eq!(x[0], 1.0);
+    for n in 0..x.len() - 1 {
+        assert!(
+            (x[n + 1] - x[n] * (1.0 - H)).abs() < 1e-12,
+            "explicit Euler of x' = -x"
+        );
+        assert!(
+            (u[n] + x[n]).abs() < 1e-12,
+            "controller sees this step's plant output"
+        );
+    }
+}
+
+#[test]
+fn failure_names_component_time_and_function_and_keeps_rows() {
+    let system = chain();
+    let mut slaves = mocks(&system);
+    let g2 = system.component_index("g2").unwrap();
+    let mut failing = Mock::new(Behaviour::Gain);
+    failing.fail_at = Some(0.5);
+    slaves[g2] = Box::new(failing);
+    let (_, obs, result) = run(&system, Algorithm::Sorted, &mut slaves, settings(0.0, 1.0));
+    let err = result.unwrap_err();
+    assert_eq!(err.exit_code(), crate::exit_code::SIMULATION);
+    let text = err.to_string();
+    assert!(
+        text.contains("component 'g2'")
+            && text.contains("fmi2DoStep returned fmi2Error")
+            && text.contains("t = 0.5"),
+        "{text}"
+    );
+    assert!(text.contains("mock failure"), "{text}");
+    assert!(obs.finished, "observer flushed after the failure");
+    assert_eq!(obs.rows.len(), 6, "rows at t = 0 .. 0.5 kept");
+}
+
+#[test]
+fn output_interval_and_step_count() {
+    let s = Settings {
+        start_time: 0.0,
+        stop_time: 0.3,
+        step_size: 0.1,
+        record_every: 2,
+    };
+    assert_eq!(
+        s.step_count(),
+        3,
+        "0.3/0.1 = 2.9999999999999996 counts as 3"
+    );
+    assert_eq!(s.time(3), 0.30000000000000004_f64.min(0.0 + 3.0 * 0.1));
+    let system = chain();
+    let mut slaves = mocks(&system);
+    let recorded = select_signals(&system, &[]).unwrap();
+    let plan = build(&system, Algorithm::Sorted, &recorded).unwrap();
+    let mut observer = MemoryObserver::default();
+    let s = Settings {
+        start_time: 0.0,
+        stop_time: 1.0,
+        step_size: 0.1,
+        record_every: 5,
+    };
+    simulate(&plan, &mut slaves, s, &mut observer, &mut |_, _| {}).unwrap();
+    let times: Vec<f64> = observer.rows.iter().map(|(t, _)| *t).collect();
+    assert_eq!(times, vec![0.0, 0.5, 1.0]);
+}
+
+#[test]
+fn linear_transformation_and_unit_conversion_apply_to_connections() {
+    let ssd = ssd(
+        &[("clock", "Clock.fmu", &[("y", "output")]), ("g", "Gain.fmu", &[("u", "input"), ("y", "output")])],
+        &[("clock", "y", "g", "u")],
+    )
+    .replace("<ssd:Connector name=\"y\" kind=\"output\"><ssc:Real/>", "<ssd:Connector name=\"y\" kind=\"output\"><ssc:Real unit=\"mm\"/>")
+    .replace(
+        "endConnector=\"u\"/>",
+        "endConnector=\"u\"><ssc:LinearTransformation factor=\"2\" offset=\"1\"/></ssd:Connection>",
+    )
+    .replace(
+        "<ssd:System name",
+        "<ssd:Units><ssc:Unit name=\"mm\"><ssc:BaseUnit m=\"1\" factor=\"0.001\"/></ssc:Unit><ssc:Unit name=\"m\"><ssc:BaseUnit m=\"1\"/></ssc:Unit></ssd:Units>\n<ssd:System name",
+    );
+    // Units must follow System in the XSD order; the reader does not care about order.
+    let mut gain = gain_md();
+    gain = gain.replace(
+        "name=\"u\" valueReference=\"0\" causality=\"input\"><Real",
+        "name=\"u\" valueReference=\"0\" causality=\"input\"><Real unit=\"m\"",
+    );
+    let system = system(&ssd, &[("Clock.fmu", clock_md()), ("Gain.fmu", gain)]);
+    let c = &system.connections[0];
+    assert!(
+        (c.map.factor - 0.002).abs() < 1e-15 && c.map.offset == 1.0,
+        "{:?}",
+        c.map
+    );
+    let mut slaves = mocks(&system);
+    let (plan, obs, result) = run(&system, Algorithm::Sorted, &mut slaves, settings(0.0, 1.0));
+    result.unwrap();
+    let y = column(&plan, &obs, "g.y");
+    for ((t, _), y) in obs.rows.iter().zip(&y) {
+        assert!((y - (0.002 * t + 1.0)).abs() < 1e-12);
+    }
+}

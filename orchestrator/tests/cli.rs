@@ -1,0 +1,557 @@
+//! End-to-end tests of the `orchestrator` binary against small FMUs compiled from C
+//! (tests/fixtures/block.c) inside each test's temporary folder. Skipped without gcc.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_orchestrator");
+
+fn have_gcc() -> bool {
+    Command::new("gcc")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+macro_rules! require_gcc {
+    () => {
+        if !have_gcc() {
+            eprintln!("skipped: gcc not found");
+            return;
+        }
+    };
+}
+
+fn model_description(id: &str, gain: bool) -> String {
+    let y_deps = if gain { "1" } else { "" };
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{{{id}}}" variableNamingConvention="structured">
+  <CoSimulation modelIdentifier="{id}" canHandleVariableCommunicationStepSize="true"/>
+  <UnitDefinitions><Unit name="m"><BaseUnit m="1"/></Unit><Unit name="mm"><BaseUnit m="1" factor="0.001"/></Unit></UnitDefinitions>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" causality="input"><Real start="0" unit="m"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="output"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="{p}" valueReference="2" causality="parameter" variability="fixed"><Real start="1"/></ScalarVariable>
+    <ScalarVariable name="steps" valueReference="3" causality="output" variability="discrete"><Integer/></ScalarVariable>
+    <ScalarVariable name="positive" valueReference="4" causality="output" variability="discrete"><Boolean/></ScalarVariable>
+    <ScalarVariable name="fail_time" valueReference="5" causality="parameter" variability="fixed"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="label" valueReference="6" causality="parameter" variability="fixed"><String start=""/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2" dependencies="{y_deps}"/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies="{y_deps}"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="2"/><Unknown index="4"/><Unknown index="5"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
+"#,
+        p = if gain { "k" } else { "x0" }
+    )
+}
+
+/// Compiles block.c as `id` and packs `<dir>/<id>.fmu`; extra zip entries can be added.
+fn build_fmu(
+    dir: &Path,
+    id: &str,
+    gain: bool,
+    omit_cancel: bool,
+    extra: &[(&str, &[u8])],
+) -> PathBuf {
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/block.c");
+    let so = dir.join(format!("{id}.so"));
+    let mut cmd = Command::new("gcc");
+    cmd.args(["-shared", "-fPIC", "-O1", "-o"])
+        .arg(&so)
+        .arg(&source);
+    cmd.arg(if gain {
+        "-DMODEL_GAIN"
+    } else {
+        "-DMODEL_INTEGRATOR"
+    });
+    if omit_cancel {
+        cmd.arg("-DOMIT_CANCEL_STEP");
+    }
+    let out = cmd.output().expect("gcc runs");
+    assert!(
+        out.status.success(),
+        "gcc failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let fmu = dir.join(format!("{id}.fmu"));
+    let mut zip = zip::ZipWriter::new(fs::File::create(&fmu).unwrap());
+    let options = zip::write::SimpleFileOptions::default();
+    zip.start_file("modelDescription.xml", options).unwrap();
+    zip.write_all(model_description(id, gain).as_bytes())
+        .unwrap();
+    zip.start_file(format!("binaries/linux64/{id}.so"), options)
+        .unwrap();
+    zip.write_all(&fs::read(&so).unwrap()).unwrap();
+    for (name, data) in extra {
+        zip.start_file(*name, options).unwrap();
+        zip.write_all(data).unwrap();
+    }
+    zip.finish().unwrap();
+    fmu
+}
+
+const HEAD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="feedback">
+"#;
+
+fn component(name: &str, source: &str, bindings: &str) -> String {
+    format!(
+        r#"      <ssd:Component name="{name}" source="{source}">
+        <ssd:Connectors>
+          <ssd:Connector name="u" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="steps" kind="output"><ssc:Integer/></ssd:Connector>
+        </ssd:Connectors>
+{bindings}      </ssd:Component>
+"#
+    )
+}
+
+fn inline_binding(params: &[(&str, f64)]) -> String {
+    let mut p = String::new();
+    for (name, v) in params {
+        p.push_str(&format!(
+            "<ssv:Parameter name=\"{name}\"><ssv:Real value=\"{v}\"/></ssv:Parameter>"
+        ));
+    }
+    format!(
+        "        <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version=\"1.0\" name=\"p\"><ssv:Parameters>{p}</ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>\n"
+    )
+}
+
+/// plant (integrator, x0 from an .ssv file) -> ctrl (gain k = -2) -> plant: x' = -2 x.
+fn feedback_ssd(plant_source: &str, ctrl_source: &str, plant_extra: &[(&str, f64)]) -> String {
+    let mut plant_binding = String::from(
+        "        <ssd:ParameterBindings><ssd:ParameterBinding source=\"plant.ssv\"/></ssd:ParameterBindings>\n",
+    );
+    if !plant_extra.is_empty() {
+        plant_binding = inline_binding(plant_extra).replace(
+            "<ssd:ParameterBinding>",
+            "<ssd:ParameterBinding source=\"plant.ssv\"/><ssd:ParameterBinding>",
+        );
+    }
+    format!(
+        r#"{HEAD}  <ssd:System name="loop">
+    <ssd:Elements>
+{}{}    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="plant" startConnector="y" endElement="ctrl" endConnector="u"/>
+      <ssd:Connection startElement="ctrl" startConnector="y" endElement="plant" endConnector="u"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="1">
+    <ssd:Annotations>
+      <ssc:Annotation type="dual-arm-xray.orchestrator"><o:Orchestrator xmlns:o="urn:dual-arm-xray:orchestrator" stepSize="0.01"/></ssc:Annotation>
+    </ssd:Annotations>
+  </ssd:DefaultExperiment>
+</ssd:SystemStructureDescription>
+"#,
+        component("plant", plant_source, &plant_binding),
+        component("ctrl", ctrl_source, &inline_binding(&[("k", -2.0)])),
+    )
+}
+
+const PLANT_SSV: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="plant">
+  <ssv:Parameters><ssv:Parameter name="x0"><ssv:Real value="1.5"/></ssv:Parameter></ssv:Parameters>
+</ssv:ParameterSet>
+"#;
+
+/// A folder with the feedback system and its two FMUs under resources/.
+fn feedback_folder(dir: &Path, plant_extra: &[(&str, f64)]) -> PathBuf {
+    let sys = dir.join("system");
+    fs::create_dir_all(sys.join("resources")).unwrap();
+    build_fmu(&sys.join("resources"), "Integrator", false, false, &[]);
+    build_fmu(&sys.join("resources"), "Gain", true, false, &[]);
+    fs::write(sys.join("plant.ssv"), PLANT_SSV).unwrap();
+    fs::write(
+        sys.join("SystemStructure.ssd"),
+        feedback_ssd(
+            "resources/Integrator.fmu",
+            "resources/Gain.fmu",
+            plant_extra,
+        ),
+    )
+    .unwrap();
+    sys
+}
+
+fn orchestrator(args: &[&str]) -> Output {
+    Command::new(BIN).args(args).output().expect("binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn runs_a_feedback_loop_in_sorted_order() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let out = dir.path().join("out");
+    let o = orchestrator(&[
+        "run",
+        sys.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--plot",
+        "state=plant.y,ctrl.y",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("real-time factor") && stdout.contains("100 steps of 0.01 s"),
+        "{stdout}"
+    );
+    let (header, rows) = read_csv(&out.join("results.csv"));
+    assert_eq!(header[0], "time");
+    let x = header.iter().position(|h| h == "plant.y").unwrap();
+    let u = header.iter().position(|h| h == "ctrl.y").unwrap();
+    let steps = header.iter().position(|h| h == "plant.steps").unwrap();
+    assert_eq!(rows.len(), 101);
+    assert_eq!(rows[0][x], 1.5, "x0 from plant.ssv");
+    for n in 0..rows.len() - 1 {
+        assert!((rows[n][0] - n as f64 * 0.01).abs() < 1e-15);
+        // this step's plant output reaches the controller at the same communication point
+        assert!((rows[n][u] + 2.0 * rows[n][x]).abs() < 1e-12);
+        assert!((rows[n + 1][x] - rows[n][x] * (1.0 - 0.02)).abs() < 1e-12);
+        assert_eq!(rows[n][steps], n as f64);
+    }
+    for ext in ["png", "svg"] {
+        let plot = out.join(format!("state.{ext}"));
+        assert!(
+            fs::metadata(&plot).unwrap().len() > 5000,
+            "{} written",
+            plot.display()
+        );
+    }
+    let svg = fs::read_to_string(out.join("state.svg")).unwrap();
+    assert!(
+        svg.contains("time (s)") && svg.contains("value (m)"),
+        "axes carry units"
+    );
+}
+
+#[test]
+fn jacobi_delays_the_loop_by_a_step() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let out = dir.path().join("out");
+    let o = orchestrator(&[
+        "run",
+        sys.to_str().unwrap(),
+        "--algorithm",
+        "jacobi",
+        "--out",
+        out.to_str().unwrap(),
+        "--signals",
+        "*.y",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = read_csv(&out.join("results.csv"));
+    assert_eq!(header, vec!["time", "plant.y", "ctrl.y"]);
+    for n in 1..rows.len() {
+        // ctrl.y(t_n) = -2 x(t_{n-1}): the controller saw last step's plant output
+        assert!((rows[n][2] + 2.0 * rows[n - 1][1]).abs() < 1e-12, "row {n}");
+    }
+}
+
+#[test]
+fn runs_an_ssp_archive_with_output_interval_and_a_system_level_binding() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let ssd = fs::read_to_string(sys.join("SystemStructure.ssd")).unwrap().replace(
+        "  <ssd:System name=\"loop\">\n",
+        "  <ssd:System name=\"loop\">\n    <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version=\"1.0\" name=\"s\"><ssv:Parameters><ssv:Parameter name=\"plant.x0\"><ssv:Real value=\"4\"/></ssv:Parameter></ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>\n",
+    );
+    let ssp = dir.path().join("loop.ssp");
+    let mut zip = zip::ZipWriter::new(fs::File::create(&ssp).unwrap());
+    let options = zip::write::SimpleFileOptions::default();
+    for (name, data) in [
+        ("SystemStructure.ssd", ssd.into_bytes()),
+        ("plant.ssv", PLANT_SSV.as_bytes().to_vec()),
+        (
+            "resources/Integrator.fmu",
+            fs::read(sys.join("resources/Integrator.fmu")).unwrap(),
+        ),
+        (
+            "resources/Gain.fmu",
+            fs::read(sys.join("resources/Gain.fmu")).unwrap(),
+        ),
+    ] {
+        zip.start_file(name, options).unwrap();
+        zip.write_all(&data).unwrap();
+    }
+    zip.finish().unwrap();
+    let out = dir.path().join("out");
+    let o = orchestrator(&[
+        "run",
+        ssp.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--output-interval",
+        "0.1",
+        "--stop",
+        "0.5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = read_csv(&out.join("results.csv"));
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(times.len(), 6, "{times:?}");
+    let x = header.iter().position(|h| h == "plant.y").unwrap();
+    assert_eq!(
+        rows[0][x], 4.0,
+        "system-level binding applied after the component's .ssv"
+    );
+}
+
+fn expect_input_error(args: &[&str], needles: &[&str]) {
+    let o = orchestrator(args);
+    let err = stderr(&o);
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "exit code 3 (input error); stderr: {err}"
+    );
+    for n in needles {
+        assert!(err.contains(n), "'{n}' not in: {err}");
+    }
+}
+
+#[test]
+fn malformed_xml_reports_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let ssd = dir.path().join("SystemStructure.ssd");
+    fs::write(
+        &ssd,
+        format!("{HEAD}  <ssd:System name=\"x\">\n    <ssd:Elements>\n  </ssd:System>\n"),
+    )
+    .unwrap();
+    for cmd in ["check", "run", "info"] {
+        expect_input_error(
+            &[cmd, dir.path().to_str().unwrap()],
+            &["SystemStructure.ssd:7:", "malformed XML"],
+        );
+    }
+}
+
+#[test]
+fn check_reports_every_problem_with_its_place() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let good = orchestrator(&["check", sys.to_str().unwrap()]);
+    assert!(good.status.success(), "{}", stderr(&good));
+    assert!(String::from_utf8_lossy(&good.stdout).contains("ok: 2 components"));
+
+    let ssd = fs::read_to_string(sys.join("SystemStructure.ssd")).unwrap();
+    let bad = ssd
+        .replace(
+            "startElement=\"ctrl\" startConnector=\"y\" endElement=\"plant\"",
+            "startElement=\"ctrl\" startConnector=\"steps\" endElement=\"plant\"",
+        )
+        .replace("</ssd:Connections>", "      <ssd:Connection startElement=\"ghost\" startConnector=\"y\" endElement=\"ctrl\" endConnector=\"u\"/>\n      <ssd:Connection startElement=\"plant\" startConnector=\"nope\" endElement=\"ctrl\" endConnector=\"u\"/>\n    </ssd:Connections>")
+        .replace("resources/Gain.fmu", "resources/Missing.fmu");
+    fs::write(sys.join("SystemStructure.ssd"), bad).unwrap();
+    expect_input_error(
+        &["check", sys.to_str().unwrap()],
+        &[
+            "component ctrl:",
+            "Missing.fmu: FMU file not found",
+            "unknown component 'ghost'",
+            "component 'plant' has no connector 'nope'",
+        ],
+    );
+    // With the FMU back, the type mismatch (Integer output into a Real input) shows.
+    let bad = fs::read_to_string(sys.join("SystemStructure.ssd"))
+        .unwrap()
+        .replace("resources/Missing.fmu", "resources/Gain.fmu");
+    fs::write(sys.join("SystemStructure.ssd"), bad).unwrap();
+    expect_input_error(
+        &["check", sys.to_str().unwrap()],
+        &[
+            "SystemStructure.ssd:",
+            "connection ctrl.steps -> plant.u: type mismatch: steps is Integer but u is Real",
+        ],
+    );
+    expect_input_error(
+        &[
+            "run",
+            sys.to_str().unwrap(),
+            "--out",
+            dir.path().join("o").to_str().unwrap(),
+        ],
+        &["type mismatch"],
+    );
+}
+
+#[test]
+fn algebraic_loop_is_an_input_error() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let ssd = fs::read_to_string(sys.join("SystemStructure.ssd"))
+        .unwrap()
+        .replace("resources/Integrator.fmu", "resources/Gain.fmu")
+        .replace("source=\"plant.ssv\"", "source=\"gain.ssv\"");
+    fs::write(sys.join("gain.ssv"), PLANT_SSV.replace("x0", "k")).unwrap();
+    fs::write(sys.join("SystemStructure.ssd"), ssd).unwrap();
+    expect_input_error(
+        &["check", sys.to_str().unwrap()],
+        &[
+            "algebraic loop between components plant, ctrl",
+            "plant.y -> ctrl.u -> ctrl.y -> plant.u -> plant.y",
+        ],
+    );
+    expect_input_error(
+        &[
+            "run",
+            sys.to_str().unwrap(),
+            "--out",
+            dir.path().join("o").to_str().unwrap(),
+        ],
+        &["algebraic loop"],
+    );
+    // Jacobi delays every connection, so the same system runs.
+    let o = orchestrator(&[
+        "run",
+        sys.to_str().unwrap(),
+        "--algorithm",
+        "jacobi",
+        "--out",
+        dir.path().join("o").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn zip_with_parent_entries_is_refused() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    build_fmu(
+        &sys.join("resources"),
+        "Gain",
+        true,
+        false,
+        &[("../../escaped.txt", b"gotcha")],
+    );
+    expect_input_error(
+        &[
+            "run",
+            sys.to_str().unwrap(),
+            "--out",
+            dir.path().join("o").to_str().unwrap(),
+        ],
+        &["Gain.fmu", "outside the extraction folder"],
+    );
+    assert!(!dir.path().join("escaped.txt").exists() && !sys.join("escaped.txt").exists());
+}
+
+#[test]
+fn missing_symbol_is_named() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    build_fmu(&sys.join("resources"), "Gain", true, true, &[]);
+    expect_input_error(
+        &[
+            "run",
+            sys.to_str().unwrap(),
+            "--out",
+            dir.path().join("o").to_str().unwrap(),
+        ],
+        &[
+            "component ctrl",
+            "does not export the FMI 2.0 function fmi2CancelStep",
+        ],
+    );
+}
+
+#[test]
+fn fmu_failure_stops_with_exit_4_and_keeps_rows() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[("fail_time", 0.5)]);
+    let out = dir.path().join("out");
+    let o = orchestrator(&["run", sys.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(4), "{err}");
+    assert!(
+        err.contains(
+            "simulation failed at t = 0.5 s in component 'plant': fmi2DoStep returned fmi2Error"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("[plant] fmi2Error logStatusError: test block fails"),
+        "logger forwarded: {err}"
+    );
+    let (_, rows) = read_csv(&out.join("results.csv"));
+    assert_eq!(rows.len(), 51, "rows 0 .. 0.5 s kept");
+}
+
+#[test]
+fn info_shows_the_evaluation_order() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let o = orchestrator(&["info", sys.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("plant : Integrator") && text.contains("direct feedthrough: no"),
+        "{text}"
+    );
+    assert!(
+        text.contains("ctrl : Gain") && text.contains("direct feedthrough: yes"),
+        "{text}"
+    );
+    let order: Vec<&str> = text
+        .lines()
+        .filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit()))
+        .collect();
+    assert!(order[0].contains("get plant: y"), "{order:?}");
+    assert!(order[1].contains("set ctrl: u"), "{order:?}");
+    assert!(order[2].contains("get ctrl: y"), "{order:?}");
+    assert!(order[3].contains("set plant: u"), "{order:?}");
+}
+
+#[test]
+fn usage_errors_exit_with_2() {
+    let o = orchestrator(&["run", "x", "--algorithm", "magic"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = orchestrator(&["frobnicate"]);
+    assert_eq!(o.status.code(), Some(2));
+}
