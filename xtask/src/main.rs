@@ -1,1 +1,197 @@
-fn main() {}
+//! `cargo xtask …`: project automation.
+//!
+//! - `cargo xtask fmus [--only <ModelIdentifier>]... [--out <dir>]`: builds every block that
+//!   has a `modelDescriptions/<Id>.xml` in release and packs `<target-dir>/fmus/<Id>.fmu`.
+//! - `cargo xtask test-fmu --out <dir>`: builds and packs the export layer's test block
+//!   (`fmus/fmi2/tests/test-block`) into `<dir>` (for the conformance tests; never shipped).
+
+mod build;
+mod docs;
+mod pack;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context as _, Result, bail};
+
+/// The shipped blocks: (modelIdentifier, crate directory, needs the robot descriptions).
+const BLOCKS: &[(&str, &str, bool)] = &[
+    ("TrajectoryGenerator", "fmus/trajectory-generator", false),
+    ("InverseKinematics", "fmus/inverse-kinematics", true),
+    ("JointController", "fmus/joint-controller", true),
+    ("RobotPlant", "fmus/robot-plant", true),
+    ("MainController", "fmus/main-controller", true),
+];
+
+const TEST_BLOCK_ID: &str = "Fmi2TestBlock";
+const TEST_BLOCK_DIR: &str = "fmus/fmi2/tests/test-block";
+
+fn main() -> ExitCode {
+    match run(std::env::args().skip(1).collect()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn usage() -> &'static str {
+    "usage: cargo xtask fmus [--only <ModelIdentifier>]... [--out <dir>]\n       cargo xtask test-fmu --out <dir>"
+}
+
+fn repo_root() -> PathBuf {
+    // xtask lives one level below the workspace root.
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+struct Options {
+    only: Vec<String>,
+    out: Option<PathBuf>,
+}
+
+fn parse_options(args: &[String]) -> Result<Options> {
+    let mut options = Options {
+        only: Vec::new(),
+        out: None,
+    };
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--only" => options
+                .only
+                .push(it.next().context("--only needs a modelIdentifier")?.clone()),
+            "--out" => {
+                options.out = Some(PathBuf::from(it.next().context("--out needs a directory")?))
+            }
+            other => bail!("unknown argument '{other}'\n{}", usage()),
+        }
+    }
+    Ok(options)
+}
+
+fn run(args: Vec<String>) -> Result<()> {
+    let Some((command, rest)) = args.split_first() else {
+        bail!("no command\n{}", usage());
+    };
+    let root = repo_root();
+    match command.as_str() {
+        "fmus" => {
+            let options = parse_options(rest)?;
+            fmus(&root, &options)
+        }
+        "test-fmu" => {
+            let options = parse_options(rest)?;
+            if !options.only.is_empty() {
+                bail!("test-fmu takes no --only");
+            }
+            let out = options.out.context("test-fmu needs --out <dir>")?;
+            test_fmu(&root, &out)
+        }
+        "help" | "--help" | "-h" => {
+            println!("{}", usage());
+            Ok(())
+        }
+        other => bail!("unknown command '{other}'\n{}", usage()),
+    }
+}
+
+fn fmus(root: &Path, options: &Options) -> Result<()> {
+    for id in &options.only {
+        if !BLOCKS.iter().any(|(known, _, _)| known == id) {
+            let known: Vec<_> = BLOCKS.iter().map(|b| b.0).collect();
+            bail!("unknown FMU '{id}' (known: {})", known.join(", "));
+        }
+    }
+    let target_dir = build::target_dir(root)?;
+    let out_dir = options
+        .out
+        .clone()
+        .unwrap_or_else(|| target_dir.join("fmus"));
+    let mut packed = 0;
+    let mut failures = Vec::new();
+    for &(id, crate_dir, needs_robots) in BLOCKS {
+        if !options.only.is_empty() && !options.only.iter().any(|o| o == id) {
+            continue;
+        }
+        let xml = root.join("modelDescriptions").join(format!("{id}.xml"));
+        if !xml.is_file() {
+            if options.only.is_empty() {
+                eprintln!(
+                    "xtask: note: skipping {id}: {} does not exist yet",
+                    xml.display()
+                );
+                continue;
+            }
+            bail!("{id}: {} does not exist", xml.display());
+        }
+        match build_and_pack(
+            root,
+            id,
+            crate_dir,
+            needs_robots,
+            &xml,
+            &target_dir,
+            &out_dir,
+        ) {
+            Ok(fmu) => {
+                eprintln!("xtask: wrote {}", fmu.display());
+                packed += 1;
+            }
+            // Keep going so one broken block does not hide the state of the others.
+            Err(e) => failures.push(format!("{id}: {e:#}")),
+        }
+    }
+    if !failures.is_empty() {
+        bail!(
+            "{} FMU(s) failed ({packed} packed):\n  {}",
+            failures.len(),
+            failures.join("\n  ")
+        );
+    }
+    if packed == 0 {
+        eprintln!("xtask: note: no FMU packed (no modelDescriptions for the selected blocks)");
+    }
+    Ok(())
+}
+
+fn build_and_pack(
+    root: &Path,
+    id: &str,
+    crate_dir: &str,
+    needs_robots: bool,
+    xml: &Path,
+    target_dir: &Path,
+    out_dir: &Path,
+) -> Result<PathBuf> {
+    let crate_dir = root.join(crate_dir);
+    let package = build::package_name(&crate_dir)?;
+    eprintln!("xtask: building {id} (package {package}, release)");
+    let library = build::build_cdylib(&crate_dir.join("Cargo.toml"), &package, target_dir)?;
+    let mut resources = Vec::new();
+    if needs_robots {
+        resources.push((root.join("robots"), PathBuf::from("robots")));
+    }
+    let fmu = out_dir.join(format!("{id}.fmu"));
+    pack::pack_fmu(xml, &library, &resources, &fmu)?;
+    Ok(fmu)
+}
+
+fn test_fmu(root: &Path, out: &Path) -> Result<()> {
+    let crate_dir = root.join(TEST_BLOCK_DIR);
+    let xml = crate_dir
+        .join("modelDescriptions")
+        .join(format!("{TEST_BLOCK_ID}.xml"));
+    // The test block is its own workspace: give it its own target subdirectory.
+    let target_dir = build::target_dir(root)?.join("fmi2-test-block");
+    let package = build::package_name(&crate_dir)?;
+    let library = build::build_cdylib(&crate_dir.join("Cargo.toml"), &package, &target_dir)?;
+    let resources = vec![(crate_dir.join("resources"), PathBuf::new())];
+    let fmu = out.join(format!("{TEST_BLOCK_ID}.fmu"));
+    pack::pack_fmu(&xml, &library, &resources, &fmu)?;
+    eprintln!("xtask: wrote {}", fmu.display());
+    Ok(())
+}

@@ -135,7 +135,8 @@ fmi2_signatures! {
 /// Translates a Rust type as `stringify!` renders it (`* const fmi2Real`, `size_t`, `()`)
 /// into C (`const fmi2Real*`, `size_t`, `void`).
 pub fn rust_type_to_c(rust: &str) -> String {
-    let compact: String = rust.split_whitespace().collect::<Vec<_>>().join(" ");
+    let spaced = rust.replace("*const", "* const").replace("*mut", "* mut");
+    let compact: String = spaced.split_whitespace().collect::<Vec<_>>().join(" ");
     if compact == "()" {
         return "void".to_owned();
     }
@@ -156,6 +157,7 @@ mod tests {
     fn pointer_types_translate_to_c() {
         assert_eq!(rust_type_to_c("* const fmi2Real"), "const fmi2Real*");
         assert_eq!(rust_type_to_c("* mut fmi2String"), "fmi2String*");
+        assert_eq!(rust_type_to_c("*mut *mut fmi2Real"), "fmi2Real**");
         assert_eq!(rust_type_to_c("()"), "void");
         assert_eq!(rust_type_to_c("size_t"), "size_t");
     }
