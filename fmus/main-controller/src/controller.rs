@@ -10,11 +10,13 @@ use crate::errors::{
 use crate::follower::FollowerRelation;
 use crate::phases::{Clocks, Phase, PhasePlan, check_continuity};
 use crate::pose::Pose;
+use crate::reference_model::linear_state;
 use crate::schedule::{ClockLimits, Profile};
 use crate::segment::{SegmentCommand, Twist};
-use crate::switching::{bumped_start, reached, waypoint_twist};
+use crate::switching::{bumped_start, reached, waypoint_acceleration, waypoint_twist};
 use crate::time_scaling::{TimeScaler, TimeScalingConfig};
-use crate::track::Track;
+use crate::track::{Track, arc_from_chord};
+use nalgebra::Vector3;
 
 /// Stop codes (output `stop_code`).
 pub mod stop_code {
@@ -108,8 +110,9 @@ struct RobotRun {
     w_end: f64,
     /// Time from which the reference rests at the target (s); +∞ while it moves.
     at_rest_from_s: f64,
-    /// Reference at the moment the target was reached.
+    /// Reference at the moment the target was reached, and that moment (s).
     reference_at_hit: Pose,
+    t_hit_s: f64,
     segment: SegmentCommand,
 }
 
@@ -122,6 +125,7 @@ impl RobotRun {
             w_end: 0.0,
             at_rest_from_s: t0_s,
             reference_at_hit: pose,
+            t_hit_s: t0_s,
             segment: SegmentCommand::hold(pose, t0_s),
         }
     }
@@ -168,7 +172,14 @@ impl MainController {
         let plans: Vec<PhasePlan> = config
             .phases
             .iter()
-            .map(|p| PhasePlan::new(p, &config.relation, config.profile))
+            .map(|p| {
+                PhasePlan::new(
+                    p,
+                    &config.relation,
+                    config.profile,
+                    2.0 * config.tolerance_m,
+                )
+            })
             .collect();
         let mut phase_offset = Vec::with_capacity(plans.len());
         let mut total = 0;
@@ -246,8 +257,8 @@ impl MainController {
         }
         self.update_time_scaling(t_s);
         let t_next = t_s + h_s;
-        self.detect_hits(inputs);
-        self.advance(t_next, h_s);
+        self.detect_hits(t_s, inputs);
+        self.advance(t_next);
         self.finish_phase_if_done(t_next);
         self.publish();
     }
@@ -376,7 +387,7 @@ impl MainController {
         (l, self.plan().algorithm.follower_scale(l, f))
     }
 
-    fn detect_hits(&mut self, inputs: &Inputs) {
+    fn detect_hits(&mut self, t_s: f64, inputs: &Inputs) {
         let tol = self.config.tolerance_m;
         let plan = &self.plans[self.phase_index];
         for (run, track, input) in [
@@ -386,11 +397,12 @@ impl MainController {
             if run.target > run.reached && reached(&input.tool, &track.waypoints[run.target], tol) {
                 run.reached = run.target;
                 run.reference_at_hit = input.reference;
+                run.t_hit_s = t_s;
             }
         }
     }
 
-    fn advance(&mut self, t_next: f64, h_s: f64) {
+    fn advance(&mut self, t_next: f64) {
         let (scale_l, scale_f) = self.scales();
         let plan = &self.plans[self.phase_index];
         let last = plan.last();
@@ -405,7 +417,6 @@ impl MainController {
                         scale_l,
                         last,
                         t_next,
-                        h_s,
                         None,
                     );
                     start_segment(
@@ -415,7 +426,6 @@ impl MainController {
                         scale_l,
                         last,
                         t_next,
-                        h_s,
                         Some((w1, t)),
                     );
                 }
@@ -429,7 +439,6 @@ impl MainController {
                         scale_l,
                         last,
                         t_next,
-                        h_s,
                         None,
                     );
                 }
@@ -444,7 +453,6 @@ impl MainController {
                         scale_f,
                         barrier,
                         t_next,
-                        h_s,
                         None,
                     );
                 }
@@ -476,7 +484,7 @@ impl MainController {
             self.leader_scaler = Some(TimeScaler::new(c, t0_s));
             self.follower_scaler = Some(TimeScaler::new(c, t0_s));
         }
-        self.advance(t0_s, 0.0);
+        self.advance(t0_s);
     }
 
     fn publish(&mut self) {
@@ -505,40 +513,69 @@ fn start_segment(
     scale: f64,
     barrier: usize,
     t0_s: f64,
-    h_s: f64,
     shared: Option<(f64, f64)>,
 ) -> (f64, f64) {
     let i = run.reached;
     let w0 = run.w_end;
-    let start_twist = if w0 > 0.0 {
-        waypoint_twist(track, i, w0)
-    } else {
-        Twist::zero()
-    };
-    let start = if w0 > 0.0 {
-        bumped_start(&run.reference_at_hit, &start_twist, h_s)
-    } else {
-        track.waypoints[i]
-    };
     let end = track.waypoints[i + 1];
-    let (w1, duration) = shared.unwrap_or_else(|| {
-        // Progress left: the straight distance from the start, mapped onto the clock's parameter.
-        let d_own = (end.translation.vector - start.translation.vector).norm();
-        let d = (d_own * track.progress_segment_m(i) / track.segment_m[i].max(1e-12)).max(1e-9);
-        let w1 = clock.next_rate(i, w0, d, scale, barrier);
+    let (start, start_twist, start_a) = if w0 > 0.0 {
+        // Reference at the hit plus the travel of the running segment since (eq. 4.3: one step
+        // when the switch follows the hit at once); velocity and acceleration continue it, so
+        // the reference stays C² across the switch.
+        let (p_hit, _, _) = linear_state(&run.segment, clock.profile, run.t_hit_s);
+        let (p_now, v_now, a_now) = linear_state(&run.segment, clock.profile, t0_s);
+        let omega = waypoint_twist(track, i, w0).omega_rad_s;
+        let turn_only = Twist {
+            v_m_s: Vector3::zeros(),
+            omega_rad_s: omega,
+        };
+        let mut start = bumped_start(&run.reference_at_hit, &turn_only, t0_s - run.t_hit_s);
+        start.translation.vector += p_now - p_hit;
         (
-            w1,
-            clock
-                .profile
-                .segment_duration(d, w0, w1, clock.acceleration[i]),
+            start,
+            Twist {
+                v_m_s: v_now,
+                omega_rad_s: omega,
+            },
+            a_now,
         )
+    } else {
+        (track.waypoints[i], Twist::zero(), Vector3::zeros())
+    };
+    let (w1, duration) = shared.unwrap_or_else(|| {
+        // Progress left: the path length from the start (the chord lengthened for the turn
+        // between the boundary velocities), mapped onto the clock's parameter.
+        let chord = (end.translation.vector - start.translation.vector).norm();
+        let turn = if w0 > 0.0 {
+            start_twist.v_m_s.angle(&track.velocity_per_progress[i + 1])
+        } else {
+            0.0
+        };
+        let arc = arc_from_chord(chord, turn);
+        let d = (arc * track.progress_segment_m(i) / track.segment_m[i].max(1e-12)).max(1e-9);
+        let w1 = clock.next_rate(i, w0, d, scale, barrier);
+        let a0_along = if chord > 1e-12 {
+            start_a.dot(&(end.translation.vector - start.translation.vector)) / chord
+        } else {
+            0.0
+        };
+        let duration = clock
+            .profile
+            .segment_duration(d, w0, w1, a0_along, clock.acceleration[i]);
+        (w1, duration)
     });
     let end_twist = waypoint_twist(track, i + 1, w1);
     run.segment = SegmentCommand::moving(t0_s, duration, start, start_twist, end, end_twist);
+    run.segment.start_a = start_a;
+    if w0 > 0.0 {
+        run.segment.start_alpha = waypoint_acceleration(track, i, w0).1;
+    }
+    (run.segment.end_a, run.segment.end_alpha) = waypoint_acceleration(track, i + 1, w1);
     run.target = i + 1;
     run.w_start = w0;
     run.w_end = w1;
-    run.at_rest_from_s = if w1 > 0.0 {
+    // At the last waypoint the reference rests once the segment is over, whatever its end speed.
+    run.at_rest_from_s = if w1 > 0.0 && i + 1 < track.last() {
         f64::INFINITY
     } else {
         t0_s + duration

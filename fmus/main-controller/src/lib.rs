@@ -5,6 +5,7 @@
 //! - [`phases`], [`scenario`]: a trajectory of phases, each with its algorithm and limits
 //! - [`follower`]: follower waypoints by eq. 4.2 (§4.1.3)
 //! - [`track`], [`schedule`]: waypoint geometry and the speed schedule (§4.2.3, §4.2.4, §4.2.8, §6)
+//! - [`reference_model`]: the TG's translational polynomial, to continue it exactly at a switch
 //! - [`switching`], [`segment`]: waypoint switching with the bump rule and the segment commands (§4.2.1-4.2.2)
 //! - [`errors`]: position, orientation, projection, sender/receiver/total errors (§4.2.5)
 //! - [`deviation`]: reference deviation from the IK residual (§4.2.6)
@@ -20,6 +21,7 @@ pub mod leader_follower;
 pub mod path;
 pub mod phases;
 pub mod pose;
+pub mod reference_model;
 pub mod schedule;
 pub mod segment;
 pub mod switching;

@@ -42,7 +42,13 @@ pub struct PhasePlan {
 }
 
 impl PhasePlan {
-    pub fn new(phase: &Phase, relation: &FollowerRelation, profile: Profile) -> Self {
+    /// `margin_m`: see [`ClockLimits::new`].
+    pub fn new(
+        phase: &Phase,
+        relation: &FollowerRelation,
+        profile: Profile,
+        margin_m: f64,
+    ) -> Self {
         let leader = Track::own(phase.leader_waypoints.clone());
         let follower_waypoints = relation.follower_waypoints(&phase.leader_waypoints);
         let follower_limits = phase
@@ -53,13 +59,14 @@ impl PhasePlan {
             let clock = ClockLimits::new(
                 profile,
                 &[(&leader, phase.leader_limits), (&follower, follower_limits)],
+                margin_m,
             );
             (follower, Clocks::Shared(clock))
         } else {
             let follower = Track::own(follower_waypoints);
             let clocks = Clocks::Separate {
-                leader: ClockLimits::new(profile, &[(&leader, phase.leader_limits)]),
-                follower: ClockLimits::new(profile, &[(&follower, follower_limits)]),
+                leader: ClockLimits::new(profile, &[(&leader, phase.leader_limits)], margin_m),
+                follower: ClockLimits::new(profile, &[(&follower, follower_limits)], margin_m),
             };
             (follower, clocks)
         };

@@ -62,12 +62,32 @@ impl Profile {
         2.0 * a_m_s2 * d_m / self.peak_factor()
     }
 
-    /// Segment duration (s) for boundary speeds v0, v1 (m/s) over distance `d_m`.
-    pub fn segment_duration(self, d_m: f64, v0: f64, v1: f64, a_m_s2: f64) -> f64 {
-        if v0 + v1 > 1e-9 {
-            2.0 * d_m / (v0 + v1)
+    /// Segment duration (s) for boundary speeds v0, v1 (m/s) over distance `d_m`, starting with
+    /// acceleration `a0_m_s2` along the path (zero at waypoints; non-zero when a switch continues
+    /// a running segment). The speed then follows the Hermite blend of (v0, a0) to (v1, 0), whose
+    /// mean is (v0+v1)/2 + c·a0·T (c = 1/12 quintic, 1/10 septic): T solves d = T·mean.
+    pub fn segment_duration(
+        self,
+        d_m: f64,
+        v0: f64,
+        v1: f64,
+        a0_m_s2: f64,
+        a_max_m_s2: f64,
+    ) -> f64 {
+        let mean = 0.5 * (v0 + v1);
+        if mean <= 1e-9 {
+            return (self.rest_to_rest_factor() * d_m / a_max_m_s2).sqrt();
+        }
+        let c = a0_m_s2
+            * match self {
+                Self::Quintic => 1.0 / 12.0,
+                Self::Septic => 0.1,
+            };
+        let disc = mean * mean + 4.0 * c * d_m;
+        if disc > 0.0 {
+            2.0 * d_m / (mean + disc.sqrt())
         } else {
-            (self.rest_to_rest_factor() * d_m / a_m_s2).sqrt()
+            d_m / mean
         }
     }
 }
@@ -106,7 +126,10 @@ pub struct ClockLimits {
 impl ClockLimits {
     /// Limits for a clock driving `tracks`, each with its robot's limits. Every track has the
     /// clock's progress parameter.
-    pub fn new(profile: Profile, tracks: &[(&Track, MotionLimits)]) -> Self {
+    /// `margin_m`: progress a segment may lose at its start (the hit happens up to the tolerance
+    /// before the waypoint, the bump adds one step of travel); the stopping budget leaves it out
+    /// so the robot can always stop at the end within the bound.
+    pub fn new(profile: Profile, tracks: &[(&Track, MotionLimits)], margin_m: f64) -> Self {
         let n = tracks[0].0.waypoints.len();
         let master = tracks[0].0;
         let mut cruise = vec![f64::INFINITY; n];
@@ -135,8 +158,10 @@ impl ClockLimits {
         }
         let mut stop_budget = vec![0.0; n];
         for k in (0..n - 1).rev() {
-            stop_budget[k] = stop_budget[k + 1]
-                + profile.speed_squared_budget(acceleration[k], master.progress_segment_m(k));
+            let d = master.progress_segment_m(k);
+            let d_safe = (d - margin_m).max(0.5 * d);
+            stop_budget[k] =
+                stop_budget[k + 1] + profile.speed_squared_budget(acceleration[k], d_safe);
         }
         Self {
             profile,

@@ -11,6 +11,7 @@
 use crate::pose::{Pose, advance_by_twist};
 use crate::segment::Twist;
 use crate::track::Track;
+use nalgebra::Vector3;
 
 /// Thesis waypoint tolerance (m).
 pub const DEFAULT_TOLERANCE_M: f64 = 1e-3;
@@ -28,6 +29,17 @@ pub fn waypoint_twist(track: &Track, i: usize, w_m_s: f64) -> Twist {
     }
 }
 
+/// Acceleration the path needs at waypoint `i` at a constant progress rate `w_m_s`: zero along
+/// the path (§4.2.3: the speed does not change at a waypoint), the centripetal part across it;
+/// linear (m/s²) and angular (rad/s²), base frame.
+pub fn waypoint_acceleration(track: &Track, i: usize, w_m_s: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let w2 = w_m_s * w_m_s;
+    (
+        track.acceleration_per_progress_sq[i] * w2,
+        track.angular_acceleration_per_progress_sq[i] * w2,
+    )
+}
+
 /// Start pose of the next segment: the reference at the hit advanced by the waypoint twist over
 /// one communication step `h_s` (eq. 4.3).
 pub fn bumped_start(reference_at_hit: &Pose, twist: &Twist, h_s: f64) -> Pose {
@@ -39,7 +51,6 @@ mod tests {
     use super::*;
     use crate::path::PathShape;
     use crate::pose::pose_from_p_rpy;
-    use nalgebra::Vector3;
 
     #[test]
     fn bump_is_one_step_of_travel_along_the_path_eq_4_3() {

@@ -18,7 +18,13 @@ pub struct Track {
     /// Base-frame angular velocity per unit progress rate (rad per m), from the relative rotation
     /// between the neighbours (eq. 4.5 done on SO(3) instead of Euler-angle differences).
     pub omega_per_progress: Vec<Vector3<f64>>,
-    /// Straight distance between consecutive waypoints (m), `len() - 1` entries.
+    /// Base-frame acceleration per squared progress rate at each waypoint (m per m²): at a
+    /// constant rate `w` the path alone needs `w² · acceleration_per_progress_sq[i]` (the
+    /// centripetal part on curves). Zero at the ends.
+    pub acceleration_per_progress_sq: Vec<Vector3<f64>>,
+    /// Angular counterpart (rad per m²).
+    pub angular_acceleration_per_progress_sq: Vec<Vector3<f64>>,
+    /// Path length of each segment (m): chord lengthened for the turn of the tangents.
     pub segment_m: Vec<f64>,
     /// Path curvature at each waypoint (1/m): turn angle between the adjacent chords divided by
     /// their mean length; 0 at the ends.
@@ -28,8 +34,10 @@ pub struct Track {
 impl Track {
     /// A track whose progress parameter is its own path length.
     pub fn own(waypoints: Vec<Pose>) -> Self {
-        let progress = cumulative_length(&waypoints);
-        Self::with_progress(waypoints, progress)
+        let tangents = unit_tangents(&waypoints);
+        let segment_m = arc_lengths(&waypoints, &tangents);
+        let progress = cumulative(&segment_m);
+        Self::with_progress(waypoints, progress, tangents, segment_m)
     }
 
     /// A track driven by another track's progress parameter (same number of waypoints).
@@ -39,37 +47,56 @@ impl Track {
             master_progress_m.len(),
             "slaved track needs one progress value per waypoint"
         );
-        Self::with_progress(waypoints, master_progress_m.to_vec())
+        let tangents = unit_tangents(&waypoints);
+        let segment_m = arc_lengths(&waypoints, &tangents);
+        Self::with_progress(waypoints, master_progress_m.to_vec(), tangents, segment_m)
     }
 
-    fn with_progress(waypoints: Vec<Pose>, progress_m: Vec<f64>) -> Self {
+    fn with_progress(
+        waypoints: Vec<Pose>,
+        progress_m: Vec<f64>,
+        tangents: Vec<Vector3<f64>>,
+        segment_m: Vec<f64>,
+    ) -> Self {
         let n = waypoints.len();
-        assert!(n >= 2, "a track needs at least two waypoints");
-        let p = |i: usize| waypoints[i].translation.vector;
         let mut velocity = Vec::with_capacity(n);
         let mut omega = Vec::with_capacity(n);
         let mut curvature = Vec::with_capacity(n);
         for i in 0..n {
             let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            // Own path length and progress between the neighbours: their ratio is the speed per
+            // unit progress rate (1 on an own track).
+            let own: f64 = segment_m[a..b].iter().sum();
             let ds = progress_m[b] - progress_m[a];
-            velocity.push((p(b) - p(a)) / ds);
+            velocity.push(tangents[i] * (own / ds));
             omega.push(rotation_vector_base(&waypoints[a].rotation, &waypoints[b].rotation) / ds);
             curvature.push(if i == 0 || i == n - 1 {
                 0.0
             } else {
-                let (c0, c1) = (p(i) - p(i - 1), p(i + 1) - p(i));
-                c0.angle(&c1) / (0.5 * (c0.norm() + c1.norm()))
+                tangents[a].angle(&tangents[b]) / own
             });
         }
-        let segment_m = waypoints
-            .windows(2)
-            .map(|w| (w[1].translation.vector - w[0].translation.vector).norm())
-            .collect();
+        let mut acceleration = vec![Vector3::zeros(); n];
+        let mut angular_acceleration = vec![Vector3::zeros(); n];
+        for i in 1..n.saturating_sub(1) {
+            let ds = progress_m[i + 1] - progress_m[i - 1];
+            acceleration[i] = (velocity[i + 1] - velocity[i - 1]) / ds;
+            angular_acceleration[i] = (omega[i + 1] - omega[i - 1]) / ds;
+        }
+        // Next to the ends the neighbours' values are one-sided; use the interior estimate.
+        if n >= 4 {
+            acceleration[1] = acceleration[2];
+            acceleration[n - 2] = acceleration[n - 3];
+            angular_acceleration[1] = angular_acceleration[2];
+            angular_acceleration[n - 2] = angular_acceleration[n - 3];
+        }
         Self {
             waypoints,
             progress_m,
             velocity_per_progress: velocity,
             omega_per_progress: omega,
+            acceleration_per_progress_sq: acceleration,
+            angular_acceleration_per_progress_sq: angular_acceleration,
             segment_m,
             curvature_per_m: curvature,
         }
@@ -86,13 +113,49 @@ impl Track {
     }
 }
 
-/// Cumulative straight-line length along the waypoints (m).
-pub fn cumulative_length(waypoints: &[Pose]) -> Vec<f64> {
-    let mut s = Vec::with_capacity(waypoints.len());
-    let mut total = 0.0;
+/// Unit path tangent at each waypoint: the central difference of the neighbours (one-sided at
+/// the ends).
+fn unit_tangents(waypoints: &[Pose]) -> Vec<Vector3<f64>> {
+    let n = waypoints.len();
+    assert!(n >= 2, "a track needs at least two waypoints");
+    (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            (waypoints[b].translation.vector - waypoints[a].translation.vector).normalize()
+        })
+        .collect()
+}
+
+/// Path length of each segment (m): the chord lengthened for the turn between the tangents at
+/// its ends (exact for a circular arc).
+fn arc_lengths(waypoints: &[Pose], tangents: &[Vector3<f64>]) -> Vec<f64> {
+    waypoints
+        .windows(2)
+        .enumerate()
+        .map(|(k, w)| {
+            arc_from_chord(
+                (w[1].translation.vector - w[0].translation.vector).norm(),
+                tangents[k].angle(&tangents[k + 1]),
+            )
+        })
+        .collect()
+}
+
+/// Length of a circular arc with chord `chord_m` whose end tangents differ by `turn_rad`.
+pub fn arc_from_chord(chord_m: f64, turn_rad: f64) -> f64 {
+    if turn_rad > 1e-9 {
+        chord_m * (0.5 * turn_rad) / (0.5 * turn_rad).sin()
+    } else {
+        chord_m
+    }
+}
+
+fn cumulative(lengths: &[f64]) -> Vec<f64> {
+    let mut s = Vec::with_capacity(lengths.len() + 1);
     s.push(0.0);
-    for w in waypoints.windows(2) {
-        total += (w[1].translation.vector - w[0].translation.vector).norm();
+    let mut total = 0.0;
+    for l in lengths {
+        total += l;
         s.push(total);
     }
     s
@@ -124,11 +187,18 @@ mod tests {
         let v = t.velocity_per_progress[i];
         assert!((v.normalize() - tangent).norm() < 1e-9);
         assert!(
-            (v.norm() - (0.05f64).cos()).abs() < 1e-3,
-            "central chord over two chords: cos(half the turn)"
+            (v.norm() - 1.0).abs() < 1e-12,
+            "unit speed per unit of own path length"
         );
         // ω per metre of path = axis / radius
-        assert!((t.omega_per_progress[i] - Vector3::x() / 0.3).norm() < 2e-3 / 0.3);
-        assert!((t.curvature_per_m[i] - 1.0 / 0.3).abs() < 1e-2);
+        assert!((t.omega_per_progress[i] - Vector3::x() / 0.3).norm() < 1e-9);
+        assert!((t.curvature_per_m[i] - 1.0 / 0.3).abs() < 1e-9);
+        // centripetal: towards the centre, 1/R per unit rate squared
+        let a = t.acceleration_per_progress_sq[i];
+        assert!(
+            (a + r / 0.09).norm() < 1e-2 * a.norm(),
+            "{a} vs {}",
+            -r / 0.09
+        );
     }
 }
