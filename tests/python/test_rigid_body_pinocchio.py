@@ -93,7 +93,6 @@ def pinocchio_model(urdf: Path, base: str, tip: str, o):
     if lock:
         model = pin.buildReducedModel(model, lock, pin.neutral(model))
         tip_id = model.getFrameId(tip)
-    assert model.nq == model.nv
     r_world_base = pin.rpy.rpyToMatrix(*o["base"][1])
     model.gravity = pin.Motion(r_world_base.T @ np.array(GRAVITY_WORLD), np.zeros(3))
     k = o["multiplier"]
@@ -114,19 +113,40 @@ def pinocchio_model(urdf: Path, base: str, tip: str, o):
 
 
 def random_states(model: pin.Model, rng, count):
-    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    """States (q, q̇, q̈, τ) in our coordinates (one angle per joint, also for continuous
+    joints, which Pinocchio holds as cos/sin): q inside the joint limits."""
     vmax = np.minimum(model.velocityLimit, 3.0)
     emax = np.minimum(model.effortLimit, 400.0)
     for _ in range(count):
-        q = rng.uniform(lo, hi)
+        q = np.empty(model.nv)
+        for joint in model.joints[1:]:
+            if joint.nq == 2:  # continuous joint: unbounded angle
+                q[joint.idx_v] = rng.uniform(-np.pi, np.pi)
+            else:
+                lo = model.lowerPositionLimit[joint.idx_q]
+                hi = model.upperPositionLimit[joint.idx_q]
+                q[joint.idx_v] = rng.uniform(lo, hi)
         qd = rng.uniform(-vmax, vmax)
         qdd = rng.uniform(-5.0, 5.0, model.nv)
         tau = rng.uniform(-emax, emax)
         yield q, qd, qdd, tau
 
 
+def pinocchio_configuration(model: pin.Model, q):
+    """Our joint angles as a Pinocchio configuration (cos/sin for continuous joints)."""
+    config = np.empty(model.nq)
+    for joint in model.joints[1:]:
+        angle = q[joint.idx_v]
+        if joint.nq == 2:
+            config[joint.idx_q:joint.idx_q + 2] = [np.cos(angle), np.sin(angle)]
+        else:
+            config[joint.idx_q] = angle
+    return config
+
+
 def pinocchio_results(model, data, tip_id, tool_id, q, qd, qdd, tau):
     n = model.nv
+    q = pinocchio_configuration(model, q)
     pin.forwardKinematics(model, data, q)
     pin.updateFramePlacements(model, data)
     poses = [np.concatenate([data.oMi[j].rotation.ravel(), data.oMi[j].translation])
@@ -176,10 +196,7 @@ ALGORITHMS = ["fk", "jacobian", "jdot_qd", "rnea", "crba", "gravity", "nle", "co
               "manipulability"]
 
 
-@pytest.mark.parametrize("robot", list(ROBOTS))
-def test_rigid_body_agrees_with_pinocchio(robot, rigid_body_probe):
-    file_name, base, tip = ROBOTS[robot]
-    urdf = REPO / "robots" / file_name
+def compare_with_pinocchio(label, urdf: Path, base, tip, probe, states_per_option_set):
     rng = np.random.default_rng(20261213)
     commands = [f"model {urdf} {base} {tip}"]
     expected = []
@@ -187,19 +204,19 @@ def test_rigid_body_agrees_with_pinocchio(robot, rigid_body_probe):
         model, tip_id, tool_id = pinocchio_model(urdf, base, tip, o)
         data = model.createData()
         commands.append(options_line(o))
-        for q, qd, qdd, tau in random_states(model, rng, STATES_PER_OPTION_SET):
+        for q, qd, qdd, tau in random_states(model, rng, states_per_option_set):
             commands.append("state " + " ".join(repr(float(v)) for v in (*q, *qd, *qdd, *tau)))
             expected.append(pinocchio_results(model, data, tip_id, tool_id, q, qd, qdd, tau))
-    run = subprocess.run([str(rigid_body_probe)], input="\n".join(commands) + "\n",
+    run = subprocess.run([str(probe)], input="\n".join(commands) + "\n",
                          capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     lines = [l for l in run.stdout.splitlines() if l.startswith("result ")]
-    assert len(lines) == len(expected) >= 1000
+    assert len(lines) == len(expected)
     n = len(expected[0]["aba"])
     worst = dict.fromkeys(ALGORITHMS, 0.0)
     for line, ref in zip(lines, expected):
         got = split_probe_line(line, n)
-        assert np.isclose(got["manipulability_sqrt"][0] ** 2, got["manipulability"][0],
+        assert np.isclose(got["manipulability_sqrt"][0] ** 2, max(got["manipulability"][0], 0.0),
                           rtol=1e-12, atol=1e-300)
         for name in ALGORITHMS:
             dev = np.max(np.abs(got[name] - ref[name]))
@@ -208,11 +225,80 @@ def test_rigid_body_agrees_with_pinocchio(robot, rigid_body_probe):
             elif name not in ABSOLUTE:
                 dev /= max(np.max(np.abs(ref[name])), 1e-300)
             worst[name] = max(worst[name], dev)
-    print(f"\n{robot}: {len(expected)} states, largest deviation from Pinocchio "
+    print(f"\n{label}: {len(expected)} states, largest deviation from Pinocchio "
           "(fk, jacobian absolute; manipulability relative to ‖J Jᵀ‖⁶; others relative to the "
           "largest entry):")
     for name in ALGORITHMS:
         print(f"  {name:15s} {worst[name]:.2e}")
     for name in ALGORITHMS:
         limit = ABS_KINEMATICS if name in ABSOLUTE else REL_DYNAMICS
-        assert worst[name] <= limit, f"{robot} {name}: {worst[name]:.3e} > {limit:.0e}"
+        assert worst[name] <= limit, f"{label} {name}: {worst[name]:.3e} > {limit:.0e}"
+    return len(expected)
+
+
+@pytest.mark.parametrize("robot", list(ROBOTS))
+def test_rigid_body_agrees_with_pinocchio(robot, rigid_body_probe):
+    file_name, base, tip = ROBOTS[robot]
+    count = compare_with_pinocchio(robot, REPO / "robots" / file_name, base, tip,
+                                   rigid_body_probe, STATES_PER_OPTION_SET)
+    assert count >= 1000
+
+
+def inertial_xml(mass, xyz, rpy, i6):
+    ixx, ixy, ixz, iyy, iyz, izz = i6
+    return (f'<inertial><origin xyz="{xyz}" rpy="{rpy}"/><mass value="{mass}"/>'
+            f'<inertia ixx="{ixx}" ixy="{ixy}" ixz="{ixz}" iyy="{iyy}" iyz="{iyz}" izz="{izz}"/>'
+            '</inertial>')
+
+
+# Every feature the shipped robots do not exercise: an unaligned and a negative axis, a
+# prismatic and a continuous joint, inertial origins with rpy, fixed links with mass merged into
+# the moving body (also one hanging from a massless moving link), a massive fixed link before
+# the first moving joint (belongs to the base), an off-chain revolute joint (locked at 0, its
+# link merged), and fixed joints before the flange.
+FEATURE_URDF = f"""<?xml version="1.0"?>
+<robot name="features">
+  <link name="root"/>
+  <link name="mount">{inertial_xml(2.0, "0 0 0.05", "0 0 0", [0.01, 0, 0, 0.01, 0, 0.02])}</link>
+  <joint name="mount_joint" type="fixed"><parent link="root"/><child link="mount"/>
+    <origin xyz="0.1 0 0.1" rpy="0 0 0.3"/></joint>
+  <link name="l1">{inertial_xml(1.5, "0.02 0.01 0.1", "0.2 -0.1 0.4", [0.02, 0.001, -0.002, 0.025, 0.003, 0.015])}</link>
+  <joint name="j1" type="revolute"><parent link="mount"/><child link="l1"/>
+    <origin xyz="0 0.05 0.2" rpy="0.1 0.2 -0.3"/><axis xyz="0.3 -0.5 0.8"/>
+    <limit lower="-2.5" upper="2.0" effort="80" velocity="2"/></joint>
+  <link name="l1_cover">{inertial_xml(0.4, "0.01 0 0", "0.5 0.5 0", [0.002, 0, 0, 0.003, 0, 0.004])}</link>
+  <joint name="l1_cover_joint" type="fixed"><parent link="l1"/><child link="l1_cover"/>
+    <origin xyz="0 0.1 0.1" rpy="0 0.4 0"/></joint>
+  <link name="l2">{inertial_xml(1.1, "0 0.1 0", "0 0 0", [0.01, 0, 0.001, 0.004, 0, 0.01])}</link>
+  <joint name="j2" type="prismatic"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.3" rpy="-0.5 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-0.2" upper="0.3" effort="200" velocity="0.5"/></joint>
+  <link name="l3"/>
+  <joint name="j3" type="continuous"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.05 0.2 0" rpy="0 1.5707963267948966 0"/><axis xyz="1 0 0"/>
+    <limit effort="40" velocity="3"/></joint>
+  <link name="l3_body">{inertial_xml(0.8, "0 0 0.1", "0 0 0", [0.006, 0, 0, 0.006, 0, 0.002])}</link>
+  <joint name="l3_body_joint" type="fixed"><parent link="l3"/><child link="l3_body"/>
+    <origin xyz="0 0 0.05" rpy="0.3 0 0"/></joint>
+  <link name="l4">{inertial_xml(0.6, "0.01 0.02 0.03", "0 0 0", [0.002, 0.0001, 0, 0.0025, 0, 0.0015])}</link>
+  <joint name="j4" type="revolute"><parent link="l3_body"/><child link="l4"/>
+    <origin xyz="0 0 0.2" rpy="0 0 0"/><axis xyz="0 0 -1"/>
+    <limit lower="-3" upper="3" effort="20" velocity="3"/></joint>
+  <link name="finger">{inertial_xml(0.1, "0 0 0.02", "0 0 0", [1e-4, 0, 0, 1e-4, 0, 5e-5])}</link>
+  <joint name="finger_joint" type="revolute"><parent link="l4"/><child link="finger"/>
+    <origin xyz="0.03 0 0.05" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="5" velocity="1"/></joint>
+  <link name="wrist_frame"/>
+  <joint name="wrist_frame_joint" type="fixed"><parent link="l4"/><child link="wrist_frame"/>
+    <origin xyz="0 0 0.04" rpy="0 0 1.0"/></joint>
+  <link name="tip"/>
+  <joint name="tip_joint" type="fixed"><parent link="wrist_frame"/><child link="tip"/>
+    <origin xyz="0.01 0 0.06" rpy="3.141592653589793 0 0"/></joint>
+</robot>
+"""
+
+
+def test_rigid_body_urdf_features_agree_with_pinocchio(rigid_body_probe, tmp_path):
+    urdf = tmp_path / "features.urdf"
+    urdf.write_text(FEATURE_URDF)
+    compare_with_pinocchio("feature robot", urdf, "root", "tip", rigid_body_probe, 25)

@@ -1,6 +1,8 @@
 // Pinocchio side of scripts/bench-rigid-body.sh: the same algorithms as bench/panda.rs on the
 // same states, timed the same way (best of several repeats of a loop over all states).
-// Usage: pinocchio_bench <urdf> <tip frame> <states file> <rounds>
+// Usage: pinocchio_bench <urdf> <tip frame> <states file> <repeats> <rounds>
+// ns per call = the best (minimum) over <repeats> timings of <rounds> passes over all states:
+// the minimum is robust against other processes on a shared machine.
 // States file: first line "<nq> <count>", then per state q, qd, qdd, tau (nq numbers each).
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
@@ -27,11 +29,11 @@ struct State {
   Vec q, qd, qdd, tau;
 };
 
-static double best_ns_per_call(const std::vector<State> &states, int rounds,
+static double best_ns_per_call(const std::vector<State> &states, int repeats, int rounds,
                                const std::function<double(const State &)> &call) {
   double best = 1e300;
   volatile double sink = 0.0;
-  for (int repeat = 0; repeat < 7; ++repeat) {
+  for (int repeat = 0; repeat < repeats; ++repeat) {
     double checksum = 0.0;
     auto t0 = std::chrono::steady_clock::now();
     for (int r = 0; r < rounds; ++r)
@@ -46,8 +48,8 @@ static double best_ns_per_call(const std::vector<State> &states, int rounds,
 }
 
 int main(int argc, char **argv) {
-  if (argc != 5) {
-    std::cerr << "usage: pinocchio_bench <urdf> <tip frame> <states file> <rounds>\n";
+  if (argc != 6) {
+    std::cerr << "usage: pinocchio_bench <urdf> <tip frame> <states file> <repeats> <rounds>\n";
     return 2;
   }
   pinocchio::Model model;
@@ -69,12 +71,13 @@ int main(int argc, char **argv) {
     for (int i = 0; i < nq; ++i) in >> s.qdd[i];
     for (int i = 0; i < nq; ++i) in >> s.tau[i];
   }
-  const int rounds = std::stoi(argv[4]);
+  const int repeats = std::stoi(argv[4]);
+  const int rounds = std::stoi(argv[5]);
   pinocchio::Data::Matrix6x J(6, model.nv);
   J.setZero();
   using pinocchio::Convention;
   auto report = [&](const char *name, const std::function<double(const State &)> &call) {
-    std::printf("%s %.1f\n", name, best_ns_per_call(states, rounds, call));
+    std::printf("%s %.1f\n", name, best_ns_per_call(states, repeats, rounds, call));
   };
   report("fk", [&](const State &s) {
     pinocchio::forwardKinematics(model, data, s.q);
