@@ -22,6 +22,7 @@ pub mod path;
 pub mod phases;
 pub mod pose;
 pub mod reference_model;
+pub mod scenario;
 pub mod schedule;
 pub mod segment;
 pub mod switching;

@@ -1,0 +1,303 @@
+//! Scenario files: a trajectory of phases in TOML (format below). Positions in m, angles in rad,
+//! all in the leader base frame; orientations as URDF roll-pitch-yaw.
+//!
+//! ```toml
+//! spacing = 0.03                 # optional waypoint spacing (m); default: the FMU parameter
+//!
+//! [[phase]]
+//! name = "towards"               # optional
+//! algorithm = "leaderless"       # conventional | leaderless | perfect_transformation
+//! leader_speed = 0.5             # optional (m/s), default: FMU parameter leader_speed
+//! leader_acceleration = 10.0     # optional (m/s2); likewise follower_speed, follower_acceleration
+//! shape = "line"                 # line | arc | circle | waypoints
+//! start_p = [0.45, 0.0, 0.7]     # first phase only: later phases start where the previous ended
+//! start_rpy = [3.14159, 0.0, 0.0]
+//! end_p = [0.45, 0.0, 0.5]       # line: end position; end_rpy optional (default: no turn)
+//!
+//! [[phase]]
+//! algorithm = "perfect_transformation"
+//! shape = "arc"                  # the pose turned rigidly about `axis` through `center`
+//! center = [0.45, 0.0, 0.3]
+//! axis = [1.0, 0.0, 0.0]
+//! angle = 1.0                    # rad, right-hand rule; "circle" means a full turn
+//!
+//! [[phase]]
+//! shape = "waypoints"
+//! file = "away.csv"              # relative to this file; CSV format of path::parse_waypoint_csv
+//! ```
+
+use crate::leader_follower::Algorithm;
+use crate::path::{PathShape, read_waypoint_csv};
+use crate::phases::Phase;
+use crate::pose::{Pose, pose_from_p_rpy};
+use crate::schedule::MotionLimits;
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use serde::Deserialize;
+use std::path::Path;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    spacing: Option<f64>,
+    phase: Vec<PhaseEntry>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PhaseEntry {
+    name: Option<String>,
+    algorithm: Option<String>,
+    leader_speed: Option<f64>,
+    leader_acceleration: Option<f64>,
+    follower_speed: Option<f64>,
+    follower_acceleration: Option<f64>,
+    shape: String,
+    start_p: Option<[f64; 3]>,
+    start_rpy: Option<[f64; 3]>,
+    end_p: Option<[f64; 3]>,
+    end_rpy: Option<[f64; 3]>,
+    center: Option<[f64; 3]>,
+    axis: Option<[f64; 3]>,
+    angle: Option<f64>,
+    file: Option<String>,
+}
+
+/// Defaults a scenario falls back on (the FMU parameters).
+#[derive(Debug, Clone, Copy)]
+pub struct ScenarioDefaults {
+    pub spacing_m: f64,
+    pub algorithm: Algorithm,
+    pub leader: MotionLimits,
+    pub follower: MotionLimits,
+}
+
+/// Reads a scenario file.
+pub fn read_scenario(path: &Path, defaults: &ScenarioDefaults) -> Result<Vec<Phase>, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read scenario {}: {e}", path.display()))?;
+    parse_scenario(
+        &text,
+        &path.display().to_string(),
+        path.parent().unwrap_or(Path::new(".")),
+        defaults,
+    )
+}
+
+/// Parses a scenario; `source` names it in errors, `base_dir` resolves waypoint files.
+pub fn parse_scenario(
+    text: &str,
+    source: &str,
+    base_dir: &Path,
+    defaults: &ScenarioDefaults,
+) -> Result<Vec<Phase>, String> {
+    let file: ScenarioFile = toml::from_str(text).map_err(|e| format!("{source}: {e}"))?;
+    let spacing = file.spacing.unwrap_or(defaults.spacing_m);
+    let mut phases: Vec<Phase> = Vec::with_capacity(file.phase.len());
+    for (k, entry) in file.phase.iter().enumerate() {
+        let name = entry
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("phase {}", k + 1));
+        let err = |m: String| format!("{source}: phase '{name}': {m}");
+        let previous_end = phases
+            .last()
+            .map(|p: &Phase| *p.leader_waypoints.last().expect("non-empty"));
+        let shape = shape_of(entry, previous_end, base_dir).map_err(err)?;
+        let leader_waypoints = shape.resample(spacing).map_err(|e| err(e.to_string()))?;
+        let algorithm = match &entry.algorithm {
+            Some(a) => Algorithm::parse(a).ok_or_else(|| {
+                err(format!(
+                    "unknown algorithm '{a}' (conventional, leaderless, perfect_transformation)"
+                ))
+            })?,
+            None => defaults.algorithm,
+        };
+        let limits = |speed: Option<f64>,
+                      accel: Option<f64>,
+                      d: MotionLimits|
+         -> Result<MotionLimits, String> {
+            let l = MotionLimits {
+                speed_m_s: speed.unwrap_or(d.speed_m_s),
+                acceleration_m_s2: accel.unwrap_or(d.acceleration_m_s2),
+            };
+            if l.speed_m_s > 0.0 && l.acceleration_m_s2 > 0.0 {
+                Ok(l)
+            } else {
+                Err(err(format!(
+                    "speed and acceleration must be > 0, got {l:?}"
+                )))
+            }
+        };
+        phases.push(Phase {
+            name: name.clone(),
+            algorithm,
+            leader_limits: limits(
+                entry.leader_speed,
+                entry.leader_acceleration,
+                defaults.leader,
+            )?,
+            follower_limits: limits(
+                entry.follower_speed,
+                entry.follower_acceleration,
+                defaults.follower,
+            )?,
+            leader_waypoints,
+        });
+    }
+    if phases.is_empty() {
+        return Err(format!("{source}: no [[phase]]"));
+    }
+    Ok(phases)
+}
+
+fn shape_of(
+    e: &PhaseEntry,
+    previous_end: Option<Pose>,
+    base_dir: &Path,
+) -> Result<PathShape, String> {
+    let start = match (e.start_p, previous_end) {
+        (Some(p), _) => pose_from_p_rpy(p, e.start_rpy.unwrap_or([0.0; 3])),
+        (None, Some(prev)) => prev,
+        (None, None) if e.shape == "waypoints" => Pose::identity(), // unused: the file gives the start
+        (None, None) => return Err("the first phase needs start_p (and start_rpy)".into()),
+    };
+    if let (Some(_), Some(prev)) = (e.start_p, previous_end) {
+        let gap = (prev.translation.vector - start.translation.vector).norm();
+        if gap > 1e-9 || prev.rotation.angle_to(&start.rotation) > 1e-6 {
+            return Err(format!(
+                "start_p/start_rpy are {gap:.6} m away from the previous phase's end; omit them to continue from it"
+            ));
+        }
+    }
+    let need = |v: Option<[f64; 3]>, what: &str| {
+        v.map(Vector3::from)
+            .ok_or_else(|| format!("shape '{}' needs {what}", e.shape))
+    };
+    match e.shape.as_str() {
+        "line" => {
+            let end_p = need(e.end_p, "end_p")?;
+            let rotation = e.end_rpy.map_or(start.rotation, |r| {
+                UnitQuaternion::from_euler_angles(r[0], r[1], r[2])
+            });
+            Ok(PathShape::Line {
+                start,
+                end: Isometry3::from_parts(Translation3::from(end_p), rotation),
+            })
+        }
+        "arc" | "circle" => {
+            let center_m = need(e.center, "center")?;
+            let axis = Unit::try_new(need(e.axis, "axis")?, 1e-9).ok_or("axis must not be zero")?;
+            let angle_rad = if e.shape == "circle" {
+                2.0 * std::f64::consts::PI * e.angle.map_or(1.0, f64::signum)
+            } else {
+                e.angle.ok_or("shape 'arc' needs angle (rad)")?
+            };
+            Ok(PathShape::Arc {
+                start,
+                center_m,
+                axis,
+                angle_rad,
+            })
+        }
+        "waypoints" => {
+            let file = e.file.as_ref().ok_or("shape 'waypoints' needs file")?;
+            let mut vertices =
+                read_waypoint_csv(&base_dir.join(file)).map_err(|x| x.to_string())?;
+            if let Some(prev) = previous_end {
+                if (vertices[0].translation.vector - prev.translation.vector).norm() > 1e-9 {
+                    vertices.insert(0, prev); // join the previous end with a straight piece
+                }
+            }
+            Ok(PathShape::Polyline { vertices })
+        }
+        other => Err(format!(
+            "unknown shape '{other}' (line, arc, circle, waypoints)"
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn defaults() -> ScenarioDefaults {
+        ScenarioDefaults {
+            spacing_m: 0.03,
+            algorithm: Algorithm::PerfectTransformation,
+            leader: MotionLimits::THESIS,
+            follower: MotionLimits::THESIS,
+        }
+    }
+
+    #[test]
+    fn three_phase_scan_parses_and_chains() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("away.csv"),
+            "x,y,z,roll,pitch,yaw\n0.45,0.3,0.3,0,0,0\n",
+        )
+        .unwrap();
+        let text = r#"
+[[phase]]
+name = "towards"
+algorithm = "leaderless"
+shape = "line"
+start_p = [0.45, 0.0, 0.7]
+start_rpy = [3.141592653589793, 0.0, 0.0]
+end_p = [0.45, 0.0, 0.5]
+[[phase]]
+name = "around"
+shape = "arc"
+center = [0.45, 0.0, 0.3]
+axis = [1.0, 0.0, 0.0]
+angle = 1.0
+follower_speed = 0.3
+[[phase]]
+name = "away"
+shape = "waypoints"
+file = "away.csv"
+"#;
+        let phases = parse_scenario(text, "scan.toml", dir.path(), &defaults()).unwrap();
+        assert_eq!(phases.len(), 3);
+        assert_eq!(phases[0].algorithm, Algorithm::Leaderless);
+        assert_eq!(phases[1].algorithm, Algorithm::PerfectTransformation);
+        assert_eq!(phases[1].follower_limits.speed_m_s, 0.3);
+        assert!(crate::phases::check_continuity(&phases, 1e-9).is_ok());
+        let end_arc = phases[1].leader_waypoints.last().unwrap();
+        assert!(
+            ((end_arc.translation.vector - Vector3::new(0.45, 0.0, 0.3)).norm() - 0.2).abs()
+                < 1e-12
+        );
+    }
+
+    #[test]
+    fn errors_name_the_file_and_phase() {
+        let e = parse_scenario(
+            "[[phase]]\nshape = \"spiral\"\nstart_p=[0,0,0]\n",
+            "s.toml",
+            Path::new("."),
+            &defaults(),
+        )
+        .unwrap_err();
+        assert_eq!(
+            e,
+            "s.toml: phase 'phase 1': unknown shape 'spiral' (line, arc, circle, waypoints)"
+        );
+        let e = parse_scenario(
+            "[[phase]]\nshape = \"line\"\nend_p=[0,0,1]\n",
+            "s.toml",
+            Path::new("."),
+            &defaults(),
+        )
+        .unwrap_err();
+        assert!(e.contains("needs start_p"), "{e}");
+        let e = parse_scenario(
+            "[[phase]]\nshap = 1\n",
+            "s.toml",
+            Path::new("."),
+            &defaults(),
+        )
+        .unwrap_err();
+        assert!(e.starts_with("s.toml: "), "{e}");
+    }
+}
