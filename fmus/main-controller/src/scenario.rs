@@ -203,10 +203,10 @@ fn shape_of(
             let file = e.file.as_ref().ok_or("shape 'waypoints' needs file")?;
             let mut vertices =
                 read_waypoint_csv(&base_dir.join(file)).map_err(|x| x.to_string())?;
-            if let Some(prev) = previous_end {
-                if (vertices[0].translation.vector - prev.translation.vector).norm() > 1e-9 {
-                    vertices.insert(0, prev); // join the previous end with a straight piece
-                }
+            if let Some(prev) = previous_end
+                && (vertices[0].translation.vector - prev.translation.vector).norm() > 1e-9
+            {
+                vertices.insert(0, prev); // join the previous end with a straight piece
             }
             Ok(PathShape::Polyline { vertices })
         }
@@ -234,7 +234,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(
             dir.path().join("away.csv"),
-            "x,y,z,roll,pitch,yaw\n0.45,0.3,0.3,0,0,0\n",
+            "x,y,z,roll,pitch,yaw\n0.45,0.3,0.3,0,0,0\n0.45,0.4,0.3,0,0,0\n",
         )
         .unwrap();
         let text = r#"
