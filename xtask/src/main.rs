@@ -141,8 +141,12 @@ fn fmus(root: &Path, options: &Options) -> Result<()> {
                 eprintln!("xtask: wrote {}", fmu.display());
                 packed += 1;
             }
-            // Keep going so one broken block does not hide the state of the others.
-            Err(e) => failures.push(format!("{id}: {e:#}")),
+            // Keep going so one broken block does not hide the state of the others; remove
+            // an FMU left from an earlier run so no test runs on a stale binary.
+            Err(e) => {
+                let _ = std::fs::remove_file(out_dir.join(format!("{id}.fmu")));
+                failures.push(format!("{id}: {e:#}"));
+            }
         }
     }
     if !failures.is_empty() {

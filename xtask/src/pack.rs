@@ -27,10 +27,30 @@ pub fn pack_fmu(
             xml.display()
         );
     }
+    let so = std::fs::read(library).with_context(|| format!("reading {}", library.display()))?;
+    check_exports(library, &so)?;
     let out_dir = fmu.parent().context("FMU path has no parent directory")?;
     std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
     let partial = fmu.with_extension("fmu.partial");
-    let file = File::create(&partial).with_context(|| format!("creating {}", partial.display()))?;
+    let written = write_archive(&partial, xml, id, &so, resources, &model);
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&partial);
+        return Err(e);
+    }
+    std::fs::rename(&partial, fmu)
+        .with_context(|| format!("renaming {} to {}", partial.display(), fmu.display()))?;
+    Ok(())
+}
+
+fn write_archive(
+    partial: &Path,
+    xml: &Path,
+    id: &str,
+    so: &[u8],
+    resources: &[(PathBuf, PathBuf)],
+    model: &codegen::ModelDescription,
+) -> Result<()> {
+    let file = File::create(partial).with_context(|| format!("creating {}", partial.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
@@ -42,12 +62,10 @@ pub fn pack_fmu(
         &std::fs::read(xml)?,
         options,
     )?;
-    let so = std::fs::read(library).with_context(|| format!("reading {}", library.display()))?;
-    check_exports(library, &so)?;
     add_file(
         &mut zip,
         &format!("binaries/linux64/{id}.so"),
-        &so,
+        so,
         options.unix_permissions(0o755),
     )?;
     zip.add_directory("resources/", options)?;
@@ -62,7 +80,7 @@ pub fn pack_fmu(
             options,
         )?;
     }
-    let html = crate::docs::index_html(&model);
+    let html = crate::docs::index_html(model);
     add_file(
         &mut zip,
         "documentation/index.html",
@@ -70,8 +88,6 @@ pub fn pack_fmu(
         options,
     )?;
     zip.finish().context("finishing the zip archive")?;
-    std::fs::rename(&partial, fmu)
-        .with_context(|| format!("renaming {} to {}", partial.display(), fmu.display()))?;
     Ok(())
 }
 
@@ -237,5 +253,7 @@ mod tests {
         )
         .unwrap_err();
         assert!(err.to_string().contains("does not exist"), "{err}");
+        assert!(!dir.path().join("Fmi2TestBlock.fmu.partial").exists());
+        assert!(!dir.path().join("Fmi2TestBlock.fmu").exists());
     }
 }
