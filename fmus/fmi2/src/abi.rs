@@ -516,42 +516,97 @@ pub unsafe fn set_string<B: Block>(
     }
 }
 
+/// What an `fmi2FMUstate` points to: a copy of the instance core, tagged with the model it
+/// belongs to so that a state of another FMU is refused instead of misread.
+#[repr(C)]
+struct Snapshot<B> {
+    model: *const ModelInfo,
+    core: Core<B>,
+}
+
+/// The snapshot behind `state`, or an error naming `func` when it is null or foreign.
+unsafe fn snapshot<'a, B: Block>(
+    inst: &Instance<B>,
+    func: &str,
+    state: fmi2FMUstate,
+) -> Result<&'a mut Snapshot<B>, fmi2Status> {
+    if state.is_null() {
+        return Err(inst.fail(func, format_args!("FMUstate is null")));
+    }
+    // SAFETY: FMU states come from our fmi2GetFMUstate/fmi2DeSerializeFMUstate (caller
+    // contract); the tag, first field of a repr(C) struct, catches states of other FMUs.
+    let snapshot = unsafe { &mut *(state as *mut Snapshot<B>) };
+    if !std::ptr::eq(snapshot.model, inst.model) {
+        return Err(inst.fail(func, format_args!("FMUstate does not belong to this FMU")));
+    }
+    Ok(snapshot)
+}
+
+/// Stores `core` in the importer's state object: a new one if `*state` is null, else the
+/// earlier one is reused (FMI 2.0 §2.1.8).
+unsafe fn store_snapshot<B: Block>(
+    inst: &Instance<B>,
+    func: &str,
+    state: *mut fmi2FMUstate,
+    core: Core<B>,
+) -> fmi2Status {
+    unsafe {
+        if (*state).is_null() {
+            *state = Box::into_raw(Box::new(Snapshot {
+                model: inst.model,
+                core,
+            })) as fmi2FMUstate;
+            return fmi2OK;
+        }
+        match snapshot(inst, func, *state) {
+            Ok(snap) => {
+                snap.core = core;
+                fmi2OK
+            }
+            Err(status) => status,
+        }
+    }
+}
+
 pub unsafe fn get_fmu_state<B: Block>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
         with_instance::<B>(c, "fmi2GetFMUstate", mask::FMU_STATE, |inst| {
             if state.is_null() {
                 return inst.fail("fmi2GetFMUstate", format_args!("FMUstate pointer is null"));
             }
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(inst.core.clone())) as fmi2FMUstate;
-            } else {
-                // Reuse the importer's earlier state object (FMI 2.0 §2.1.8).
-                (*(*state as *mut Core<B>)).clone_from(&inst.core);
-            }
-            fmi2OK
+            store_snapshot(inst, "fmi2GetFMUstate", state, inst.core.clone())
         })
     }
 }
 
 pub unsafe fn set_fmu_state<B: Block>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     unsafe {
-        with_instance::<B>(c, "fmi2SetFMUstate", mask::FMU_STATE, |inst| {
-            if state.is_null() {
-                return inst.fail("fmi2SetFMUstate", format_args!("FMUstate is null"));
-            }
-            inst.core.clone_from(&*(state as *const Core<B>));
-            fmi2OK
-        })
+        with_instance::<B>(
+            c,
+            "fmi2SetFMUstate",
+            mask::FMU_STATE,
+            |inst| match snapshot(inst, "fmi2SetFMUstate", state) {
+                Ok(snap) => {
+                    inst.core.clone_from(&snap.core);
+                    fmi2OK
+                }
+                Err(status) => status,
+            },
+        )
     }
 }
 
 pub unsafe fn free_fmu_state<B: Block>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
-        with_instance::<B>(c, "fmi2FreeFMUstate", mask::FMU_STATE, |_inst| {
-            if !state.is_null() && !(*state).is_null() {
-                drop(Box::from_raw(*state as *mut Core<B>));
-                *state = std::ptr::null_mut();
+        with_instance::<B>(c, "fmi2FreeFMUstate", mask::FMU_STATE, |inst| {
+            if state.is_null() || (*state).is_null() {
+                return fmi2OK; // nothing to free
             }
+            if let Err(status) = snapshot(inst, "fmi2FreeFMUstate", *state) {
+                return status;
+            }
+            drop(Box::from_raw(*state as *mut Snapshot<B>));
+            *state = std::ptr::null_mut();
             fmi2OK
         })
     }
@@ -564,14 +619,17 @@ pub unsafe fn serialized_fmu_state_size<B: Block>(
 ) -> fmi2Status {
     unsafe {
         with_instance::<B>(c, "fmi2SerializedFMUstateSize", mask::FMU_STATE, |inst| {
-            if state.is_null() || size.is_null() {
-                return inst.fail(
-                    "fmi2SerializedFMUstateSize",
-                    format_args!("FMUstate or size pointer is null"),
-                );
+            let func = "fmi2SerializedFMUstateSize";
+            if size.is_null() {
+                return inst.fail(func, format_args!("size pointer is null"));
             }
-            *size = serialize::serialize(inst.model, &*(state as *const Core<B>)).len();
-            fmi2OK
+            match snapshot(inst, func, state) {
+                Ok(snap) => {
+                    *size = serialize::serialize(inst.model, &snap.core).len();
+                    fmi2OK
+                }
+                Err(status) => status,
+            }
         })
     }
 }
@@ -585,10 +643,10 @@ pub unsafe fn serialize_fmu_state<B: Block>(
     unsafe {
         with_instance::<B>(c, "fmi2SerializeFMUstate", mask::FMU_STATE, |inst| {
             let func = "fmi2SerializeFMUstate";
-            if state.is_null() {
-                return inst.fail(func, format_args!("FMUstate is null"));
-            }
-            let data = serialize::serialize(inst.model, &*(state as *const Core<B>));
+            let data = match snapshot(inst, func, state) {
+                Ok(snap) => serialize::serialize(inst.model, &snap.core),
+                Err(status) => return status,
+            };
             let Some(out) = slice_mut(bytes as *mut u8, size) else {
                 return inst.fail(func, format_args!("byte array is null"));
             };
@@ -635,11 +693,7 @@ pub unsafe fn deserialize_fmu_state<B: Block>(
                 needs_initialize: saved.needs_initialize,
                 terminate_requested: saved.terminate_requested,
             };
-            if !(*state).is_null() {
-                drop(Box::from_raw(*state as *mut Core<B>));
-            }
-            *state = Box::into_raw(Box::new(core)) as fmi2FMUstate;
-            fmi2OK
+            store_snapshot(inst, func, state, core)
         })
     }
 }

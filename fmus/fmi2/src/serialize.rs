@@ -116,6 +116,9 @@ pub fn deserialize(
     count(&mut r, vars.strings.len(), "String")?;
     for x in &mut vars.strings {
         let raw = r.bytes().map_err(e)?;
+        if std::str::from_utf8(raw).is_err() {
+            return Err("serialized FMU state has a string that is not UTF-8".into());
+        }
         *x = CString::new(raw).map_err(|_| "serialized FMU state has a string with NUL")?;
     }
     let block = r.bytes().map_err(e)?.to_vec();

@@ -1,0 +1,364 @@
+//! Drives the C ABI in-process with a small block: the per-step calls (fmi2SetReal,
+//! fmi2GetReal, fmi2DoStep) allocate nothing, the state machine refuses illegal calls, and
+//! independent instances do not share state.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::ffi::CString;
+
+use fmi2_export::types::*;
+use fmi2_export::{
+    Block, BlockResult, Causality, Context, Initial, ModelInfo, RealRef, Start, StateReader,
+    StateWriter, StepOutcome, VarDef, VarType, Variability, Variables, abi,
+};
+
+/// Counts allocations made by the current thread (tests run on several threads).
+struct CountingAllocator;
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+const fn real(
+    name: &'static str,
+    vr: u32,
+    causality: Causality,
+    variability: Variability,
+    initial: Initial,
+    start: Start,
+) -> VarDef {
+    VarDef {
+        name,
+        value_reference: vr,
+        var_type: VarType::Real,
+        causality,
+        variability,
+        initial,
+        start,
+    }
+}
+
+static MODEL: ModelInfo = ModelInfo {
+    model_identifier: "Integrator",
+    model_name: "Integrator",
+    guid: "{integrator}",
+    log_categories: &[
+        "logEvents",
+        "logStatusWarning",
+        "logStatusError",
+        "logStatusFatal",
+        "logAll",
+    ],
+    variables: &[
+        real(
+            "k",
+            0,
+            Causality::Parameter,
+            Variability::Fixed,
+            Initial::Exact,
+            Start::Real(2.0),
+        ),
+        real(
+            "u",
+            1,
+            Causality::Input,
+            Variability::Continuous,
+            Initial::None,
+            Start::Real(0.0),
+        ),
+        real(
+            "x",
+            2,
+            Causality::Output,
+            Variability::Continuous,
+            Initial::Calculated,
+            Start::None,
+        ),
+    ],
+};
+const K: RealRef = RealRef(0);
+const U: RealRef = RealRef(1);
+const X: RealRef = RealRef(2);
+
+/// x' = k·u, integrated exactly over each step.
+#[derive(Clone)]
+struct Integrator {
+    x: f64,
+}
+
+impl Block for Integrator {
+    fn instantiate(_ctx: &Context<'_>) -> BlockResult<Self> {
+        Ok(Integrator { x: 0.0 })
+    }
+    fn initialize(&mut self, _vars: &mut Variables, _ctx: &Context<'_>) -> BlockResult<()> {
+        Ok(())
+    }
+    fn calculate_outputs(
+        &mut self,
+        vars: &mut Variables,
+        _t: f64,
+        _ctx: &Context<'_>,
+    ) -> BlockResult<()> {
+        vars.set_real(X, self.x);
+        Ok(())
+    }
+    fn do_step(
+        &mut self,
+        vars: &mut Variables,
+        _t: f64,
+        h: f64,
+        _ctx: &Context<'_>,
+    ) -> BlockResult<StepOutcome> {
+        self.x += vars.real(K) * vars.real(U) * h;
+        Ok(StepOutcome::Continue)
+    }
+    fn save_state(&self, out: &mut StateWriter<'_>) {
+        out.f64(self.x);
+    }
+    fn load_state(&mut self, input: &mut StateReader<'_>) -> BlockResult<()> {
+        self.x = input.f64()?;
+        Ok(())
+    }
+}
+
+/// The same variables under another GUID: a different FMU for the state-ownership check.
+static OTHER_MODEL: ModelInfo = ModelInfo {
+    guid: "{other}",
+    ..MODEL_FIELDS
+};
+const MODEL_FIELDS: ModelInfo = ModelInfo {
+    model_identifier: "Integrator",
+    model_name: "Integrator",
+    guid: "{integrator}",
+    log_categories: MODEL.log_categories,
+    variables: MODEL.variables,
+};
+
+struct Handle(fmi2Component);
+
+impl Handle {
+    fn new(name: &str) -> Self {
+        Self::of(&MODEL, name)
+    }
+    fn of(model: &'static ModelInfo, name: &str) -> Self {
+        let name = CString::new(name).unwrap();
+        let guid = CString::new(model.guid).unwrap();
+        let callbacks = fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        let c = unsafe {
+            abi::instantiate::<Integrator>(
+                model,
+                name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                c"file:///tmp".as_ptr(),
+                &callbacks,
+                fmi2False,
+                fmi2False,
+            )
+        };
+        assert!(!c.is_null());
+        Handle(c)
+    }
+    fn init(&self) {
+        unsafe {
+            assert_eq!(
+                abi::setup_experiment::<Integrator>(self.0, 0, 0.0, 0.0, 0, 0.0),
+                fmi2Status::fmi2OK
+            );
+            assert_eq!(
+                abi::enter_initialization_mode::<Integrator>(self.0),
+                fmi2Status::fmi2OK
+            );
+            assert_eq!(
+                abi::exit_initialization_mode::<Integrator>(self.0),
+                fmi2Status::fmi2OK
+            );
+        }
+    }
+    fn set(&self, vr: u32, value: f64) -> fmi2Status {
+        unsafe { abi::set_real::<Integrator>(self.0, &vr, 1, &value) }
+    }
+    fn get(&self, vr: u32) -> (fmi2Status, f64) {
+        let mut value = f64::NAN;
+        let status = unsafe { abi::get_real::<Integrator>(self.0, &vr, 1, &mut value) };
+        (status, value)
+    }
+    fn step(&self, t: f64, h: f64) -> fmi2Status {
+        unsafe { abi::do_step::<Integrator>(self.0, t, h, fmi2True) }
+    }
+}
+
+impl Drop for Handle {
+    fn drop(&mut self) {
+        unsafe { abi::free_instance::<Integrator>(self.0) }
+    }
+}
+
+#[test]
+fn per_step_calls_allocate_nothing() {
+    let at_start = allocations();
+    let inst = Handle::new("hot");
+    assert!(
+        allocations() > at_start,
+        "the counter sees instantiation's allocations"
+    );
+    inst.init();
+    let h = 1e-3;
+    // Warm up once (first get computes outputs).
+    assert_eq!(inst.set(U.0, 1.0), fmi2Status::fmi2OK);
+    assert_eq!(inst.get(X.0).0, fmi2Status::fmi2OK);
+    let before = allocations();
+    let mut t = 0.0;
+    for k in 0..1000 {
+        assert_eq!(inst.set(U.0, k as f64 * 1e-3), fmi2Status::fmi2OK);
+        assert_eq!(inst.step(t, h), fmi2Status::fmi2OK);
+        t += h;
+        assert_eq!(inst.get(X.0).0, fmi2Status::fmi2OK);
+    }
+    assert_eq!(
+        allocations() - before,
+        0,
+        "allocations in 1000 set/step/get cycles"
+    );
+    // x = Σ 2·(k·1e-3)·1e-3 over k = 0..999
+    let expected: f64 = (0..1000).map(|k| 2.0 * (k as f64 * 1e-3) * 1e-3).sum();
+    assert!((inst.get(X.0).1 - expected).abs() < 1e-12);
+}
+
+#[test]
+fn instances_are_independent_and_illegal_calls_are_refused() {
+    let a = Handle::new("a");
+    let b = Handle::new("b");
+    assert_eq!(a.step(0.0, 0.1), fmi2Status::fmi2Error); // before initialization
+    // a is in the Error state now; reset recovers it.
+    assert_eq!(unsafe { abi::reset::<Integrator>(a.0) }, fmi2Status::fmi2OK);
+    assert_eq!(b.set(K.0, 10.0), fmi2Status::fmi2OK);
+    a.init();
+    b.init();
+    assert_eq!(a.set(U.0, 1.0), fmi2Status::fmi2OK);
+    assert_eq!(b.set(U.0, 1.0), fmi2Status::fmi2OK);
+    assert_eq!(a.step(0.0, 0.5), fmi2Status::fmi2OK);
+    assert_eq!(b.step(0.0, 0.5), fmi2Status::fmi2OK);
+    assert_eq!(a.get(X.0).1, 1.0);
+    assert_eq!(b.get(X.0).1, 5.0);
+    assert_eq!(a.set(X.0, 3.0), fmi2Status::fmi2Error); // output
+    assert_eq!(b.set(K.0, 3.0), fmi2Status::fmi2Error); // fixed parameter after init
+    assert_eq!(
+        unsafe { abi::cancel_step::<Integrator>(a.0) },
+        fmi2Status::fmi2Error
+    );
+    assert_eq!(b.get(X.0).1, 5.0);
+}
+
+#[test]
+fn communication_point_is_checked_relative_to_time() {
+    let inst = Handle::new("time");
+    unsafe {
+        assert_eq!(
+            abi::setup_experiment::<Integrator>(inst.0, 0, 0.0, 1e6, 0, 0.0),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            abi::enter_initialization_mode::<Integrator>(inst.0),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            abi::exit_initialization_mode::<Integrator>(inst.0),
+            fmi2Status::fmi2OK
+        );
+    }
+    // 1e6 s start: a rounding-size difference (1e-7 s) passes, 1e-2 s does not.
+    assert_eq!(inst.step(1e6 + 1e-7, 1e-3), fmi2Status::fmi2OK);
+    assert_eq!(inst.step(1e6 + 1e-3 + 1e-2, 1e-3), fmi2Status::fmi2Error);
+}
+
+#[test]
+fn fmu_states_round_trip_and_foreign_states_are_refused() {
+    let inst = Handle::new("state");
+    inst.init();
+    assert_eq!(inst.set(U.0, 1.0), fmi2Status::fmi2OK);
+    assert_eq!(inst.step(0.0, 0.5), fmi2Status::fmi2OK);
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    unsafe {
+        assert_eq!(
+            abi::get_fmu_state::<Integrator>(inst.0, &mut state),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(inst.step(0.5, 0.5), fmi2Status::fmi2OK);
+        assert_eq!(inst.get(X.0).1, 2.0);
+        assert_eq!(
+            abi::set_fmu_state::<Integrator>(inst.0, state),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(inst.get(X.0).1, 1.0);
+
+        let mut size = 0;
+        assert_eq!(
+            abi::serialized_fmu_state_size::<Integrator>(inst.0, state, &mut size),
+            fmi2Status::fmi2OK
+        );
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(
+            abi::serialize_fmu_state::<Integrator>(inst.0, state, bytes.as_mut_ptr(), size),
+            fmi2Status::fmi2OK
+        );
+        // Too small a buffer is an error, not an overflow.
+        assert_eq!(
+            abi::serialize_fmu_state::<Integrator>(inst.0, state, bytes.as_mut_ptr(), size - 1),
+            fmi2Status::fmi2Error
+        );
+        assert_eq!(abi::reset::<Integrator>(inst.0), fmi2Status::fmi2OK);
+        let mut restored: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(
+            abi::deserialize_fmu_state::<Integrator>(inst.0, bytes.as_ptr(), size, &mut restored),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            abi::set_fmu_state::<Integrator>(inst.0, restored),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(inst.get(X.0).1, 1.0); // x came back through save_state/load_state
+        assert_eq!(
+            abi::free_fmu_state::<Integrator>(inst.0, &mut restored),
+            fmi2Status::fmi2OK
+        );
+        assert!(restored.is_null());
+
+        // Another FMU (other GUID) refuses both the state object and the serialised bytes.
+        let other = Handle::of(&OTHER_MODEL, "other");
+        assert_eq!(
+            abi::set_fmu_state::<Integrator>(other.0, state),
+            fmi2Status::fmi2Error
+        );
+        assert_eq!(abi::reset::<Integrator>(other.0), fmi2Status::fmi2OK);
+        let mut foreign: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(
+            abi::deserialize_fmu_state::<Integrator>(other.0, bytes.as_ptr(), size, &mut foreign),
+            fmi2Status::fmi2Error
+        );
+        assert_eq!(
+            abi::free_fmu_state::<Integrator>(inst.0, &mut state),
+            fmi2Status::fmi2OK
+        );
+    }
+}
