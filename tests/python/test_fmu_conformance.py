@@ -226,6 +226,57 @@ def test_two_instances_in_one_process_stay_independent(unpacked):
         delete_on_exit(a, b)
 
 
+def test_declared_output_dependencies_cover_the_observed_feedthrough(unpacked):
+    """An output that changes when an input changes at the same communication point must list
+    that input in ModelStructure/Outputs (masters order the blocks by these dependencies)."""
+    directory, md = unpacked
+    h = step_size(md)
+    out_vars = variables(md, "output")
+    declared = {}
+    for unknown in md.outputs:
+        deps = unknown.dependencies
+        declared[unknown.variable.name] = None if deps is None else {d.name for d in deps}
+    inst = Instance(directory, md, "deps")
+    try:
+        inst.start()
+        run_steps(inst, 0.0, 2, h)
+        baseline = outputs(inst)
+        for v in variables(md, "input", ("Real", "Boolean")):
+            original = read(inst, [v])[0]
+            if v.type == "Real":
+                inst.fmu.setReal([v.valueReference], [original + 1e-3])
+            else:
+                inst.fmu.setBoolean([v.valueReference], [not original])
+            perturbed = outputs(inst)
+            for out, before, after in zip(out_vars, baseline, perturbed):
+                deps = declared[out.name]
+                if before != after and deps is not None:
+                    assert v.name in deps, (
+                        f"output {out.name} changed ({before} -> {after}) when input {v.name} "
+                        f"changed, but its dependencies are {sorted(deps)}"
+                    )
+            if v.type == "Real":
+                inst.fmu.setReal([v.valueReference], [original])
+            else:
+                inst.fmu.setBoolean([v.valueReference], [original])
+            assert outputs(inst) == baseline, f"outputs did not come back after restoring {v.name}"
+    finally:
+        inst.free()
+
+
+def test_outputs_are_readable_in_initialization_mode(unpacked):
+    directory, md = unpacked
+    inst = Instance(directory, md, "init-mode")
+    try:
+        inst.fmu.setupExperiment(startTime=0.0)
+        inst.fmu.enterInitializationMode()
+        during = outputs(inst)
+        inst.fmu.exitInitializationMode()
+        assert outputs(inst) == during
+    finally:
+        inst.free()
+
+
 def test_illegal_call_sequence_is_an_error_and_the_process_lives_on(unpacked):
     directory, md = unpacked
     h = step_size(md)
