@@ -52,7 +52,9 @@ def unpacked(fmu_path, tmp_path_factory):
 class Instance:
     """One FMU instance whose logger records every message as (status, category, text)."""
 
-    def __init__(self, unzipdir, md, name, resource_uri=None, guid=None, logging_on=False):
+    def __init__(
+        self, unzipdir, md, name, resource_uri=None, guid=None, logging_on=False, fmu_type=1
+    ):
         self.md = md
         self.name = name
         self.messages = []
@@ -68,14 +70,14 @@ class Instance:
             modelIdentifier=md.coSimulation.modelIdentifier,
             instanceName=name,
         )
-        if resource_uri is None and guid is None:
+        if resource_uri is None and guid is None and fmu_type == 1:
             self.fmu.instantiate(callbacks=self.callbacks, loggingOn=logging_on)
         else:
             uri = resource_uri or pathlib.Path(unzipdir, "resources").as_uri()
             self.fmu.callbacks = self.callbacks
             self.fmu.component = self.fmu.fmi2Instantiate(
                 name.encode(),
-                1,  # fmi2CoSimulation
+                fmu_type,  # 1 = fmi2CoSimulation
                 (guid or md.guid).encode(),
                 uri.encode(),
                 ctypes.byref(self.callbacks),
@@ -407,12 +409,14 @@ def test_resource_uri_forms_with_percent_encoding(unpacked, tmp_path, form):
         inst.free()
 
 
-def test_bad_resource_uri_and_wrong_guid_are_refused(unpacked):
+def test_bad_resource_uri_wrong_guid_and_model_exchange_are_refused(unpacked):
     directory, md = unpacked
     bad = Instance(directory, md, "bad", resource_uri="http://example.org/resources")
     assert not bad.ok and any("resource location" in m for m in bad.errors()), bad.messages
     wrong = Instance(directory, md, "guid", guid="{00000000-0000-0000-0000-000000000000}")
     assert not wrong.ok and any("GUID" in m for m in wrong.errors()), wrong.messages
+    me = Instance(directory, md, "me", fmu_type=0)
+    assert not me.ok and any("Co-Simulation only" in m for m in me.errors()), me.messages
 
 
 def test_communication_point_mismatch_and_nonpositive_step_are_errors(unpacked):
@@ -450,7 +454,7 @@ def test_debug_logging_categories(unpacked):
     directory, md = unpacked
     inst = Instance(directory, md, "log")
     try:
-        inst.fmu.setDebugLogging(True, list(md.logCategories and [c.name for c in md.logCategories]))
+        inst.fmu.setDebugLogging(True, [c.name for c in md.logCategories])
         with pytest.raises(FMICallException):
             inst.fmu.setDebugLogging(True, ["logNoSuchCategory"])
         assert any("unknown log category 'logNoSuchCategory'" in m for m in inst.errors())
