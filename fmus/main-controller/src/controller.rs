@@ -145,6 +145,7 @@ enum Role {
     Follower,
 }
 
+#[derive(Clone)]
 pub struct MainController {
     config: ControllerConfig,
     plans: Vec<PhasePlan>,

@@ -16,6 +16,7 @@
 pub mod controller;
 pub mod deviation;
 pub mod errors;
+pub mod fmu;
 pub mod follower;
 pub mod leader_follower;
 pub mod path;
