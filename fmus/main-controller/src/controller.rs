@@ -584,6 +584,157 @@ fn start_segment(
     (w1, duration)
 }
 
+/// FMU-state serialisation: the dynamic state as numbers (the plans are rebuilt from the
+/// parameters), plus the stop reason.
+impl MainController {
+    pub fn save_state(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.push(self.phase_index as f64);
+        for run in [&self.leader, &self.follower] {
+            out.extend_from_slice(&[
+                run.reached as f64,
+                run.target as f64,
+                run.w_start,
+                run.w_end,
+                run.at_rest_from_s,
+                run.t_hit_s,
+            ]);
+            push_pose(out, &run.reference_at_hit);
+            let s = &run.segment;
+            out.extend_from_slice(&[s.t0_s, s.duration_s]);
+            push_pose(out, &s.start);
+            push_pose(out, &s.end);
+            for v in [
+                s.start_v,
+                s.start_omega,
+                s.start_a,
+                s.start_alpha,
+                s.end_v,
+                s.end_omega,
+                s.end_a,
+                s.end_alpha,
+            ] {
+                out.extend_from_slice(v.as_slice());
+            }
+        }
+        for s in [&self.leader_scaler, &self.follower_scaler] {
+            match s {
+                Some(s) => {
+                    out.push(1.0);
+                    out.extend_from_slice(&s.to_numbers());
+                }
+                None => out.extend_from_slice(&[0.0; 5]),
+            }
+        }
+        let o = &self.outputs;
+        for r in [&o.leader, &o.follower] {
+            out.extend_from_slice(&[
+                r.error.position_m,
+                r.error.orientation_rad,
+                r.projection_error_m,
+            ]);
+            out.extend_from_slice(r.error.about_tool_xyz_rad.as_slice());
+        }
+        out.extend_from_slice(&[
+            o.scan.sender_m,
+            o.scan.receiver_m,
+            o.scan.total_m,
+            o.done as u8 as f64,
+            o.stopped as u8 as f64,
+            o.stop_code as f64,
+        ]);
+        out.extend_from_slice(&[
+            self.deviation_warned[0] as u8 as f64,
+            self.deviation_warned[1] as u8 as f64,
+        ]);
+    }
+
+    pub fn stop_reason(&self) -> &str {
+        &self.outputs.stop_reason
+    }
+
+    pub fn load_state(&mut self, x: &[f64], stop_reason: &str) -> Result<(), String> {
+        let mut it = x.iter().copied();
+        let mut next = || it.next().ok_or_else(|| "FMU state too short".to_string());
+        let phase = next()? as usize;
+        if phase >= self.plans.len() {
+            return Err(format!(
+                "FMU state names phase {phase} of {}",
+                self.plans.len()
+            ));
+        }
+        self.phase_index = phase;
+        let mut runs = [self.leader, self.follower];
+        for run in &mut runs {
+            run.reached = next()? as usize;
+            run.target = next()? as usize;
+            run.w_start = next()?;
+            run.w_end = next()?;
+            run.at_rest_from_s = next()?;
+            run.t_hit_s = next()?;
+            run.reference_at_hit = pop_pose(&mut next)?;
+            run.segment.t0_s = next()?;
+            run.segment.duration_s = next()?;
+            run.segment.start = pop_pose(&mut next)?;
+            run.segment.end = pop_pose(&mut next)?;
+            let s = &mut run.segment;
+            for v in [
+                &mut s.start_v,
+                &mut s.start_omega,
+                &mut s.start_a,
+                &mut s.start_alpha,
+                &mut s.end_v,
+                &mut s.end_omega,
+                &mut s.end_a,
+                &mut s.end_alpha,
+            ] {
+                *v = Vector3::new(next()?, next()?, next()?);
+            }
+        }
+        [self.leader, self.follower] = runs;
+        for s in [&mut self.leader_scaler, &mut self.follower_scaler] {
+            let present = next()? != 0.0;
+            let numbers = [next()?, next()?, next()?, next()?];
+            if let Some(s) = s.as_mut()
+                && present
+            {
+                s.from_numbers(numbers);
+            }
+        }
+        let o = &mut self.outputs;
+        for r in [&mut o.leader, &mut o.follower] {
+            r.error.position_m = next()?;
+            r.error.orientation_rad = next()?;
+            r.projection_error_m = next()?;
+            r.error.about_tool_xyz_rad = Vector3::new(next()?, next()?, next()?);
+        }
+        o.scan = ScanError {
+            sender_m: next()?,
+            receiver_m: next()?,
+            total_m: next()?,
+        };
+        o.done = next()? != 0.0;
+        o.stopped = next()? != 0.0;
+        o.stop_code = next()? as i32;
+        self.deviation_warned = [next()? != 0.0, next()? != 0.0];
+        o.stop_reason.clear();
+        o.stop_reason.push_str(stop_reason);
+        self.publish();
+        Ok(())
+    }
+}
+
+fn push_pose(out: &mut Vec<f64>, p: &Pose) {
+    out.extend_from_slice(p.translation.vector.as_slice());
+    out.extend_from_slice(&crate::pose::quat_wxyz(&p.rotation));
+}
+
+fn pop_pose(next: &mut impl FnMut() -> Result<f64, String>) -> Result<Pose, String> {
+    let p = [next()?, next()?, next()?];
+    let q = [next()?, next()?, next()?, next()?];
+    crate::pose::pose_from_p_quat(p, q).ok_or_else(|| "FMU state holds an invalid pose".to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -13,7 +13,10 @@ use crate::pose::{Pose, pose_from_p_quat, pose_from_p_rpy, quat_wxyz};
 use crate::scenario::{ScenarioDefaults, read_scenario};
 use crate::schedule::{MotionLimits, Profile};
 use crate::time_scaling::TimeScalingConfig;
-use fmi2_export::{Block, BlockError, BlockResult, Context, StepOutcome, Variables, export_fmi2};
+use fmi2_export::{
+    Block, BlockError, BlockResult, Context, StateReader, StateWriter, StepOutcome, Variables,
+    export_fmi2,
+};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -214,6 +217,37 @@ impl Block for MainControllerFmu {
             ));
         }
         Ok(StepOutcome::Continue)
+    }
+
+    fn save_state(&self, out: &mut StateWriter<'_>) {
+        let Some(mc) = self.controller.as_ref() else {
+            out.u32(0);
+            return;
+        };
+        let mut numbers = Vec::new();
+        mc.save_state(&mut numbers);
+        out.u32(numbers.len() as u32);
+        out.f64s(&numbers);
+        out.bytes(mc.stop_reason().as_bytes());
+    }
+
+    fn load_state(&mut self, input: &mut StateReader<'_>) -> BlockResult<()> {
+        let n = input.u32()? as usize;
+        if n == 0 {
+            return Ok(());
+        }
+        let mut numbers = vec![0.0; n];
+        input.f64s_into(&mut numbers)?;
+        let reason = String::from_utf8_lossy(input.bytes()?).into_owned();
+        let arc = self
+            .controller
+            .as_mut()
+            .ok_or("FMU state restored before initialize")?;
+        Arc::make_mut(arc)
+            .load_state(&numbers, &reason)
+            .map_err(BlockError::new)?;
+        self.published_reason = usize::MAX;
+        Ok(())
     }
 }
 

@@ -87,6 +87,25 @@ impl TimeScaler {
     }
 }
 
+impl TimeScaler {
+    /// Dynamic state as numbers (scale, last change, cruising since or NaN, peak error).
+    pub fn to_numbers(&self) -> [f64; 4] {
+        [
+            self.scale,
+            self.last_change_s,
+            self.cruising_since_s.unwrap_or(f64::NAN),
+            self.peak_error_m,
+        ]
+    }
+
+    pub fn from_numbers(&mut self, x: [f64; 4]) {
+        self.scale = x[0];
+        self.last_change_s = x[1];
+        self.cruising_since_s = if x[2].is_nan() { None } else { Some(x[2]) };
+        self.peak_error_m = x[3];
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
