@@ -1,0 +1,3 @@
+fn main() {
+    fmi2_export::codegen::generate("InverseKinematics");
+}

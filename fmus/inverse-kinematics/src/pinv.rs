@@ -1,0 +1,111 @@
+//! Damped least-squares solves with a 6 × 7 Jacobian, fixed-size so nothing allocates: every
+//! solve is J̃ᵀ (J̃ J̃ᵀ + λ² I₆)⁻¹ r with a 6 × 6 Cholesky factorisation. Robots with fewer than
+//! 7 joints leave the unused columns zero; they then get zero joint entries.
+
+use rigid_body::nalgebra::{DMatrix, Matrix6, SMatrix, SVector, Vector6};
+
+/// Largest number of moving joints a chain may have (docs/interfaces.md).
+pub const MAX_DOF: usize = 7;
+
+/// Geometric Jacobian, rows [linear (m/s); angular (rad/s)] per rad/s, base-aligned axes at the
+/// tool point; columns beyond the robot's dof are zero.
+pub type Jacobian = SMatrix<f64, 6, MAX_DOF>;
+/// Joint-space vector (rad, rad/s or rad/s²), entries beyond the robot's dof are zero.
+pub type JointVector = SVector<f64, MAX_DOF>;
+
+/// Copies a 6 × dof rigid-body Jacobian into the fixed-size form.
+pub fn fixed_jacobian(j: &DMatrix<f64>, out: &mut Jacobian) {
+    out.fill(0.0);
+    for c in 0..j.ncols().min(MAX_DOF) {
+        for r in 0..6 {
+            out[(r, c)] = j[(r, c)];
+        }
+    }
+}
+
+/// Δq = J̃ᵀ (J̃ J̃ᵀ + λ² I)⁻¹ r, the minimiser of ‖r − J̃ Δq‖² + λ²‖Δq‖², which lies in the row
+/// space of J̃ (no null-space component: the minimum-norm correction). Also returns the 6-vector
+/// y = (J̃ J̃ᵀ + λ² I)⁻¹ r. None when the 6 × 6 system is not positive definite (λ = 0 at a
+/// singularity).
+pub fn damped_solve(
+    j: &Jacobian,
+    r: &Vector6<f64>,
+    lambda2: f64,
+) -> Option<(JointVector, Vector6<f64>)> {
+    let a = j * j.transpose() + Matrix6::identity() * lambda2;
+    let y = a.cholesky()?.solve(r);
+    Some((j.transpose() * y, y))
+}
+
+/// Singularity-robust pseudo-inverse settings: damping grows smoothly from 0 as the smallest
+/// singular value σ_min of J falls below `singular_threshold` (Chiaverini / Maciejewski):
+/// λ² = λ_max² (1 − (σ_min / ε)²) for σ_min < ε, else 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PinvDamping {
+    /// ε, in the Jacobian's units (m per rad for the linear rows).
+    pub singular_threshold: f64,
+    /// λ_max.
+    pub max_damping: f64,
+}
+
+impl Default for PinvDamping {
+    fn default() -> Self {
+        PinvDamping {
+            singular_threshold: 1e-3,
+            max_damping: 1e-2,
+        }
+    }
+}
+
+impl PinvDamping {
+    /// λ² for J (from the eigenvalues σ² of J Jᵀ; fixed-size, no allocation).
+    pub fn lambda2(&self, j: &Jacobian) -> f64 {
+        let jjt: Matrix6<f64> = j * j.transpose();
+        let sigma2_min = jjt.symmetric_eigenvalues().min().max(0.0);
+        let eps2 = self.singular_threshold * self.singular_threshold;
+        if sigma2_min >= eps2 {
+            0.0
+        } else {
+            self.max_damping * self.max_damping * (1.0 - sigma2_min / eps2)
+        }
+    }
+
+    /// (J⁺ x, y) with J⁺ = Jᵀ(J Jᵀ + λ² I)⁻¹ and y = (J Jᵀ + λ² I)⁻¹ x. Falls back to λ_max when
+    /// the factorisation fails.
+    pub fn apply(&self, j: &Jacobian, x: &Vector6<f64>) -> (JointVector, Vector6<f64>) {
+        let lambda2 = self.lambda2(j);
+        damped_solve(j, x, lambda2)
+            .or_else(|| damped_solve(j, x, (self.max_damping * self.max_damping).max(1e-12)))
+            .unwrap_or((JointVector::zeros(), Vector6::zeros()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn undamped_solve_is_the_minimum_norm_solution() {
+        let j = Jacobian::from_fn(|r, c| (((r * 7 + c) as f64).powi(2) * 0.37).sin());
+        let x = Vector6::new(0.1, -0.2, 0.3, 0.05, 0.0, -0.4);
+        let (dq, _) = damped_solve(&j, &x, 0.0).unwrap();
+        assert!((j * dq - x).norm() < 1e-12);
+        // Minimum norm: orthogonal to the null space, i.e. dq = Jᵀ y for some y.
+        let svd = j.transpose().svd(true, false);
+        let u = svd.u.unwrap();
+        let projected = u * (u.transpose() * dq);
+        assert!((projected - dq).norm() < 1e-12);
+    }
+
+    #[test]
+    fn damping_switches_on_only_near_singularities() {
+        let d = PinvDamping::default();
+        let mut j = Jacobian::zeros();
+        for i in 0..6 {
+            j[(i, i)] = 1.0;
+        }
+        assert_eq!(d.lambda2(&j), 0.0);
+        j[(5, 5)] = 0.0;
+        assert!((d.lambda2(&j) - 1e-4).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,535 @@
+//! The InverseKinematics block's logic, free of FMI: one reference sample (pose, twist,
+//! acceleration) at time t → joint positions, velocities (both methods) and accelerations,
+//! warm-started from the committed history.
+//!
+//! # Why the two velocity methods agree here (and did not in the thesis, §4.4.2)
+//! For a redundant arm (Panda, 7 joints for a 6-D pose) every pose has a one-parameter family
+//! of solutions. q̇ = J⁺ẋ picks the minimum-norm joint velocity: its integral curve q*(t)
+//! satisfies FK(q*(t)) = x(t) and moves along the family in one particular way. A position
+//! solver started from the previous solution q_{n−1} lands somewhere on the family near it; its
+//! null-space drift per step is O(h²) (the curvature of the path in joint space), so the
+//! numerical derivative of its q_n differs from J⁺ẋ by O(v² h) — systematically, not as noise.
+//! Here the warm start is a predictor along the J⁺ẋ flow (Adams–Bashforth 3 on the committed
+//! J⁺ẋ values) and the corrections are minimum-norm (row space of J, see
+//! [`crate::solver`]), so q_n follows q*(t) to O(h⁴) per step and the derivative method
+//! (second-order backward difference) matches J⁺ẋ to its truncation error h²/3·q'''.
+//!
+//! The thesis's 35× gap has further likely causes on the velocity side, all avoided here:
+//! feeding Euler-angle (roll-pitch-yaw) rates as the angular part of ẋ where the geometric
+//! Jacobian needs the angular velocity ω (they differ by the configuration-dependent matrix
+//! E(rpy), ω = E ṙpy); row-order mismatch (MATLAB's `geometricJacobian` puts the angular rows
+//! first, [ω; v], while ẋ is usually assembled [v; ω]); and a Jacobian of another frame or
+//! reference point (body-fixed axes instead of base-aligned ones, or the velocity of a frame
+//! origin other than the tool point: v_tool = v_o + ω × (p_tool − p_o)). We use the
+//! base-aligned Jacobian at the tool point, rows [v; ω], with ω from the TrajectoryGenerator.
+
+use std::sync::Arc;
+
+use rigid_body::nalgebra::Vector6;
+use rigid_body::{JacobianFrame, RobotModel};
+
+use crate::pinv::{Jacobian, JointVector, MAX_DOF, PinvDamping};
+use crate::pose::TargetPose;
+use crate::solver::{PositionSolver, SolveReport, SolverSettings};
+
+/// Which joint velocity drives `dq_des`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VelocityMethod {
+    /// q̇ = J⁺ [v; ω] (eq. 4.12), exact for the reference twist; the default.
+    Pinv,
+    /// Second-order backward difference of q_des.
+    Derivative,
+}
+
+impl VelocityMethod {
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "pinv" => Some(VelocityMethod::Pinv),
+            "derivative" => Some(VelocityMethod::Derivative),
+            _ => None,
+        }
+    }
+}
+
+/// Where the first configuration comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InitialConfiguration {
+    /// Solved from the first reference pose, starting from the seed (thesis §4.1.4).
+    Solve,
+    /// The seed itself (clamped into the limits), whatever its pose.
+    Given,
+}
+
+impl InitialConfiguration {
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "solve" => Some(InitialConfiguration::Solve),
+            "given" => Some(InitialConfiguration::Given),
+            _ => None,
+        }
+    }
+}
+
+/// All settings of the block.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkSettings {
+    pub solver: SolverSettings,
+    /// Iteration limit of a warm-started solve (every step).
+    pub max_iterations: usize,
+    /// Iteration limit of a solve from the seed or an alternative (initial solve, reset).
+    pub max_iterations_initial: usize,
+    /// `reachable` is false when the position residual exceeds this, m.
+    pub reachable_position_m: f64,
+    /// ... or the orientation residual exceeds this, rad.
+    pub reachable_orientation_rad: f64,
+    /// Thesis §4.4.3: when a warm-started solve is not reachable, retry from the seed and a few
+    /// deterministic alternatives and keep the best. Makes q_des jump; off by default.
+    pub reset_on_failure: bool,
+    pub velocity_method: VelocityMethod,
+    pub initial: InitialConfiguration,
+    /// Seed of the initial solve (or the initial configuration for `Given`), rad.
+    pub q_seed: JointVector,
+    pub pinv: PinvDamping,
+}
+
+impl IkSettings {
+    /// Defaults of the modelDescription, with the Panda 'ready' pose as the seed.
+    pub fn panda_defaults() -> Self {
+        use std::f64::consts::PI;
+        IkSettings {
+            solver: SolverSettings::default(),
+            max_iterations: 100,
+            max_iterations_initial: 1000,
+            reachable_position_m: 1e-6,
+            reachable_orientation_rad: 1e-5,
+            reset_on_failure: false,
+            velocity_method: VelocityMethod::Pinv,
+            initial: InitialConfiguration::Solve,
+            q_seed: JointVector::from_column_slice(&[
+                0.0,
+                -PI / 4.0,
+                0.0,
+                -3.0 * PI / 4.0,
+                0.0,
+                PI / 2.0,
+                PI / 4.0,
+            ]),
+            pinv: PinvDamping::default(),
+        }
+    }
+}
+
+/// One reference sample, base frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reference {
+    pub pose: TargetPose,
+    /// [v (m/s); ω (rad/s)], ω the angular velocity (not Euler-angle rates).
+    pub twist: Vector6<f64>,
+    /// [a (m/s²); α (rad/s²)] of the tool point.
+    pub acceleration: Vector6<f64>,
+}
+
+/// Everything the block outputs for one reference sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkOutputs {
+    /// rad; always within the joint limits.
+    pub q_des: JointVector,
+    /// rad/s, by the selected method.
+    pub dq_des: JointVector,
+    /// rad/s²: J⁺(ẍ − J̇q̇) + (I − J⁺J) J̇ᵀ (J Jᵀ)⁻¹ ẋ, the time derivative of J⁺ẋ.
+    pub ddq_des: JointVector,
+    /// rad/s, backward difference of q_des.
+    pub dq_des_derivative: JointVector,
+    /// rad/s, J⁺ [v; ω].
+    pub dq_des_pinv: JointVector,
+    pub residual_position_m: f64,
+    pub residual_orientation_rad: f64,
+    /// det(J Jᵀ) (thesis §4.1.3), m⁶-ish mixed units.
+    pub manipulability: f64,
+    /// √det(J Jᵀ) (Yoshikawa).
+    pub manipulability_sqrt: f64,
+    pub reachable: bool,
+    /// Levenberg–Marquardt iterations of this sample (all solves).
+    pub iterations: usize,
+    /// A reset (solve from the seed or an alternative) produced q_des.
+    pub reset: bool,
+}
+
+/// A committed sample of the solution path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Sample {
+    t_s: f64,
+    q: JointVector,
+    dq_pinv: JointVector,
+}
+
+/// Error building the block's logic.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SetupError(pub String);
+
+impl std::fmt::Display for SetupError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for SetupError {}
+
+/// Committed samples kept: three for the Adams–Bashforth 3 predictor.
+const HISTORY: usize = 3;
+/// Length of [`InverseKinematics::history_numbers`].
+pub const HISTORY_NUMBERS: usize = 1 + HISTORY * (1 + 2 * MAX_DOF);
+
+/// The stateful inverse kinematics of one robot.
+#[derive(Clone, Debug)]
+pub struct InverseKinematics {
+    solver: PositionSolver,
+    settings: IkSettings,
+    /// history[0] is the latest committed sample, history[1] the one before, ...
+    history: [Sample; HISTORY],
+    history_len: usize,
+}
+
+impl InverseKinematics {
+    pub fn new(model: Arc<RobotModel>, settings: IkSettings) -> Result<Self, SetupError> {
+        if model.dof() > MAX_DOF {
+            return Err(SetupError(format!(
+                "the chain of {} has {} moving joints; at most {MAX_DOF} are supported",
+                model.source_name(),
+                model.dof()
+            )));
+        }
+        if !(settings.solver.weight_position > 0.0 && settings.solver.weight_orientation > 0.0) {
+            return Err(SetupError(format!(
+                "weight_position ({}) and weight_orientation ({}) must be > 0",
+                settings.solver.weight_position, settings.solver.weight_orientation
+            )));
+        }
+        let solver = PositionSolver::new(model);
+        let empty = Sample {
+            t_s: 0.0,
+            q: JointVector::zeros(),
+            dq_pinv: JointVector::zeros(),
+        };
+        Ok(InverseKinematics {
+            solver,
+            settings,
+            history: [empty; HISTORY],
+            history_len: 0,
+        })
+    }
+
+    pub fn settings(&self) -> &IkSettings {
+        &self.settings
+    }
+
+    pub fn dof(&self) -> usize {
+        self.solver.dof()
+    }
+
+    pub fn solver_mut(&mut self) -> &mut PositionSolver {
+        &mut self.solver
+    }
+
+    /// Forgets the solution path: the next evaluation is an initial solve.
+    pub fn clear_history(&mut self) {
+        self.history_len = 0;
+    }
+
+    /// Number of committed samples kept (0 to 3).
+    pub fn history_len(&self) -> usize {
+        self.history_len
+    }
+
+    /// Latest committed (t (s), q (rad)), if any.
+    pub fn last_committed(&self) -> Option<(f64, JointVector)> {
+        (self.history_len > 0).then(|| (self.history[0].t_s, self.history[0].q))
+    }
+
+    /// Makes `outputs` (computed by [`Self::evaluate`] at `t_s`) part of the solution path that
+    /// later evaluations warm-start from and differentiate.
+    pub fn commit(&mut self, t_s: f64, outputs: &IkOutputs) {
+        self.history.copy_within(0..HISTORY - 1, 1);
+        self.history[0] = Sample {
+            t_s,
+            q: outputs.q_des,
+            dq_pinv: outputs.dq_des_pinv,
+        };
+        self.history_len = (self.history_len + 1).min(HISTORY);
+    }
+
+    /// The history as flat numbers (for FMU state serialisation): len, then per sample
+    /// t, q[7], dq_pinv[7].
+    pub fn history_numbers(&self) -> [f64; HISTORY_NUMBERS] {
+        let mut out = [0.0; HISTORY_NUMBERS];
+        out[0] = self.history_len as f64;
+        for (k, s) in self.history.iter().enumerate() {
+            let base = 1 + k * (1 + 2 * MAX_DOF);
+            out[base] = s.t_s;
+            out[base + 1..base + 1 + MAX_DOF].copy_from_slice(s.q.as_slice());
+            out[base + 1 + MAX_DOF..base + 1 + 2 * MAX_DOF].copy_from_slice(s.dq_pinv.as_slice());
+        }
+        out
+    }
+
+    /// Restores what [`Self::history_numbers`] wrote.
+    pub fn set_history_numbers(&mut self, numbers: &[f64; HISTORY_NUMBERS]) {
+        self.history_len = (numbers[0] as usize).min(HISTORY);
+        for (k, s) in self.history.iter_mut().enumerate() {
+            let base = 1 + k * (1 + 2 * MAX_DOF);
+            s.t_s = numbers[base];
+            s.q = JointVector::from_column_slice(&numbers[base + 1..base + 1 + MAX_DOF]);
+            s.dq_pinv = JointVector::from_column_slice(
+                &numbers[base + 1 + MAX_DOF..base + 1 + 2 * MAX_DOF],
+            );
+        }
+    }
+
+    /// Solves the reference sample at `t_s` from the committed history (which it leaves
+    /// unchanged, so evaluating again with other inputs at the same time is harmless).
+    pub fn evaluate(&mut self, t_s: f64, reference: &Reference) -> IkOutputs {
+        let settings = self.settings;
+        let mut iterations = 0;
+        let mut reset = false;
+        let report = match self.predictor(t_s) {
+            None => match settings.initial {
+                InitialConfiguration::Given => {
+                    let mut q = settings.q_seed;
+                    self.solver.clamp(&mut q);
+                    self.report_at(&q, &reference.pose)
+                }
+                InitialConfiguration::Solve => {
+                    let (report, used_alternative) =
+                        self.solve_from_alternatives(&reference.pose, None, &mut iterations);
+                    reset = used_alternative;
+                    report
+                }
+            },
+            Some(predicted) => {
+                let warm = self.solver.solve(
+                    &predicted,
+                    &reference.pose,
+                    &settings.solver,
+                    settings.max_iterations,
+                );
+                iterations += warm.iterations;
+                if settings.reset_on_failure && !self.is_reachable(&warm) {
+                    let (report, used_alternative) =
+                        self.solve_from_alternatives(&reference.pose, Some(warm), &mut iterations);
+                    reset = used_alternative;
+                    report
+                } else {
+                    warm
+                }
+            }
+        };
+        self.outputs_at(t_s, reference, &report, iterations, reset)
+    }
+
+    fn is_reachable(&self, report: &SolveReport) -> bool {
+        report.residual_position_m <= self.settings.reachable_position_m
+            && report.residual_orientation_rad <= self.settings.reachable_orientation_rad
+    }
+
+    /// Residuals of a configuration that is not solved for.
+    fn report_at(&mut self, q: &JointVector, target: &TargetPose) -> SolveReport {
+        let s = self.settings.solver;
+        self.solver.solve(q, target, &s, 0)
+    }
+
+    /// Warm start at `t_s` along the J⁺ẋ flow from the committed J⁺ẋ values: Adams–Bashforth 3
+    /// for equal steps (local error O(h⁴)), variable-step Adams–Bashforth 2 otherwise or with
+    /// two samples, explicit Euler with one; None without history.
+    fn predictor(&self, t_s: f64) -> Option<JointVector> {
+        if self.history_len == 0 {
+            return None;
+        }
+        let [s1, s2, s3] = &self.history;
+        let h = t_s - s1.t_s;
+        let h2 = s1.t_s - s2.t_s;
+        let h3 = s2.t_s - s3.t_s;
+        let equal = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+        let mut q = if h <= 0.0 {
+            s1.q
+        } else if self.history_len >= 3 && equal(h, h2) && equal(h2, h3) {
+            s1.q + (s1.dq_pinv * 23.0 - s2.dq_pinv * 16.0 + s3.dq_pinv * 5.0) * (h / 12.0)
+        } else if self.history_len >= 2 && h2 > 0.0 {
+            let r = h / h2;
+            s1.q + (s1.dq_pinv * (1.0 + 0.5 * r) - s2.dq_pinv * (0.5 * r)) * h
+        } else {
+            s1.q + s1.dq_pinv * h
+        };
+        self.solver.clamp(&mut q);
+        Some(q)
+    }
+
+    /// Solves from the seed and the deterministic alternatives (seed with joint 1 turned by
+    /// ±π/2, the middle of the joint ranges), keeps the lowest weighted residual (`incumbent`
+    /// included). Returns whether an alternative (not the incumbent) won.
+    fn solve_from_alternatives(
+        &mut self,
+        target: &TargetPose,
+        incumbent: Option<SolveReport>,
+        iterations: &mut usize,
+    ) -> (SolveReport, bool) {
+        let settings = self.settings;
+        let mut best = incumbent;
+        let mut alternative_won = false;
+        for k in 0..4 {
+            let mut start = settings.q_seed;
+            match k {
+                0 => {}
+                1 => start[0] += std::f64::consts::FRAC_PI_2,
+                2 => start[0] -= std::f64::consts::FRAC_PI_2,
+                _ => {
+                    for i in 0..self.solver.dof() {
+                        let (lo, hi) = (
+                            self.solver.lower_limits_rad()[i],
+                            self.solver.upper_limits_rad()[i],
+                        );
+                        start[i] = if lo.is_finite() && hi.is_finite() {
+                            0.5 * (lo + hi)
+                        } else {
+                            0.0
+                        };
+                    }
+                }
+            }
+            let report = self.solver.solve(
+                &start,
+                target,
+                &settings.solver,
+                settings.max_iterations_initial,
+            );
+            *iterations += report.iterations;
+            if best.is_none_or(|b| report.weighted_residual < b.weighted_residual) {
+                best = Some(report);
+                alternative_won = incumbent.is_some() || k > 0;
+            }
+            if report.converged && self.is_reachable(&report) {
+                break;
+            }
+        }
+        let best = best.expect("at least one solve ran");
+        (best, alternative_won)
+    }
+
+    /// Velocities, acceleration, manipulability and flags at the solved configuration.
+    fn outputs_at(
+        &mut self,
+        t_s: f64,
+        reference: &Reference,
+        report: &SolveReport,
+        iterations: usize,
+        reset: bool,
+    ) -> IkOutputs {
+        let dof = self.solver.dof();
+        let q = report.q;
+        let mut jacobian = Jacobian::zeros();
+        self.solver.jacobian(&q, &mut jacobian);
+        let manipulability = rigid_body::manipulability(self.solver.workspace_mut().jacobian());
+        let pinv = self.settings.pinv;
+        let (dq_pinv, y) = pinv.apply(&jacobian, &reference.twist);
+        let dq_derivative = if reset {
+            // The path jumped: a difference across the jump is not a velocity.
+            dq_pinv
+        } else {
+            self.backward_difference(t_s, &q).unwrap_or(dq_pinv)
+        };
+        let dq_des = match self.settings.velocity_method {
+            VelocityMethod::Pinv => dq_pinv,
+            VelocityMethod::Derivative => dq_derivative,
+        };
+        let ddq_des = self.acceleration(&q, &dq_des, &jacobian, &y, &reference.acceleration);
+        let clean = |v: JointVector| {
+            let mut v = v;
+            for x in v.iter_mut().skip(dof) {
+                *x = 0.0;
+            }
+            v
+        };
+        IkOutputs {
+            q_des: clean(q),
+            dq_des: clean(dq_des),
+            ddq_des: clean(ddq_des),
+            dq_des_derivative: clean(dq_derivative),
+            dq_des_pinv: clean(dq_pinv),
+            residual_position_m: report.residual_position_m,
+            residual_orientation_rad: report.residual_orientation_rad,
+            manipulability,
+            manipulability_sqrt: manipulability.max(0.0).sqrt(),
+            reachable: self.is_reachable(report),
+            iterations,
+            reset,
+        }
+    }
+
+    /// dq/dt at `t_s` from q at `t_s` and the committed samples: second-order backward
+    /// difference for (possibly unequal) steps h₁ = t − t₁, h₂ = t₁ − t₂,
+    /// q̇ ≈ (2h₁+h₂)/(h₁(h₁+h₂)) q − (h₁+h₂)/(h₁h₂) q₁ + h₁/(h₂(h₁+h₂)) q₂ (error O(h²));
+    /// first-order with one sample; None without history or at the same time.
+    fn backward_difference(&self, t_s: f64, q: &JointVector) -> Option<JointVector> {
+        if self.history_len == 0 {
+            return None;
+        }
+        let s1 = &self.history[0];
+        let h1 = t_s - s1.t_s;
+        if h1 <= 0.0 {
+            return None;
+        }
+        if self.history_len == 1 {
+            return Some((q - s1.q) / h1);
+        }
+        let s2 = &self.history[1];
+        let h2 = s1.t_s - s2.t_s;
+        if h2 <= 0.0 {
+            return Some((q - s1.q) / h1);
+        }
+        let c0 = (2.0 * h1 + h2) / (h1 * (h1 + h2));
+        let c1 = (h1 + h2) / (h1 * h2);
+        let c2 = h1 / (h2 * (h1 + h2));
+        Some(q * c0 - s1.q * c1 + s2.q * c2)
+    }
+
+    /// q̈ = J⁺(ẍ − J̇q̇) + (I − J⁺J) J̇ᵀ y with y = (J Jᵀ)⁻¹ẋ: the exact time derivative of
+    /// q̇ = Jᵀ y = J⁺ẋ. The first term alone is the minimum-norm acceleration; the second keeps
+    /// the null-space part consistent with the velocity. J̇q̇ comes from rigid-body; J̇ᵀy from a
+    /// central difference of J along q̇ (step ε with ε‖q̇‖∞ = 1e-6 rad).
+    fn acceleration(
+        &mut self,
+        q: &JointVector,
+        dq: &JointVector,
+        jacobian: &Jacobian,
+        y: &Vector6<f64>,
+        reference_acceleration: &Vector6<f64>,
+    ) -> JointVector {
+        let dof = self.solver.dof();
+        let mut jdot_qdot = [0.0; 6];
+        {
+            let model = Arc::clone(self.solver.model());
+            rigid_body::jacobian_derivative_times_qd(
+                &model,
+                self.solver.workspace_mut(),
+                &q.as_slice()[..dof],
+                &dq.as_slice()[..dof],
+                JacobianFrame::BaseAligned,
+                &mut jdot_qdot,
+            );
+        }
+        let rhs = reference_acceleration - Vector6::from_column_slice(&jdot_qdot);
+        let pinv = self.settings.pinv;
+        let (min_norm, _) = pinv.apply(jacobian, &rhs);
+        let speed = dq.amax();
+        if speed == 0.0 {
+            return min_norm;
+        }
+        let eps = 1e-6 / speed;
+        let mut j_plus = Jacobian::zeros();
+        let mut j_minus = Jacobian::zeros();
+        self.solver.jacobian(&(q + dq * eps), &mut j_plus);
+        self.solver.jacobian(&(q - dq * eps), &mut j_minus);
+        let jdot_t_y = (j_plus - j_minus).transpose() * y / (2.0 * eps);
+        let (range_part, _) = pinv.apply(jacobian, &(jacobian * jdot_t_y));
+        min_norm + (jdot_t_y - range_part)
+    }
+}
