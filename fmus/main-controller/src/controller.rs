@@ -730,9 +730,16 @@ fn push_pose(out: &mut Vec<f64>, p: &Pose) {
 }
 
 fn pop_pose(next: &mut impl FnMut() -> Result<f64, String>) -> Result<Pose, String> {
-    let p = [next()?, next()?, next()?];
-    let q = [next()?, next()?, next()?, next()?];
-    crate::pose::pose_from_p_quat(p, q).ok_or_else(|| "FMU state holds an invalid pose".to_string())
+    let p = Vector3::new(next()?, next()?, next()?);
+    let q = nalgebra::Quaternion::new(next()?, next()?, next()?, next()?);
+    if !(p.iter().all(|x| x.is_finite()) && (q.norm() - 1.0).abs() < 1e-9) {
+        return Err("FMU state holds an invalid pose".to_string());
+    }
+    // Bit-exact: the stored quaternion is already unit.
+    Ok(Pose::from_parts(
+        p.into(),
+        nalgebra::UnitQuaternion::new_unchecked(q),
+    ))
 }
 
 #[cfg(test)]
