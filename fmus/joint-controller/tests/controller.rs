@@ -1,0 +1,236 @@
+//! The control law against the rigid-body library's own algorithms (which are checked against
+//! Pinocchio in tests/python/test_rigid_body_pinocchio.py).
+
+// Joint vectors are indexed by joint number in parallel arrays, as the control law writes them.
+#![allow(clippy::needless_range_loop)]
+
+use std::f64::consts::PI;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use joint_controller::controller::{ComputedTorqueController, ControllerInput, ControllerOutput};
+use joint_controller::robot_params::{EffortLimitSet, RobotParameters};
+use rigid_body::{RobotModel, gravity_torques, rnea};
+
+const READY_RAD: [f64; 7] = [
+    0.0,
+    -PI / 4.0,
+    0.0,
+    -3.0 * PI / 4.0,
+    0.0,
+    PI / 2.0,
+    PI / 4.0,
+];
+
+fn robots_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots")
+}
+
+fn model(params: &RobotParameters) -> Arc<RobotModel> {
+    Arc::new(
+        params
+            .build_model(Some(&robots_dir()))
+            .expect("model builds"),
+    )
+}
+
+fn at_rest(q: [f64; 7]) -> ControllerInput {
+    ControllerInput {
+        q_des_rad: q,
+        q_rad: q,
+        ..ControllerInput::default()
+    }
+}
+
+fn gravity(model: &RobotModel, q: &[f64]) -> Vec<f64> {
+    let mut g = vec![0.0; model.dof()];
+    gravity_torques(model, &mut model.workspace(), &q[..model.dof()], &mut g);
+    g
+}
+
+#[test]
+fn at_the_setpoint_and_at_rest_it_returns_gravity_for_each_mounting_and_payload() {
+    let upside_down = RobotParameters {
+        base_p_world_m: [0.0, 0.0, 2.0],
+        base_rpy_world_rad: [PI, 0.0, 0.0],
+        ..RobotParameters::default()
+    };
+    let with_payload = RobotParameters {
+        payload_mass_kg: 0.7,
+        payload_com_m: [0.01, -0.02, 0.05],
+        payload_inertia_kg_m2: [2e-3, 3e-3, 1.5e-3, 1e-4, -2e-4, 3e-4],
+        mass_multiplier: 1.5,
+        ..RobotParameters::default()
+    };
+    let mut upright_g = None;
+    for params in [RobotParameters::default(), upside_down, with_payload] {
+        let model = model(&params);
+        let g = gravity(&model, &READY_RAD);
+        let mut controller = ComputedTorqueController::new(model, 100.0).unwrap();
+        let mut out = ControllerOutput::default();
+        controller.compute(&at_rest(READY_RAD), &mut out);
+        for i in 0..7 {
+            assert!(
+                (out.tau_unsaturated_n_m[i] - g[i]).abs() < 1e-12,
+                "joint {i}"
+            );
+            assert_eq!(out.tau_n_m[i], out.tau_unsaturated_n_m[i]);
+            assert!(!out.saturated[i]);
+        }
+        // Upside down, gravity reverses: the torques change sign.
+        match &upright_g {
+            None => upright_g = Some(g),
+            Some(up) if params.base_rpy_world_rad[0] == PI => {
+                for i in 0..7 {
+                    assert!(
+                        (g[i] + up[i]).abs() < 1e-9,
+                        "joint {i}: {} vs {}",
+                        g[i],
+                        up[i]
+                    );
+                }
+            }
+            Some(_) => {}
+        }
+    }
+    // Known value (docs: FINDINGS, Pinocchio): joint 4 of the upright Panda at the ready pose.
+    assert!((upright_g.unwrap()[3] - 18.57).abs() < 0.01);
+}
+
+#[test]
+fn the_law_is_inverse_dynamics_at_the_commanded_acceleration() {
+    let model = model(&RobotParameters {
+        base_rpy_world_rad: [0.3, -0.2, 0.1],
+        ..RobotParameters::default()
+    });
+    let omega_n = 20.0;
+    let mut controller = ComputedTorqueController::new(model.clone(), omega_n).unwrap();
+    let input = ControllerInput {
+        q_des_rad: [0.1, -0.5, 0.2, -2.0, 0.3, 1.4, 0.6],
+        dq_des_rad_s: [0.2, -0.1, 0.3, 0.1, -0.4, 0.2, 0.5],
+        ddq_des_rad_s2: [1.0, -0.5, 0.2, 0.3, -1.0, 0.7, 2.0],
+        q_rad: [0.12, -0.48, 0.21, -2.01, 0.28, 1.41, 0.62],
+        dq_rad_s: [0.25, -0.12, 0.28, 0.15, -0.35, 0.18, 0.45],
+    };
+    let (kp, kd) = (omega_n * omega_n, 2.0 * omega_n);
+    let ddq_cmd: Vec<f64> = (0..7)
+        .map(|i| {
+            input.ddq_des_rad_s2[i]
+                + kd * (input.dq_des_rad_s[i] - input.dq_rad_s[i])
+                + kp * (input.q_des_rad[i] - input.q_rad[i])
+        })
+        .collect();
+    let mut expected = [0.0; 7];
+    rnea(
+        &model,
+        &mut model.workspace(),
+        &input.q_rad,
+        &input.dq_rad_s,
+        &ddq_cmd,
+        &mut expected,
+    );
+    let mut out = ControllerOutput::default();
+    controller.compute(&input, &mut out);
+    for i in 0..7 {
+        let scale = 1.0 + expected[i].abs();
+        assert!(
+            (out.tau_unsaturated_n_m[i] - expected[i]).abs() < 1e-10 * scale,
+            "joint {i}: {} vs {}",
+            out.tau_unsaturated_n_m[i],
+            expected[i]
+        );
+    }
+}
+
+#[test]
+fn saturation_clamps_at_the_limits_and_flags_only_the_saturated_joints() {
+    let model = model(&RobotParameters::default());
+    let limits = model.effort_limits_n_m().to_vec();
+    assert_eq!(limits, [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]);
+    let mut controller = ComputedTorqueController::new(model, 100.0).unwrap();
+    // A large error on joint 1 (inertia about the vertical axis at the ready pose) and joint 6.
+    let mut input = at_rest(READY_RAD);
+    input.q_des_rad[0] += 0.5;
+    input.q_des_rad[5] -= 0.5;
+    let mut out = ControllerOutput::default();
+    controller.compute(&input, &mut out);
+    assert!(out.saturated[0] && out.saturated[5], "{out:?}");
+    assert_eq!(out.tau_n_m[0], 87.0);
+    assert_eq!(out.tau_n_m[5], -12.0);
+    for i in 0..7 {
+        assert!(out.tau_n_m[i].abs() <= limits[i]);
+        assert_eq!(
+            out.saturated[i],
+            out.tau_unsaturated_n_m[i].abs() > limits[i],
+            "joint {i}"
+        );
+        if !out.saturated[i] {
+            assert_eq!(out.tau_n_m[i], out.tau_unsaturated_n_m[i]);
+        }
+    }
+    assert!(out.tau_unsaturated_n_m[0] > 87.0 && out.tau_unsaturated_n_m[5] < -12.0);
+}
+
+#[test]
+fn kinova_limits_follow_the_effort_limit_set() {
+    let thesis = model(&RobotParameters {
+        robot: "kinova_gen3".into(),
+        ..RobotParameters::default()
+    });
+    let urdf = model(&RobotParameters {
+        robot: "kinova_gen3".into(),
+        effort_limits: EffortLimitSet::Urdf,
+        ..RobotParameters::default()
+    });
+    assert_eq!(thesis.effort_limits_n_m()[0], 54.0);
+    assert_eq!(thesis.effort_limits_n_m()[6], 34.0);
+    assert_eq!(urdf.effort_limits_n_m()[0], 39.0);
+    assert_eq!(urdf.effort_limits_n_m()[6], 9.0);
+}
+
+#[test]
+fn a_six_joint_robot_ignores_entry_7_and_outputs_zero_there() {
+    let model = model(&RobotParameters {
+        robot: "ur10".into(),
+        ..RobotParameters::default()
+    });
+    assert_eq!(model.dof(), 6);
+    let q = [0.1, -1.2, 1.0, -0.5, 0.4, 0.2, 123.0];
+    let g = gravity(&model, &q);
+    let mut controller = ComputedTorqueController::new(model, 100.0).unwrap();
+    let mut input = at_rest(q);
+    input.q_des_rad[6] = -50.0;
+    input.dq_rad_s[6] = f64::NAN;
+    let mut out = ControllerOutput::default();
+    controller.compute(&input, &mut out);
+    for i in 0..6 {
+        assert!((out.tau_n_m[i] - g[i]).abs() < 1e-12);
+    }
+    assert_eq!(
+        (out.tau_n_m[6], out.tau_unsaturated_n_m[6], out.saturated[6]),
+        (0.0, 0.0, false)
+    );
+}
+
+#[test]
+fn bad_parameters_are_refused_with_their_name() {
+    let model = model(&RobotParameters::default());
+    let err = ComputedTorqueController::new(model, -1.0).unwrap_err();
+    assert!(err.contains("omega_n"), "{err}");
+    let err = RobotParameters {
+        payload_mass_kg: -0.1,
+        ..RobotParameters::default()
+    }
+    .build_model(Some(&robots_dir()))
+    .unwrap_err();
+    assert!(err.contains("payload_mass"), "{err}");
+    let err = RobotParameters {
+        robot: "nao".into(),
+        ..RobotParameters::default()
+    }
+    .build_model(Some(&robots_dir()))
+    .unwrap_err();
+    assert!(err.contains("robot = \"nao\""), "{err}");
+    let err = EffortLimitSet::parse("max").unwrap_err();
+    assert!(err.contains("effort_limits"), "{err}");
+}
