@@ -37,6 +37,12 @@ impl Fmi2Library {
             .copied()
             .filter(|name| unsafe { library.get::<*const ()>(name.as_bytes()) }.is_err())
             .collect();
+        if missing.len() == REQUIRED_SYMBOLS.len() {
+            return Err(format!(
+                "{} exports none of the FMI 2.0 functions (not an FMI 2.0 binary, or built without its exports)",
+                path.display()
+            ));
+        }
         if !missing.is_empty() {
             return Err(format!(
                 "{} does not export the FMI 2.0 function{} {}",
