@@ -26,8 +26,8 @@ pub fn tool_jacobian<'w>(
     frame: JacobianFrame,
 ) -> &'w DMatrix<f64> {
     update_kinematics(model, ws, q);
-    let p_tool = ws.tool_position_m;
-    let r_tool_t = ws.tool_rotation.transpose();
+    let (r_tool, p_tool) = *ws.tool_frame();
+    let r_tool_t = r_tool.transpose();
     for i in 0..model.dof() {
         let s = &ws.subspace[i];
         // Velocity of the tool point: v_origin + ω × p_tool.

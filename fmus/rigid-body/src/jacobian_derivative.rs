@@ -31,13 +31,13 @@ pub fn jacobian_derivative_times_qd(
         v = v.add(&s_qd);
         a = a.add(&v.cross_motion(&s_qd));
     }
-    let p = ws.tool_position_m;
+    let (r_tool, p) = *ws.tool_frame();
     let point_velocity = v.lin + v.ang.cross(&p);
     let spatial_lin = a.lin + a.ang.cross(&p);
     let (lin, ang) = match frame {
         JacobianFrame::BaseAligned => (spatial_lin + v.ang.cross(&point_velocity), a.ang),
         JacobianFrame::Local => {
-            let rt = ws.tool_rotation.transpose();
+            let rt = r_tool.transpose();
             (rt * spatial_lin, rt * a.ang)
         }
     };

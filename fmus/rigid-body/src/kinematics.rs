@@ -14,10 +14,9 @@ pub fn forward_kinematics(model: &RobotModel, ws: &mut Workspace, q: &[f64]) {
     update_kinematics(model, ws, q);
 }
 
-/// Rotation by `angle_rad` about the unit `axis` (Rodrigues).
+/// Rotation about the unit `axis` by the angle with sine `s` and cosine `c` (Rodrigues).
 #[inline]
-fn axis_angle_rotation(axis: &Vector3<f64>, angle_rad: f64) -> Matrix3<f64> {
-    let (s, c) = angle_rad.sin_cos();
+fn axis_angle_rotation(axis: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
     let k = crate::spatial::skew(axis);
     Matrix3::identity() + k * s + k * k * (1.0 - c)
 }
@@ -33,6 +32,13 @@ pub(crate) fn update_kinematics(model: &RobotModel, ws: &mut Workspace, q: &[f64
         q.len()
     );
     debug_assert_eq!(ws.dof, n, "workspace made for another model");
+    for (i, joint) in model.joints.iter().enumerate() {
+        if joint.kind.is_rotational() {
+            let (s, c) = crate::trig::sin_cos(q[i]);
+            ws.sin_q[i] = s;
+            ws.cos_q[i] = c;
+        }
+    }
     let mut r_parent = Matrix3::identity();
     let mut p_parent = Vector3::zeros();
     for (i, joint) in model.joints.iter().enumerate() {
@@ -42,7 +48,7 @@ pub(crate) fn update_kinematics(model: &RobotModel, ws: &mut Workspace, q: &[f64
         let r = match joint.kind {
             JointKind::Revolute | JointKind::Continuous => {
                 if joint.axis_is_z {
-                    let (s, c) = q[i].sin_cos();
+                    let (s, c) = (ws.sin_q[i], ws.cos_q[i]);
                     let a0 = r_fixed.column(0);
                     let a1 = r_fixed.column(1);
                     let col0 = a0 * c + a1 * s;
@@ -51,7 +57,7 @@ pub(crate) fn update_kinematics(model: &RobotModel, ws: &mut Workspace, q: &[f64
                     Matrix3::from_columns(&[col0, col1, axis_in_base])
                 } else {
                     axis_in_base = r_fixed * joint.axis;
-                    r_fixed * axis_angle_rotation(&joint.axis, q[i])
+                    r_fixed * axis_angle_rotation(&joint.axis, ws.sin_q[i], ws.cos_q[i])
                 }
             }
             JointKind::Prismatic => {
@@ -70,10 +76,10 @@ pub(crate) fn update_kinematics(model: &RobotModel, ws: &mut Workspace, q: &[f64
         r_parent = r;
         p_parent = p;
     }
-    ws.flange_rotation = r_parent * model.flange_rotation;
-    ws.flange_position_m = r_parent * model.flange_translation_m + p_parent;
-    ws.tool_rotation = r_parent * model.tool_rotation;
-    ws.tool_position_m = r_parent * model.tool_translation_m + p_parent;
+    ws.flange_in_last_joint = (model.flange_rotation, model.flange_translation_m);
+    ws.tool_in_last_joint = (model.tool_rotation, model.tool_translation_m);
+    ws.flange_cache.take();
+    ws.tool_cache.take();
     for cell in ws.link_pose_cache.iter_mut() {
         cell.take();
     }

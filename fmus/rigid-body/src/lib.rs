@@ -50,6 +50,7 @@ mod options;
 mod rnea;
 mod shipped;
 pub mod spatial;
+mod trig;
 mod urdf;
 mod workspace;
 

@@ -18,10 +18,16 @@ pub struct Workspace {
     pub(crate) position_m: Vec<Vector3<f64>>,
     /// Motion subspace of joint i in base coordinates at the base origin.
     pub(crate) subspace: Vec<Motion>,
-    pub(crate) flange_rotation: Matrix3<f64>,
-    pub(crate) flange_position_m: Vector3<f64>,
-    pub(crate) tool_rotation: Matrix3<f64>,
-    pub(crate) tool_position_m: Vector3<f64>,
+    /// sin q_i, cos q_i of the last kinematics pass (computed before the frame recursion so
+    /// that the libm calls do not force the recursion's registers onto the stack).
+    pub(crate) sin_q: Vec<f64>,
+    pub(crate) cos_q: Vec<f64>,
+    /// Flange and tool frames in the last joint's frame, copied from the model at each pass.
+    pub(crate) flange_in_last_joint: (Matrix3<f64>, Vector3<f64>),
+    pub(crate) tool_in_last_joint: (Matrix3<f64>, Vector3<f64>),
+    /// Flange and tool frames in the base frame (rotation, origin in m), composed when asked.
+    pub(crate) flange_cache: OnceCell<(Matrix3<f64>, Vector3<f64>)>,
+    pub(crate) tool_cache: OnceCell<(Matrix3<f64>, Vector3<f64>)>,
     /// Poses as `Isometry3`, converted from the matrices only when asked for.
     pub(crate) link_pose_cache: Vec<OnceCell<Isometry3<f64>>>,
     pub(crate) flange_pose_cache: OnceCell<Isometry3<f64>>,
@@ -51,10 +57,12 @@ impl Workspace {
             rotation: vec![Matrix3::identity(); dof],
             position_m: vec![Vector3::zeros(); dof],
             subspace: vec![Motion::ZERO; dof],
-            flange_rotation: Matrix3::identity(),
-            flange_position_m: Vector3::zeros(),
-            tool_rotation: Matrix3::identity(),
-            tool_position_m: Vector3::zeros(),
+            sin_q: vec![0.0; dof],
+            cos_q: vec![1.0; dof],
+            flange_in_last_joint: (Matrix3::identity(), Vector3::zeros()),
+            tool_in_last_joint: (Matrix3::identity(), Vector3::zeros()),
+            flange_cache: OnceCell::new(),
+            tool_cache: OnceCell::new(),
             link_pose_cache: vec![OnceCell::new(); dof],
             flange_pose_cache: OnceCell::new(),
             body_inertia: vec![RigidInertia::ZERO; dof],
@@ -98,35 +106,57 @@ impl Workspace {
         &self.position_m[joint_index]
     }
 
+    /// `local` (a frame given in the last joint's frame) in the base frame.
+    fn in_base(&self, local: &(Matrix3<f64>, Vector3<f64>)) -> (Matrix3<f64>, Vector3<f64>) {
+        let last = self.dof - 1;
+        (
+            self.rotation[last] * local.0,
+            self.rotation[last] * local.1 + self.position_m[last],
+        )
+    }
+
+    pub(crate) fn flange_frame(&self) -> &(Matrix3<f64>, Vector3<f64>) {
+        self.flange_cache
+            .get_or_init(|| self.in_base(&self.flange_in_last_joint))
+    }
+
+    pub(crate) fn tool_frame(&self) -> &(Matrix3<f64>, Vector3<f64>) {
+        self.tool_cache
+            .get_or_init(|| self.in_base(&self.tool_in_last_joint))
+    }
+
     /// Flange (tip link) pose in the base frame.
     pub fn flange_pose_in_base(&self) -> &Isometry3<f64> {
-        self.flange_pose_cache
-            .get_or_init(|| isometry(&self.flange_rotation, &self.flange_position_m))
+        self.flange_pose_cache.get_or_init(|| {
+            let (r, p) = self.flange_frame();
+            isometry(r, p)
+        })
     }
 
     /// Flange rotation in the base frame.
     pub fn flange_rotation_in_base(&self) -> &Matrix3<f64> {
-        &self.flange_rotation
+        &self.flange_frame().0
     }
 
     /// Flange origin in the base frame, m.
     pub fn flange_position_in_base_m(&self) -> &Vector3<f64> {
-        &self.flange_position_m
+        &self.flange_frame().1
     }
 
     /// Tool pose (flange ∗ tool offset) in the base frame.
     pub fn tool_pose_in_base(&self) -> Isometry3<f64> {
-        isometry(&self.tool_rotation, &self.tool_position_m)
+        let (r, p) = self.tool_frame();
+        isometry(r, p)
     }
 
     /// Tool rotation in the base frame.
     pub fn tool_rotation_in_base(&self) -> &Matrix3<f64> {
-        &self.tool_rotation
+        &self.tool_frame().0
     }
 
     /// Tool origin in the base frame, m.
     pub fn tool_position_in_base_m(&self) -> &Vector3<f64> {
-        &self.tool_position_m
+        &self.tool_frame().1
     }
 
     /// Tool pose in the world frame: base_pose_in_world ∗ tool_pose_in_base.
