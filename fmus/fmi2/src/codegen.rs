@@ -104,7 +104,12 @@ fn try_generate(model_identifier: &str) -> Result<(), String> {
         .ok_or("OUT_DIR is not set (call generate from build.rs)")?;
     let xml = find_model_description(&manifest_dir, model_identifier)?;
     println!("cargo:rerun-if-changed={}", xml.display());
-    let model = parse_file(&xml).map_err(|e| e.to_string())?;
+    generate_file(&xml, &out_dir, model_identifier)
+}
+
+/// Parses `xml`, checks its modelIdentifier and writes `<out_dir>/fmi2_model.rs`.
+pub fn generate_file(xml: &Path, out_dir: &Path, model_identifier: &str) -> Result<(), String> {
+    let model = parse_file(xml).map_err(|e| e.to_string())?;
     if model.model_identifier != model_identifier {
         return Err(format!(
             "{}: CoSimulation modelIdentifier is '{}', the build asked for '{model_identifier}'",
@@ -649,6 +654,24 @@ mod tests {
         assert!(e.message.contains("without gaps"), "{e}");
         let e = parse_str(&GOOD.replace(r#"<Category name="logAll"/>"#, "")).unwrap_err();
         assert!(e.message.contains("logAll"), "{e}");
+    }
+
+    #[test]
+    fn generate_file_writes_the_module_or_names_the_problem() {
+        let dir = tempfile::tempdir().unwrap();
+        let xml = dir.path().join("T.xml");
+        std::fs::write(&xml, GOOD).unwrap();
+        generate_file(&xml, dir.path(), "T").unwrap();
+        let code = std::fs::read_to_string(dir.path().join("fmi2_model.rs")).unwrap();
+        assert!(
+            code.contains("pub const MODEL_IDENTIFIER: &str = \"T\";"),
+            "{code}"
+        );
+        let e = generate_file(&xml, dir.path(), "Other").unwrap_err();
+        assert!(e.contains("modelIdentifier is 'T'"), "{e}");
+        std::fs::write(&xml, GOOD.replace("<ModelVariables>", "<ModelVariables")).unwrap();
+        let e = generate_file(&xml, dir.path(), "T").unwrap_err();
+        assert!(e.starts_with(&format!("{}:", xml.display())), "{e}");
     }
 
     #[test]
