@@ -43,18 +43,28 @@ if [ ! -x "$exe" ]; then
     mv "$exe.tmp" "$exe"
 fi
 
-echo "== building and running the Rust benchmark (cargo bench -p rigid-body --bench panda)"
-rust=$(cargo bench --quiet -p rigid-body --bench panda -- "$PWD/robots" "$out/states.txt" \
-    "$states" "$repeats")
-echo "== running Pinocchio $("$venv/bin/python" -c 'import pinocchio; print(pinocchio.__version__)') C++ on the same $states states"
-cpp=$("$exe" robots/panda.urdf panda_link8 "$out/states.txt" "$repeats" 1)
+echo "== building the Rust benchmark (cargo bench -p rigid-body --bench panda)"
+cargo bench --quiet --no-run -p rigid-body --bench panda
+echo "== Rust and Pinocchio $("$venv/bin/python" -c 'import pinocchio; print(pinocchio.__version__)') C++, alternately 3 times, on the same $states Panda states"
+# Alternating runs and keeping each side's best shields the ratio from other load on the machine.
+: > "$out/rust.txt"
+: > "$out/cpp.txt"
+for _ in 1 2 3; do
+    cargo bench --quiet -p rigid-body --bench panda -- "$PWD/robots" "$out/states.txt" \
+        "$states" "$repeats" >> "$out/rust.txt"
+    "$exe" robots/panda.urdf panda_link8 "$out/states.txt" "$repeats" 1 >> "$out/cpp.txt"
+done
 
 # Pinocchio's CRBA and ABA come in two conventions (LOCAL, WORLD): compare with the faster.
-"$venv/bin/python" - "$rust" "$cpp" <<'PY'
+"$venv/bin/python" - "$out/rust.txt" "$out/cpp.txt" <<'PY'
 import sys
-def parse(text):
-    return {k: float(v) for k, v in (line.split() for line in text.strip().splitlines())}
-rust, cpp = parse(sys.argv[1]), parse(sys.argv[2])
+def best(path):
+    times = {}
+    for line in open(path):
+        name, ns = line.split()
+        times[name] = min(times.get(name, float("inf")), float(ns))
+    return times
+rust, cpp = best(sys.argv[1]), best(sys.argv[2])
 for name in ("crba", "aba"):
     cpp[name] = min(cpp[f"{name}_local"], cpp[f"{name}_world"])
 labels = {"fk": "forward kinematics", "jacobian": "Jacobian (tool, base-aligned)",
