@@ -15,10 +15,11 @@ import ctypes
 import pathlib
 import shutil
 import subprocess
+import threading
 import urllib.parse
 
 import pytest
-from fmpy import extract, read_model_description
+from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.validation import validate_fmu
@@ -188,6 +189,67 @@ def test_archive_layout(fmu_path, unpacked):
 # ---------------------------------------------------------------------------------------------
 # Behaviour through the binary
 # ---------------------------------------------------------------------------------------------
+
+
+def test_library_reports_fmi_version_and_platform(unpacked):
+    directory, md = unpacked
+    library = ctypes.CDLL(str(directory / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"))
+    library.fmi2GetVersion.restype = ctypes.c_char_p
+    library.fmi2GetTypesPlatform.restype = ctypes.c_char_p
+    assert library.fmi2GetVersion() == b"2.0"
+    assert library.fmi2GetTypesPlatform() == b"default"
+
+
+def test_simulates_with_its_defaults_in_fmpy(fmu_path, unpacked):
+    _, md = unpacked
+    h = step_size(md)
+    start = float(md.defaultExperiment.startTime or 0.0) if md.defaultExperiment else 0.0
+    result = simulate_fmu(
+        str(fmu_path), start_time=start, stop_time=start + 20 * h, step_size=h, output_interval=h
+    )
+    assert len(result) == 21
+    names = [v.name for v in variables(md, "output", ("Real",))]
+    for name in names:
+        assert all(abs(x) < float("inf") for x in result[name]), name
+
+
+def test_instances_in_parallel_threads_stay_independent(unpacked):
+    """No global state: two instances stepped concurrently (ctypes releases the GIL) give the
+    results each gives alone."""
+    directory, md = unpacked
+    h = step_size(md)
+    vrs, values = perturbed_inputs(md)
+    steps = 50
+
+    def run(inst, perturb, results, key):
+        try:
+            if perturb and vrs:
+                inst.fmu.setReal(vrs, values)
+            inst.start()
+            run_steps(inst, 0.0, steps, h)
+            results[key] = outputs(inst)
+        except Exception as e:  # reported by the assertion below
+            results[key] = e
+
+    alone = {}
+    for key, perturb in (("a", False), ("b", True)):
+        inst = Instance(directory, md, f"alone-{key}")
+        run(inst, perturb, alone, key)
+        inst.free()
+    a, b = Instance(directory, md, "thread-a"), Instance(directory, md, "thread-b")
+    together = {}
+    try:
+        threads = [
+            threading.Thread(target=run, args=(a, False, together, "a")),
+            threading.Thread(target=run, args=(b, True, together, "b")),
+        ]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert together == alone
+    finally:
+        delete_on_exit(a, b)
 
 
 def test_two_instances_in_one_process_stay_independent(unpacked):
