@@ -180,6 +180,12 @@ def test_archive_layout(fmu_path, unpacked):
     html = (directory / "documentation" / "index.html").read_text()
     for v in variables(md, "output") + variables(md, "input"):
         assert f"<td>{v.name}</td>" in html
+    if model_id != TEST_BLOCK:
+        # The packed description is the repo's single source of truth (no stale FMU).
+        source = pathlib.Path(__file__).resolve().parents[2] / "modelDescriptions" / f"{model_id}.xml"
+        assert (directory / "modelDescription.xml").read_bytes() == source.read_bytes(), (
+            f"{fmu_path.name} holds another modelDescription than {source}: rerun cargo xtask fmus"
+        )
     caps = md.coSimulation
     assert caps.canHandleVariableCommunicationStepSize and caps.canGetAndSetFMUstate
     assert caps.canSerializeFMUstate and not caps.canBeInstantiatedOnlyOncePerProcess
