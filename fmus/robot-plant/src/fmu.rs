@@ -1,0 +1,245 @@
+//! The FMI 2.0 Co-Simulation face of the block. State: the joint positions and velocities,
+//! advanced by `do_step` with the torque input held; outputs q, q̇ and the poses depend on the
+//! state only, q̈ and tau_applied also on this step's torque input (see the ModelStructure).
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use fmi2_export::{
+    Block, BlockError, BlockResult, Context, RealRef, StateReader, StateWriter, StepOutcome,
+    Variables,
+};
+use rigid_body::nalgebra::{Isometry3, UnitQuaternion};
+
+use crate::plant::{JointState, PlantDynamics};
+use crate::robot_params::{EffortLimitSet, MAX_JOINTS, RobotParameters};
+
+mod generated {
+    // The q0 start values (Panda ready pose) are multiples of π/4 written as decimals.
+    #![allow(clippy::approx_constant)]
+    fmi2_export::include_model!();
+}
+pub use generated::{GUID, MODEL, MODEL_IDENTIFIER, vr};
+
+#[derive(Clone)]
+pub struct RobotPlant {
+    /// Built by `initialize` from the parameters.
+    dynamics: Option<PlantDynamics>,
+    state: JointState,
+    /// Allowed excursion beyond the position limits before a warning, rad.
+    position_limit_tolerance_rad: f64,
+    /// Joints whose leaving the position limits has been reported.
+    limit_reported: [bool; MAX_JOINTS],
+}
+
+/// The per-robot parameters as set on the instance.
+pub fn read_robot_parameters(vars: &Variables) -> BlockResult<RobotParameters> {
+    Ok(RobotParameters {
+        robot: vars.string(vr::ROBOT).to_owned(),
+        urdf_path: vars.string(vr::URDF_PATH).to_owned(),
+        base_link: vars.string(vr::BASE_LINK).to_owned(),
+        tip_link: vars.string(vr::TIP_LINK).to_owned(),
+        base_p_world_m: vars.reals(&vr::BASE_P_WORLD),
+        base_rpy_world_rad: vars.reals(&vr::BASE_RPY_WORLD),
+        payload_mass_kg: vars.real(vr::PAYLOAD_MASS),
+        payload_com_m: vars.reals(&vr::PAYLOAD_COM),
+        payload_inertia_kg_m2: vars.reals(&vr::PAYLOAD_INERTIA),
+        mass_multiplier: vars.real(vr::MASS_MULTIPLIER),
+        tool_p_flange_m: vars.reals(&vr::TOOL_P_FLANGE),
+        tool_rpy_flange_rad: vars.reals(&vr::TOOL_RPY_FLANGE),
+        effort_limits: EffortLimitSet::parse(vars.string(vr::EFFORT_LIMITS))?,
+    })
+}
+
+/// Position and quaternion (w, x, y, z) with w ≥ 0, the sign every output uses.
+fn write_pose(vars: &mut Variables, p: &[RealRef; 3], quat: &[RealRef; 4], pose: &Isometry3<f64>) {
+    let t = pose.translation.vector;
+    vars.set_reals(p, &[t.x, t.y, t.z]);
+    let q: &UnitQuaternion<f64> = &pose.rotation;
+    let s = if q.w < 0.0 { -1.0 } else { 1.0 };
+    vars.set_reals(quat, &[s * q.w, s * q.i, s * q.j, s * q.k]);
+}
+
+impl RobotPlant {
+    fn dynamics(&mut self) -> BlockResult<&mut PlantDynamics> {
+        self.dynamics
+            .as_mut()
+            .ok_or_else(|| BlockError::new("RobotPlant: used before initialization"))
+    }
+
+    /// The torque input, clamped to the effort limits; non-finite entries are refused.
+    fn applied_torque(&mut self, vars: &Variables) -> BlockResult<[f64; MAX_JOINTS]> {
+        let tau = vars.reals(&vr::TAU);
+        let dynamics = self.dynamics()?;
+        let dof = dynamics.model().dof();
+        if let Some(i) = tau[..dof].iter().position(|v| !v.is_finite()) {
+            return Err(BlockError::new(format!(
+                "input tau[{}] = {} is not finite",
+                i + 1,
+                tau[i]
+            )));
+        }
+        Ok(dynamics.applied_torque(&tau))
+    }
+
+    /// Warns once per joint that leaves its position limits by more than the tolerance.
+    fn check_position_limits(&mut self, time_s: f64, ctx: &Context<'_>) {
+        let Some(dynamics) = &self.dynamics else {
+            return;
+        };
+        let model = dynamics.model();
+        let (lower, upper) = (
+            model.lower_position_limits_rad(),
+            model.upper_position_limits_rad(),
+        );
+        let tol = self.position_limit_tolerance_rad;
+        for i in 0..model.dof() {
+            let q = self.state.q_rad[i];
+            if !self.limit_reported[i] && (q < lower[i] - tol || q > upper[i] + tol) {
+                self.limit_reported[i] = true;
+                ctx.log.warning(format_args!(
+                    "joint {} (q[{}]) = {q} rad at t = {time_s} s is outside its limits \
+                     [{}, {}] rad by more than {tol} rad (not clamped; reported once per joint)",
+                    model.joint_names()[i],
+                    i + 1,
+                    lower[i],
+                    upper[i]
+                ));
+            }
+        }
+    }
+}
+
+impl Block for RobotPlant {
+    fn instantiate(_ctx: &Context<'_>) -> BlockResult<Self> {
+        Ok(Self {
+            dynamics: None,
+            state: JointState::default(),
+            position_limit_tolerance_rad: 0.0,
+            limit_reported: [false; MAX_JOINTS],
+        })
+    }
+
+    fn initialize(&mut self, vars: &mut Variables, ctx: &Context<'_>) -> BlockResult<()> {
+        let params = read_robot_parameters(vars)?;
+        let robots_dir: Option<PathBuf> = ctx.resources_dir.map(|d| d.join("robots"));
+        let model = params.build_model(robots_dir.as_deref())?;
+        let dof = model.dof();
+        ctx.log.event(format_args!(
+            "RobotPlant: model {} ({dof} joints, moving mass {} kg, gravity in base {:?} m/s2)",
+            model.source_name(),
+            model.moving_mass_kg(),
+            model.gravity_in_base_m_s2().as_slice()
+        ));
+        let dynamics = PlantDynamics::new(
+            Arc::new(model),
+            vars.reals(&vr::JOINT_DAMPING),
+            vars.real(vr::INTEGRATION_STEP),
+        )?;
+        let tolerance = vars.real(vr::POSITION_LIMIT_TOLERANCE);
+        if !(tolerance.is_finite() && tolerance >= 0.0) {
+            return Err(BlockError::new(format!(
+                "parameter position_limit_tolerance = {tolerance} rad must be finite and >= 0"
+            )));
+        }
+        let (q0, dq0) = (vars.reals(&vr::Q0), vars.reals(&vr::DQ0));
+        let mut state = JointState::default();
+        for i in 0..dof {
+            for (name, v) in [("q0", q0[i]), ("dq0", dq0[i])] {
+                if !v.is_finite() {
+                    return Err(BlockError::new(format!(
+                        "parameter {name}[{}] = {v} is not finite",
+                        i + 1
+                    )));
+                }
+            }
+            state.q_rad[i] = q0[i];
+            state.dq_rad_s[i] = dq0[i];
+        }
+        self.dynamics = Some(dynamics);
+        self.state = state;
+        self.position_limit_tolerance_rad = tolerance;
+        self.limit_reported = [false; MAX_JOINTS];
+        self.check_position_limits(ctx.start_time_s, ctx);
+        Ok(())
+    }
+
+    fn calculate_outputs(
+        &mut self,
+        vars: &mut Variables,
+        _time_s: f64,
+        _ctx: &Context<'_>,
+    ) -> BlockResult<()> {
+        let tau_applied = self.applied_torque(vars)?;
+        let state = self.state;
+        let dynamics = self.dynamics()?;
+        let ddq = dynamics.acceleration(&state, &tau_applied);
+        let poses = dynamics.frame_poses(&state);
+        vars.set_reals(&vr::Q, &state.q_rad);
+        vars.set_reals(&vr::DQ, &state.dq_rad_s);
+        vars.set_reals(&vr::DDQ, &ddq);
+        vars.set_reals(&vr::TAU_APPLIED, &tau_applied);
+        write_pose(vars, &vr::FLANGE_P, &vr::FLANGE_QUAT, &poses.flange_in_base);
+        write_pose(
+            vars,
+            &vr::FLANGE_P_WORLD,
+            &vr::FLANGE_QUAT_WORLD,
+            &poses.flange_in_world,
+        );
+        write_pose(vars, &vr::TOOL_P, &vr::TOOL_QUAT, &poses.tool_in_base);
+        write_pose(
+            vars,
+            &vr::TOOL_P_WORLD,
+            &vr::TOOL_QUAT_WORLD,
+            &poses.tool_in_world,
+        );
+        Ok(())
+    }
+
+    fn do_step(
+        &mut self,
+        vars: &mut Variables,
+        time_s: f64,
+        step_s: f64,
+        ctx: &Context<'_>,
+    ) -> BlockResult<StepOutcome> {
+        let tau_applied = self.applied_torque(vars)?;
+        let mut state = self.state;
+        let dynamics = self.dynamics()?;
+        if let Err(e) = dynamics.step(&mut state, &tau_applied, time_s, step_s) {
+            let i = e.joint_index;
+            return Err(BlockError::new(format!(
+                "non-finite state of joint {} (q[{}] = {}, dq[{}] = {}) at t = {} s, in the step \
+                 from t = {time_s} s of {step_s} s; tau_applied[{}] = {} N m",
+                dynamics.model().joint_names()[i],
+                i + 1,
+                state.q_rad[i],
+                i + 1,
+                state.dq_rad_s[i],
+                e.time_s,
+                i + 1,
+                tau_applied[i]
+            )));
+        }
+        self.state = state;
+        self.check_position_limits(time_s + step_s, ctx);
+        Ok(StepOutcome::Continue)
+    }
+
+    fn save_state(&self, out: &mut StateWriter<'_>) {
+        out.f64s(&self.state.q_rad);
+        out.f64s(&self.state.dq_rad_s);
+        for &reported in &self.limit_reported {
+            out.bool(reported);
+        }
+    }
+
+    fn load_state(&mut self, input: &mut StateReader<'_>) -> BlockResult<()> {
+        input.f64s_into(&mut self.state.q_rad)?;
+        input.f64s_into(&mut self.state.dq_rad_s)?;
+        for reported in &mut self.limit_reported {
+            *reported = input.bool()?;
+        }
+        Ok(())
+    }
+}
