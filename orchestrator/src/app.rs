@@ -4,7 +4,9 @@ use crate::error::{Error, Location, Problem, Result};
 use crate::fmu::{self, Causality, LoadedFmu};
 use crate::log;
 use crate::master::{self, Algorithm, Node, Settings, Slave, Summary};
-use crate::results::{PlotSpec, ResultsWriter, Series, select_signals, write_plot};
+use crate::results::{
+    PlotEntry, PlotSpec, ResultsWriter, Series, resolve_plot, select_signals, write_plot,
+};
 use crate::ssp::{self, SystemStructure};
 use crate::system::{self, Port, ResolvedSystem};
 use std::io::IsTerminal;
@@ -327,15 +329,35 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
 
     let settings = settings(&system, options)?;
     let mut recorded: Vec<Port> = select_signals(&system, &options.signals)?;
-    let mut plot_ports: Vec<Vec<Port>> = Vec::new();
-    for spec in &options.plots {
-        let ports = select_signals(&system, &spec.patterns)?;
-        for p in &ports {
-            if !recorded.contains(p) {
-                recorded.push(*p);
+    // Plots from the SSD's annotation, unless the command line names a plot the same.
+    let mut plot_specs: Vec<PlotSpec> = system
+        .structure
+        .default_experiment
+        .plots
+        .iter()
+        .filter(|p| !options.plots.iter().any(|o| o.name == p.name))
+        .map(|p| PlotSpec {
+            name: p.name.clone(),
+            patterns: p.patterns.clone(),
+        })
+        .collect();
+    plot_specs.extend(options.plots.iter().cloned());
+    let mut plot_entries: Vec<Vec<PlotEntry>> = Vec::new();
+    for spec in &plot_specs {
+        let entries = resolve_plot(&system, spec)?;
+        for e in &entries {
+            let ports = match *e {
+                PlotEntry::Signal(p) => vec![p],
+                PlotEntry::Difference(p, q) => vec![p, q],
+                PlotEntry::Constant(_) => vec![],
+            };
+            for p in ports {
+                if !recorded.contains(&p) {
+                    recorded.push(p);
+                }
             }
         }
-        plot_ports.push(ports);
+        plot_entries.push(entries);
     }
     let plan = master::build(&system, options.algorithm, &recorded)
         .map_err(|l| Error::Input(vec![loop_problem(&system, &l)]))?;
@@ -353,10 +375,15 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     })?;
     let csv = options.out_dir.join("results.csv");
     let kept: Vec<usize> = {
-        let mut k: Vec<usize> = plot_ports
+        let mut k: Vec<usize> = plot_entries
             .iter()
             .flatten()
-            .map(|p| recorded.iter().position(|r| r == p).expect("recorded"))
+            .flat_map(|e| match *e {
+                PlotEntry::Signal(p) => vec![p],
+                PlotEntry::Difference(p, q) => vec![p, q],
+                PlotEntry::Constant(_) => vec![],
+            })
+            .map(|p| recorded.iter().position(|r| *r == p).expect("recorded"))
             .collect();
         k.sort();
         k.dedup();
@@ -383,18 +410,40 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
 
     // Plots also after a failure: what was simulated is worth seeing.
     let mut plots = Vec::new();
-    for (spec, ports) in options.plots.iter().zip(&plot_ports) {
-        let series: Vec<Series> = ports
+    for (spec, entries) in plot_specs.iter().zip(&plot_entries) {
+        let column_of = |p: Port| {
+            let col = recorded.iter().position(|r| *r == p).expect("recorded");
+            let k = kept.iter().position(|&c| c == col).expect("kept");
+            (&writer.columns()[col], &writer.series[k])
+        };
+        let series: Vec<Series> = entries
             .iter()
-            .map(|p| {
-                let col = recorded.iter().position(|r| r == p).expect("recorded");
-                let k = kept.iter().position(|&c| c == col).expect("kept");
-                let column = &writer.columns()[col];
-                Series {
-                    label: &column.name,
-                    unit: column.unit.as_deref(),
-                    values: &writer.series[k],
+            .map(|e| match *e {
+                PlotEntry::Signal(p) => {
+                    let (column, values) = column_of(p);
+                    Series {
+                        label: column.name.clone(),
+                        unit: column.unit.clone(),
+                        values: values.clone(),
+                    }
                 }
+                PlotEntry::Difference(p, q) => {
+                    let ((a, va), (b, vb)) = (column_of(p), column_of(q));
+                    Series {
+                        label: format!("{} - {}", a.name, b.name),
+                        unit: a.unit.clone(),
+                        values: va.iter().zip(vb).map(|(x, y)| x - y).collect(),
+                    }
+                }
+                PlotEntry::Constant(v) => Series {
+                    label: if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) {
+                        format!("{v:e}")
+                    } else {
+                        format!("{v}")
+                    },
+                    unit: None,
+                    values: vec![v; writer.times.len()],
+                },
             })
             .collect();
         write_plot(&options.out_dir, &spec.name, &writer.times, &series)

@@ -17,8 +17,14 @@ struct Cli {
     /// More messages (-v: FMU info messages, -vv: debug logging inside the FMUs).
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
     verbose: u8,
-    /// Folder searched (by file name) for an FMU whose `source` does not exist; repeatable.
-    #[arg(long = "fmu-dir", global = true)]
+    /// Folder searched (by file name) for an FMU whose `source` does not exist; repeatable
+    /// (the environment variable FMU_DIR may hold a ':'-separated list).
+    #[arg(
+        long = "fmu-dir",
+        global = true,
+        env = "FMU_DIR",
+        value_delimiter = ':'
+    )]
     fmu_dirs: Vec<PathBuf>,
     #[command(subcommand)]
     command: Command,
@@ -62,7 +68,8 @@ enum Command {
         /// default: all outputs.
         #[arg(long, num_args = 1..)]
         signals: Vec<String>,
-        /// A plot NAME=PATTERN[,PATTERN...] written as NAME.png and NAME.svg; repeatable.
+        /// A plot NAME=PATTERN[,PATTERN...] written as NAME.png and NAME.svg; repeatable. Adds to
+        /// (or, by NAME, replaces) the plots the SSD's annotation asks for.
         #[arg(long)]
         plot: Vec<PlotSpec>,
         /// Time between recorded rows (s), a multiple of the step; default: every step.

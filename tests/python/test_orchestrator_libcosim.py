@@ -368,14 +368,8 @@ def test_example_fmpy_ssp_agrees_after_labelling(example_copy, orchestrator_bin,
 
 def test_example_tracks_within_1mm_with_torques_within_limits(example_copy, orchestrator_bin, tmp_path):
     out = tmp_path / "out"
-    stdout, r = run_orchestrator(
-        orchestrator_bin,
-        example_copy,
-        out,
-        "--plot", "position_error=generator.ref_p[*],plant.tool_p[*]",
-        "--plot", "joint_torques=controller.tau[*]",
-        "--plot", "ik_residual=ik.residual_position",
-    )
+    # the plots come from the SSD's dual-arm-xray.orchestrator annotation
+    stdout, r = run_orchestrator(orchestrator_bin, example_copy, out)
     print(stdout.strip())
     err = np.sqrt(sum((r[f"plant.tool_p[{i}]"] - r[f"generator.ref_p[{i}]"]) ** 2 for i in (1, 2, 3)))
     print(f"single_panda_move: max position error {err.max() * 1e3:.4f} mm")

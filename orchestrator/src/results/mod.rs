@@ -5,5 +5,5 @@ pub mod plot;
 pub mod select;
 
 pub use csv::ResultsWriter;
-pub use plot::{PlotSpec, Series, write_plot};
+pub use plot::{PlotEntry, PlotSpec, Series, resolve_plot, write_plot};
 pub use select::{glob_match, select_signals};

@@ -1,5 +1,7 @@
 //! Plots of recorded signals against time, PNG and SVG, with units on the axes.
 
+use super::select::select_signals;
+use crate::system::{Port, ResolvedSystem};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -47,10 +49,62 @@ impl std::str::FromStr for PlotSpec {
 }
 
 /// One curve.
-pub struct Series<'a> {
-    pub label: &'a str,
-    pub unit: Option<&'a str>,
-    pub values: &'a [f64],
+pub struct Series {
+    pub label: String,
+    pub unit: Option<String>,
+    pub values: Vec<f64>,
+}
+
+/// One entry of a plot's pattern list: signals (a glob), `A - B` (the difference of two globs
+/// matching the same number of signals, paired in order, e.g. a tracking error) or `const:V` (a
+/// horizontal line at V, e.g. a limit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlotEntry {
+    Signal(Port),
+    Difference(Port, Port),
+    Constant(f64),
+}
+
+/// The curves a plot spec asks for.
+pub fn resolve_plot(
+    system: &ResolvedSystem,
+    spec: &PlotSpec,
+) -> crate::error::Result<Vec<PlotEntry>> {
+    let mut entries = Vec::new();
+    for pattern in &spec.patterns {
+        if let Some(value) = pattern.strip_prefix("const:") {
+            let v: f64 = value.trim().parse().map_err(|_| {
+                crate::error::Error::Usage(format!(
+                    "plot '{}': '{pattern}' is not const:<number>",
+                    spec.name
+                ))
+            })?;
+            entries.push(PlotEntry::Constant(v));
+        } else if let Some((a, b)) = pattern.split_once(" - ") {
+            let a = select_signals(system, &[a.trim().to_string()])?;
+            let b = select_signals(system, &[b.trim().to_string()])?;
+            if a.len() != b.len() {
+                return Err(crate::error::Error::Usage(format!(
+                    "plot '{}': the two sides of '{pattern}' match {} and {} signals",
+                    spec.name,
+                    a.len(),
+                    b.len()
+                )));
+            }
+            entries.extend(
+                a.into_iter()
+                    .zip(b)
+                    .map(|(x, y)| PlotEntry::Difference(x, y)),
+            );
+        } else {
+            entries.extend(
+                select_signals(system, std::slice::from_ref(pattern))?
+                    .into_iter()
+                    .map(PlotEntry::Signal),
+            );
+        }
+    }
+    Ok(entries)
 }
 
 fn register_font() {
@@ -82,12 +136,15 @@ pub fn write_plot(dir: &Path, name: &str, times: &[f64], series: &[Series]) -> R
 }
 
 fn y_label(series: &[Series]) -> String {
+    // Constants (limits) carry no unit of their own: they take the others'.
     let mut units: Vec<&str> = Vec::new();
-    for s in series {
-        let u = s.unit.unwrap_or("1");
+    for u in series.iter().filter_map(|s| s.unit.as_deref()) {
         if !units.contains(&u) {
             units.push(u);
         }
+    }
+    if units.is_empty() {
+        units.push("1");
     }
     format!("value ({})", units.join(", "))
 }
@@ -131,8 +188,18 @@ where
         .y_label_area_size(90)
         .build_cartesian_2d(t0..t1, (lo - margin)..(hi + margin))
         .map_err(e)?;
+    // Tiny or huge magnitudes (residuals in m, manipulability) need scientific tick labels.
+    let scientific = hi - lo < 1e-2 || lo.abs().max(hi.abs()) >= 1e5;
+    let y_ticks = move |v: &f64| {
+        if scientific {
+            format!("{v:.2e}")
+        } else {
+            format!("{v:.3}")
+        }
+    };
     chart
         .configure_mesh()
+        .y_label_formatter(&y_ticks)
         .x_desc("time (s)")
         .y_desc(y_label(series))
         .label_style(("sans-serif", 16))
@@ -141,9 +208,9 @@ where
         .map_err(e)?;
     for (i, s) in series.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
-        let label = match s.unit {
+        let label = match &s.unit {
             Some(u) => format!("{} ({u})", s.label),
-            None => s.label.to_string(),
+            None => s.label.clone(),
         };
         chart
             .draw_series(LineSeries::new(

@@ -29,6 +29,15 @@ pub struct DefaultExperiment {
     pub stop_time: Option<f64>,
     /// Communication step size (s) from our vendor annotation, see [`crate::ssp::ANNOTATION_TYPE`].
     pub step_size: Option<f64>,
+    /// Plots requested by the vendor annotation (`<Plot name=".." signals=".."/>`).
+    pub plots: Vec<PlotRequest>,
+}
+
+/// A plot named `name` of the signals matching `patterns`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlotRequest {
+    pub name: String,
+    pub patterns: Vec<String>,
 }
 
 #[derive(Debug, Clone)]

@@ -95,11 +95,9 @@ impl Reader<'_> {
                 self.keep(double_attr(de, "startTime", self.file)).flatten();
             default_experiment.stop_time =
                 self.keep(double_attr(de, "stopTime", self.file)).flatten();
-            default_experiment.step_size = self.read_step_annotation(de);
+            self.read_orchestrator_annotation(de, &mut default_experiment);
         }
-        if default_experiment.step_size.is_none() {
-            default_experiment.step_size = self.read_step_annotation(root);
-        }
+        self.read_orchestrator_annotation(root, &mut default_experiment);
         let Some(system) = child(root, SSD_NS, "System") else {
             self.problem(root, "no <ssd:System> element");
             return None;
@@ -163,8 +161,12 @@ impl Reader<'_> {
         })
     }
 
-    fn read_step_annotation(&mut self, parent: Node) -> Option<f64> {
-        let annotations = child(parent, SSD_NS, "Annotations")?;
+    /// Reads our vendor annotation under `parent`'s `ssd:Annotations`: the step size and the
+    /// default plots (`<o:Plot name="..." signals="pattern,pattern"/>` children).
+    fn read_orchestrator_annotation(&mut self, parent: Node, experiment: &mut DefaultExperiment) {
+        let Some(annotations) = child(parent, SSD_NS, "Annotations") else {
+            return;
+        };
         for a in children(annotations, SSC_NS, "Annotation") {
             if a.attribute("type") != Some(ANNOTATION_TYPE) {
                 continue;
@@ -174,18 +176,28 @@ impl Reader<'_> {
                     .keep(double_attr(content, "stepSize", self.file))
                     .flatten()
                 {
-                    Some(h) if h > 0.0 && h.is_finite() => return Some(h),
+                    Some(h) if h > 0.0 && h.is_finite() => {
+                        experiment.step_size.get_or_insert(h);
+                    }
                     Some(h) => {
                         self.problem(content, format!("stepSize {h} must be positive and finite"))
                     }
-                    None => self.problem(
-                        content,
-                        format!("annotation '{ANNOTATION_TYPE}' needs a stepSize attribute (s)"),
-                    ),
+                    None => {}
+                }
+                for plot in content
+                    .children()
+                    .filter(|c| c.is_element() && c.tag_name().name() == "Plot")
+                {
+                    match (plot.attribute("name"), plot.attribute("signals")) {
+                        (Some(name), Some(signals)) => experiment.plots.push(PlotRequest {
+                            name: name.to_string(),
+                            patterns: signals.split(',').map(|p| p.trim().to_string()).filter(|p| !p.is_empty()).collect(),
+                        }),
+                        _ => self.problem(plot, format!("<Plot> in annotation '{ANNOTATION_TYPE}' needs name and signals attributes")),
+                    }
                 }
             }
         }
-        None
     }
 
     fn read_units(&mut self, units: Node) -> Vec<Unit> {
@@ -451,4 +463,127 @@ fn percent_decode(text: &str) -> Result<String, String> {
         }
     }
     String::from_utf8(out).map_err(|_| "percent escapes do not decode to UTF-8".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEAD: &str = r#"<?xml version="1.0"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+  xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+  xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="t">
+"#;
+
+    fn parse(body: &str) -> Result<SystemStructure, Vec<Problem>> {
+        parse_ssd(
+            &format!("{HEAD}{body}</ssd:SystemStructureDescription>"),
+            Path::new("t.ssd"),
+            Path::new("dir"),
+        )
+    }
+
+    #[test]
+    fn reads_components_connections_bindings_and_annotation() {
+        let s = parse(
+            r#"<ssd:System name="s">
+  <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p"><ssv:Parameters>
+    <ssv:Parameter name="a.k"><ssv:Integer value="3"/></ssv:Parameter></ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+  <ssd:Elements>
+    <ssd:Component name="a" source="fmus/A%20B.fmu">
+      <ssd:Connectors><ssd:Connector name="y" kind="output"><ssc:Real unit="mm"/></ssd:Connector></ssd:Connectors>
+      <ssd:ParameterBindings><ssd:ParameterBinding prefix="p_"><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="q"><ssv:Parameters>
+        <ssv:Parameter name="on"><ssv:Boolean value="true"/></ssv:Parameter>
+        <ssv:Parameter name="robot"><ssv:String value="panda"/></ssv:Parameter></ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+    </ssd:Component>
+    <ssd:Component name="b" source="file:///opt/b.fmu"/>
+  </ssd:Elements>
+  <ssd:Connections><ssd:Connection startElement="a" startConnector="y" endElement="b" endConnector="u"><ssc:LinearTransformation factor="2" offset="-1"/></ssd:Connection></ssd:Connections>
+</ssd:System>
+<ssd:Units><ssc:Unit name="mm"><ssc:BaseUnit m="1" factor="0.001"/></ssc:Unit></ssd:Units>
+<ssd:DefaultExperiment startTime="0.5" stopTime="2"><ssd:Annotations><ssc:Annotation type="dual-arm-xray.orchestrator">
+  <o:Orchestrator xmlns:o="urn:x" stepSize="0.002"><o:Plot name="p" signals="a.y, b.*"/></o:Orchestrator></ssc:Annotation></ssd:Annotations></ssd:DefaultExperiment>
+"#,
+        )
+        .unwrap();
+        assert_eq!(s.components[0].fmu_path, Path::new("dir/fmus/A B.fmu"));
+        assert_eq!(s.components[1].fmu_path, Path::new("/opt/b.fmu"));
+        assert_eq!(s.components[0].connectors[0].unit.as_deref(), Some("mm"));
+        assert_eq!(s.components[0].bindings[0].name, "p_on");
+        assert_eq!(
+            s.components[0].bindings[1].value,
+            crate::value::Value::String("panda".into())
+        );
+        assert_eq!(s.system_bindings[0].name, "a.k");
+        assert_eq!(
+            s.connections[0].transformation,
+            Some(LinearTransformation {
+                factor: 2.0,
+                offset: -1.0
+            })
+        );
+        assert_eq!(s.units[0].factor, 0.001);
+        let de = &s.default_experiment;
+        assert_eq!(
+            (de.start_time, de.stop_time, de.step_size),
+            (Some(0.5), Some(2.0), Some(0.002))
+        );
+        assert_eq!(
+            de.plots[0].patterns,
+            vec!["a.y".to_string(), "b.*".to_string()]
+        );
+    }
+
+    #[test]
+    fn problems_name_file_line_component_and_connector() {
+        let err = parse(
+            r#"<ssd:System name="s"><ssd:Elements>
+<ssd:Component name="a" source="a.fmu">
+  <ssd:Connectors><ssd:Connector name="y" kind="sideways"/></ssd:Connectors>
+</ssd:Component>
+<ssd:Component name="a" source="http://example.com/a.fmu"/>
+</ssd:Elements>
+<ssd:Connections><ssd:Connection startConnector="y" endElement="a" endConnector="u"/></ssd:Connections>
+</ssd:System>
+"#,
+        )
+        .unwrap_err();
+        let text: Vec<String> = err.iter().map(|p| p.to_string()).collect();
+        let all = text.join("\n");
+        assert!(
+            all.contains("t.ssd:7: component 'a', connector 'y': kind \"sideways\""),
+            "{all}"
+        );
+        assert!(
+            all.contains(
+                "t.ssd:9: component 'a': source \"http://example.com/a.fmu\": URI scheme 'http'"
+            ),
+            "{all}"
+        );
+        assert!(
+            all.contains("t.ssd:9: component name 'a' is used twice"),
+            "{all}"
+        );
+        assert!(
+            all.contains("t.ssd:11: connection y -> u without startElement"),
+            "{all}"
+        );
+    }
+
+    #[test]
+    fn wrong_namespace_is_refused() {
+        let err = parse_ssd(
+            "<SystemStructureDescription version=\"1.0\"/>",
+            Path::new("t.ssd"),
+            Path::new("."),
+        )
+        .unwrap_err();
+        assert!(
+            err[0]
+                .to_string()
+                .contains("expected <ssd:SystemStructureDescription>"),
+            "{}",
+            err[0]
+        );
+    }
 }
