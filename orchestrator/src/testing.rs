@@ -135,7 +135,6 @@ pub struct Mock {
     pub time: f64,
     /// doStep fails (fmi2Error) when started at or after this time (s).
     pub fail_at: Option<f64>,
-    pub calls: Vec<String>,
 }
 
 impl Mock {
@@ -154,7 +153,6 @@ impl Mock {
             values,
             time: 0.0,
             fail_at: None,
-            calls: Vec::new(),
         }
     }
     fn value(&self, vr: u32) -> f64 {
@@ -183,7 +181,6 @@ impl Slave for Mock {
     }
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
         for (vr, v) in vrs.iter().zip(values) {
-            self.calls.push(format!("set {vr}={v}"));
             self.values.insert(*vr, *v);
         }
         Ok(())
@@ -243,6 +240,67 @@ impl Observer for MemoryObserver {
     }
     fn finish(&mut self) -> Result<(), String> {
         self.finished = true;
+        Ok(())
+    }
+}
+
+/// Counts heap allocations made by the current thread while counting is on, so a test can
+/// assert that the per-step loop allocates nothing.
+pub struct CountingAllocator;
+
+thread_local! {
+    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    static ALLOCATIONS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; the counters are thread-local Cells (no allocation).
+unsafe impl std::alloc::GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        if COUNTING.with(|c| c.get()) {
+            ALLOCATIONS.with(|a| a.set(a.get() + 1));
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.with(|c| c.get()) {
+            ALLOCATIONS.with(|a| a.set(a.get() + 1));
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { std::alloc::System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
+
+/// Allocations made by `f` on this thread.
+pub fn allocations_during(f: impl FnOnce()) -> u64 {
+    ALLOCATIONS.with(|a| a.set(0));
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    ALLOCATIONS.with(|a| a.get())
+}
+
+/// An observer that only sums what it sees (allocates nothing).
+#[derive(Default)]
+pub struct SumObserver {
+    pub sum: f64,
+    pub rows: u64,
+}
+
+impl Observer for SumObserver {
+    fn record(&mut self, time: f64, b: &Buffers) -> Result<(), String> {
+        self.sum += time + b.real_out.iter().sum::<f64>();
+        self.rows += 1;
+        Ok(())
+    }
+    fn finish(&mut self) -> Result<(), String> {
         Ok(())
     }
 }

@@ -327,3 +327,29 @@ fn linear_transformation_and_unit_conversion_apply_to_connections() {
         assert!((y - (0.002 * t + 1.0)).abs() < 1e-12);
     }
 }
+
+#[test]
+fn the_step_loop_allocates_nothing() {
+    let system = chain();
+    let recorded = select_signals(&system, &[]).unwrap();
+    for algorithm in [Algorithm::Sorted, Algorithm::Jacobi] {
+        let plan = build(&system, algorithm, &recorded).unwrap();
+        let count = |stop: f64| {
+            let mut slaves = mocks(&system);
+            let mut observer = SumObserver::default();
+            let s = settings(0.0, stop);
+            let n = allocations_during(|| {
+                simulate(&plan, &mut slaves, s, &mut observer, &mut |_, _| {}).unwrap();
+            });
+            assert_eq!(observer.rows, s.step_count() + 1);
+            n
+        };
+        let short = count(1.0);
+        let long = count(100.0);
+        assert!(short > 0, "the counter sees the setup's buffers");
+        assert_eq!(
+            short, long,
+            "{algorithm:?}: 10 steps made {short} allocations, 1000 steps {long}"
+        );
+    }
+}

@@ -135,6 +135,19 @@ pub fn write_plot(dir: &Path, name: &str, times: &[f64], series: &[Series]) -> R
     Ok(())
 }
 
+/// A tick label: zero snapped (ticks carry rounding noise), scientific for tiny or huge ranges,
+/// otherwise at most three decimals without trailing zeros.
+fn tick_label(v: f64, span: f64, scientific: bool) -> String {
+    if v.abs() <= span * 1e-9 {
+        return "0".into();
+    }
+    if scientific {
+        return format!("{v:.2e}");
+    }
+    let text = format!("{v:.3}");
+    text.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 fn y_label(series: &[Series]) -> String {
     // Constants (limits) carry no unit of their own: they take the others'.
     let mut units: Vec<&str> = Vec::new();
@@ -190,13 +203,8 @@ where
         .map_err(e)?;
     // Tiny or huge magnitudes (residuals in m, manipulability) need scientific tick labels.
     let scientific = hi - lo < 1e-2 || lo.abs().max(hi.abs()) >= 1e5;
-    let y_ticks = move |v: &f64| {
-        if scientific {
-            format!("{v:.2e}")
-        } else {
-            format!("{v:.3}")
-        }
-    };
+    let span = hi - lo;
+    let y_ticks = move |v: &f64| tick_label(*v, span, scientific);
     chart
         .configure_mesh()
         .y_label_formatter(&y_ticks)
@@ -231,4 +239,29 @@ where
         .draw()
         .map_err(e)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick_label(80.0, 100.0, false), "80");
+        assert_eq!(tick_label(-0.25, 1.0, false), "-0.25");
+        assert_eq!(tick_label(3e-21, 2e-5, true), "0");
+        assert_eq!(tick_label(-2e-6, 2e-5, true), "-2.00e-6");
+    }
+
+    #[test]
+    fn plot_specs_parse() {
+        let p: PlotSpec = "err=a.x[*] - b.x[*], const:87".parse().unwrap();
+        assert_eq!(p.name, "err");
+        assert_eq!(
+            p.patterns,
+            vec!["a.x[*] - b.x[*]".to_string(), "const:87".to_string()]
+        );
+        assert!("no_equals".parse::<PlotSpec>().is_err());
+        assert!("bad name=a".parse::<PlotSpec>().is_err());
+    }
 }
