@@ -1,0 +1,185 @@
+"""RobotPlant FMU, on its own through fmpy, against Pinocchio's ABA integrated the same way.
+
+`jcplant_reference.RobotReference.simulate_plant` is the contract written independently in
+numpy: the torque sampled at each communication point, clamped to the thesis limits and held;
+n = ceil(h / integration_step) equal classical RK4 substeps of q̈ = pin.aba(q, q̇, τ − D q̇).
+fmpy.simulate_fmu sets the inputs of t_k before doStep(t_k, h), so the row at t_{k+1} holds the
+state after the step driven by τ(t_k); its ddq and tau_applied still answer τ(t_k).
+`pytest -s` prints the measured deviations.
+"""
+
+import math
+import zipfile
+
+import fmpy
+import numpy as np
+import pytest
+from fmpy import read_model_description
+
+import jcplant_reference as ref_lib
+from jcplant_reference import READY, RobotReference, comm_times, joint_names, padded
+
+MODEL_IDENTIFIER = "RobotPlant"
+Q, DQ, DDQ, TAU_APPLIED = joint_names("q"), joint_names("dq"), joint_names("ddq"), joint_names("tau_applied")
+POSE_OUTPUTS = [f"{frame}_{kind}{suffix}[{i}]" for frame in ("flange", "tool") for suffix in ("", "_world")
+                for kind, n in (("p", 3), ("quat", 4)) for i in range(1, n + 1)]
+
+
+@pytest.fixture(scope="module")
+def rp_fmu(fmu_dir):
+    return str(ref_lib.fmu_path(fmu_dir, MODEL_IDENTIFIER))
+
+
+def torque_table(times, taus):
+    names = ["time"] + joint_names("tau")
+    return np.array([tuple([t, *padded(tau)]) for t, tau in zip(times, taus)], dtype=[(n, float) for n in names])
+
+
+def simulate(fmu, reference, times, taus, step, extra=None, outputs=None):
+    start = reference.start_values()
+    start.update(reference.tool_start_values())
+    start.update(extra or {})
+    return fmpy.simulate_fmu(fmu, stop_time=times[-1], step_size=step, output_interval=step,
+                             input=torque_table(times, taus), start_values=start,
+                             output=outputs or (Q + DQ + DDQ + TAU_APPLIED + POSE_OUTPUTS))
+
+
+def matrix(result, names):
+    return np.stack([np.asarray(result[n], float) for n in names], axis=1)
+
+
+def test_validates_and_ships_the_repo_urdfs(rp_fmu, repo_root):
+    from fmpy.validation import validate_fmu
+    assert validate_fmu(rp_fmu) == []
+    with zipfile.ZipFile(rp_fmu) as z:
+        for file_name, *_rest in ref_lib.ROBOTS.values():
+            assert z.read(f"resources/robots/{file_name}") == (repo_root / "robots" / file_name).read_bytes()
+
+
+def test_model_structure_feedthrough_only_for_ddq_and_tau_applied(rp_fmu):
+    md = read_model_description(rp_fmu)
+    taus = joint_names("tau")
+    assert {v.name for v in md.modelVariables if v.causality == "input"} == set(taus)
+    deps = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs}
+    assert set(deps) == set(Q + DQ + DDQ + TAU_APPLIED + POSE_OUTPUTS)
+    for name, d in deps.items():
+        if name.startswith("ddq"):
+            assert d == taus, name
+        elif name.startswith("tau_applied"):
+            assert d == [name.replace("tau_applied", "tau")], name
+        else:
+            assert d == [], name
+
+
+HOLD_CASES = {
+    "upright": dict(),
+    "upside_down_payload_heavy": dict(base_p=(0, 0, 2.0), base_rpy=(math.pi, 0, 0), payload_mass=0.7,
+                                      payload_com=(0, 0, 0.05), mass_multiplier=1.5),
+    "ur10_tilted": dict(robot="ur10", base_rpy=(0.3, 0.2, 0.0)),
+}
+
+
+@pytest.mark.parametrize("case", list(HOLD_CASES))
+def test_holds_still_fed_pinocchio_gravity(rp_fmu, case):
+    reference = RobotReference(**HOLD_CASES[case])
+    n = reference.n
+    q0 = READY if n == 7 else np.array([0.1, -1.2, 1.0, -0.5, 0.4, 0.2])
+    g = reference.gravity(q0)
+    times = comm_times(1.0, 1e-3)
+    extra = {f"q0[{i + 1}]": float(v) for i, v in enumerate(q0)}
+    result = simulate(rp_fmu, reference, times, [g] * len(times), 1e-3, extra, outputs=Q + DQ)
+    drift = np.max(np.abs(matrix(result, Q)[:, :n] - q0))
+    print(f"\n{case}: drift over 1 s fed g(q0): {drift:.3e} rad, max |dq| {np.max(np.abs(matrix(result, DQ))):.3e} rad/s")
+    assert drift < 1e-9
+    if n == 6:
+        assert np.all(matrix(result, Q)[:, 6] == 0.0)
+
+
+PROFILE_CASES = {
+    # communication step a multiple of the internal step: 10 substeps
+    "h1ms_10_substeps": dict(step=1e-3, integration_step=1e-4, damping=None),
+    # not a multiple: ceil(2.5e-4 / 1e-4) = 3 substeps of 8.33e-5 s, with damping
+    "h0.25ms_3_substeps_damped": dict(step=2.5e-4, integration_step=1e-4,
+                                      damping=[0.5, 0.5, 0.3, 0.3, 0.05, 0.05, 0.01]),
+}
+
+
+@pytest.mark.parametrize("case", list(PROFILE_CASES))
+def test_trajectory_matches_pinocchio_aba_with_the_same_rk4(rp_fmu, case):
+    c = PROFILE_CASES[case]
+    reference = RobotReference(**ref_lib.RP_PLANT)
+    times = comm_times(0.5, c["step"])
+    taus = ref_lib.rp_torque_profile(reference, times)
+    extra = {"integration_step": c["integration_step"]}
+    if c["damping"]:
+        extra.update({f"joint_damping[{i + 1}]": d for i, d in enumerate(c["damping"])})
+    result = simulate(rp_fmu, reference, times, taus, c["step"], extra)
+    assert np.array_equal(result["time"], times)
+    q_ref, dq_ref = reference.simulate_plant(times, taus, READY, integration_step=c["integration_step"],
+                                             damping=c["damping"])
+    q, dq = matrix(result, Q), matrix(result, DQ)
+    dev_q, dev_dq = np.max(np.abs(q - q_ref)), np.max(np.abs(dq - dq_ref))
+    # Row k+1 answers tau(t_k): clamped torque and forward dynamics at the new state.
+    clamped = np.clip(taus[:-1], -reference.limits, reference.limits)
+    assert np.array_equal(matrix(result, TAU_APPLIED)[1:], clamped)
+    assert np.any(np.abs(taus[:, 0]) > 87.0) and np.max(np.abs(matrix(result, TAU_APPLIED))) == 87.0
+    d = np.zeros(7) if c["damping"] is None else np.array(c["damping"])
+    ddq = matrix(result, DDQ)
+    ddq_ref = np.array([reference.aba(q_ref[k + 1], dq_ref[k + 1], clamped[k] - d * dq_ref[k + 1])
+                        for k in range(0, len(times) - 1, 25)])
+    dev_ddq = np.max(np.abs(ddq[1::25] - ddq_ref) / (1 + np.abs(ddq_ref)))
+    # Poses at sampled rows, against Pinocchio's frame placements at the FMU's own q.
+    dev_pose = 0.0
+    for k in range(0, len(times), 50):
+        for name, (p, quat) in reference.poses(q[k]).items():
+            got_p = [result[f"{name.replace('_world', '')}_p{'_world' if 'world' in name else ''}[{i}]"][k] for i in (1, 2, 3)]
+            got_quat = [result[f"{name.replace('_world', '')}_quat{'_world' if 'world' in name else ''}[{i}]"][k] for i in (1, 2, 3, 4)]
+            dev_pose = max(dev_pose, np.max(np.abs(got_p - p)), np.max(np.abs(got_quat - quat)))
+    print(f"\n{case}: motion {np.max(np.abs(q - READY)):.2f} rad; max deviation q {dev_q:.3e} rad, "
+          f"dq {dev_dq:.3e} rad/s, ddq {dev_ddq:.3e} (relative), poses {dev_pose:.3e}")
+    assert dev_q < 1e-9 and dev_dq < 1e-9 and dev_ddq < 1e-9 and dev_pose < 1e-9
+
+
+def test_reference_csv_matches_pinocchio_and_the_fmu(rp_fmu):
+    header, data = ref_lib.read_csv(ref_lib.RP_REF)
+    reference, rows = ref_lib.rp_reference_rows()
+    assert header == ["time", *joint_names("tau"), *ref_lib.RP_OUTPUTS]
+    assert np.max(np.abs(np.array(rows) - data)) < 1e-9, "CSV is stale: rerun jcplant_reference.py"
+    times, taus = data[:, 0], data[:, 1:8]
+    result = simulate(rp_fmu, reference, times, taus, ref_lib.RP_STEP, outputs=ref_lib.RP_OUTPUTS)
+    got = matrix(result, ref_lib.RP_OUTPUTS)
+    worst = np.max(np.abs(got - data[:, 8:]))
+    print(f"\nRobotPlant_ref.csv: max deviation {worst:.3e}")
+    assert worst < 1e-9
+
+
+def test_leaving_a_position_limit_warns_once_and_is_not_clamped(rp_fmu):
+    reference = RobotReference("panda")
+    tau = reference.gravity(READY)
+    tau[0] = 87.0  # joint 1 spins up past its 2.8973 rad limit
+    rows, messages, error = ref_lib.run_with_log(
+        rp_fmu, reference.start_values(), [dict(zip(joint_names("tau"), tau))] * 600, 1e-3, Q)
+    assert error is None, messages
+    q1 = np.array([r["q[1]"] for r in rows])
+    assert q1.max() > 2.8973 + 0.1, "not clamped"
+    warnings = [m for status, _, m in messages if status == ref_lib.WARNING]
+    assert len([w for w in warnings if "panda_joint1" in w]) == 1, messages
+
+
+def test_non_finite_state_is_an_error_naming_joint_and_time(rp_fmu):
+    reference = RobotReference("panda")
+    start = reference.start_values()
+    start["dq0[3]"] = 1e200
+    rows, messages, error = ref_lib.run_with_log(
+        rp_fmu, start, [dict(zip(joint_names("tau"), reference.gravity(READY)))] * 3, 1e-3, Q)
+    assert error is not None
+    errors = [m for status, _, m in messages if status == ref_lib.ERROR]
+    assert any("non-finite state of joint panda_joint" in m and "at t = " in m for m in errors), messages
+
+
+def test_non_finite_torque_is_an_error_naming_it(rp_fmu):
+    bad = dict(zip(joint_names("tau"), padded(RobotReference("panda").gravity(READY))))
+    bad["tau[5]"] = float("inf")
+    _, messages, error = ref_lib.run_with_log(rp_fmu, {}, [bad, bad], 1e-3, Q + DDQ)
+    assert error is not None
+    assert any(status == ref_lib.ERROR and "tau[5]" in m for status, _, m in messages), messages
