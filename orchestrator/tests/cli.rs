@@ -555,3 +555,38 @@ fn usage_errors_exit_with_2() {
     let o = orchestrator(&["frobnicate"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn every_numeric_variable_can_be_recorded() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let out = dir.path().join("out");
+    let o = orchestrator(&[
+        "run",
+        sys.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--signals",
+        "*",
+        "--stop",
+        "0.05",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (header, rows) = read_csv(&out.join("results.csv"));
+    for name in [
+        "plant.u",
+        "plant.x0",
+        "plant.fail_time",
+        "ctrl.k",
+        "ctrl.positive",
+    ] {
+        assert!(header.iter().any(|h| h == name), "{name} in {header:?}");
+    }
+    assert!(
+        !header.iter().any(|h| h.ends_with(".label")),
+        "String parameters are not recorded"
+    );
+    let k = header.iter().position(|h| h == "ctrl.k").unwrap();
+    assert_eq!(rows[3][k], -2.0, "parameters read back through extra gets");
+}

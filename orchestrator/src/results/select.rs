@@ -5,6 +5,7 @@
 use crate::error::{Error, Result};
 use crate::fmu::Causality;
 use crate::system::{Port, ResolvedSystem};
+use crate::value::ScalarType;
 
 /// Whether `name` matches the glob `pattern` (whole string).
 pub fn glob_match(pattern: &str, name: &str) -> bool {
@@ -36,15 +37,18 @@ pub fn glob_match(pattern: &str, name: &str) -> bool {
 
 /// The signals to record: every variable matching one of `patterns` (in pattern order, then
 /// component and variable order), or all outputs of all components when `patterns` is empty.
-/// A pattern that matches nothing is an error.
+/// A pattern that matches nothing is an error. String variables are never recorded (the CSV holds
+/// numbers).
 pub fn select_signals(system: &ResolvedSystem, patterns: &[String]) -> Result<Vec<Port>> {
     let all_ports = || {
-        (0..system.components.len()).flat_map(move |c| {
-            (0..system.model_description(c).variables.len()).map(move |v| Port {
-                component: c,
-                variable: v,
+        (0..system.components.len())
+            .flat_map(move |c| {
+                (0..system.model_description(c).variables.len()).map(move |v| Port {
+                    component: c,
+                    variable: v,
+                })
             })
-        })
+            .filter(|p| system.variable(*p).ty != ScalarType::String)
     };
     if patterns.is_empty() {
         return Ok(all_ports()
