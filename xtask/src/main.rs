@@ -179,6 +179,12 @@ fn build_and_pack(
     if needs_robots {
         resources.push((root.join("robots"), PathBuf::from("robots")));
     }
+    // A block's own resources (e.g. the MainController's named scenario files) go to the top of
+    // resources/.
+    let own_resources = crate_dir.join("resources");
+    if own_resources.is_dir() {
+        resources.push((own_resources, PathBuf::new()));
+    }
     let fmu = out_dir.join(format!("{id}.fmu"));
     pack::pack_fmu(xml, &library, &resources, &fmu)?;
     Ok(fmu)

@@ -450,7 +450,7 @@ pub fn render(model: &ModelDescription) -> Result<String, CodegenError> {
     );
     let _ = writeln!(
         w,
-        "pub static MODEL: ::fmi2_export::ModelInfo = ::fmi2_export::ModelInfo {{"
+        "// Start values are copied from the XML as written (e.g. 3.14159…), not computed.\n#[allow(clippy::approx_constant)]\npub static MODEL: ::fmi2_export::ModelInfo = ::fmi2_export::ModelInfo {{"
     );
     let _ = writeln!(w, "    model_identifier: {:?},", model.model_identifier);
     let _ = writeln!(w, "    model_name: {:?},", model.model_name);
