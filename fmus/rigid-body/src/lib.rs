@@ -19,6 +19,25 @@
 //! # Ok::<(), rigid_body::ModelError>(())
 //! ```
 //!
+//! ## API at a glance
+//! - Model: [`RobotModel::from_urdf_file`] / [`RobotModel::from_urdf_str`] with a
+//!   [`ChainSpec`] (base and tip links) and [`ModelOptions`] (base pose in the world, gravity,
+//!   [`Payload`], mass multiplier, tool offset), or [`RobotModel::shipped`] for `panda`,
+//!   `kinova_gen3`, `ur10` ([`SHIPPED_ROBOTS`]); limits, joint names, [`RobotModel::workspace`].
+//! - Kinematics: [`forward_kinematics`] then [`Workspace::link_pose_in_base`],
+//!   [`Workspace::flange_pose_in_base`], [`Workspace::tool_pose_in_base`],
+//!   [`Workspace::tool_pose_in_world`]; [`tool_jacobian`] ([`JacobianFrame`]),
+//!   [`jacobian_derivative_times_qd`], [`manipulability`] = det(J Jᵀ) (thesis §4.1.3) and
+//!   [`manipulability_sqrt`] (Yoshikawa).
+//! - Dynamics: [`rnea`] (τ from q, q̇, q̈), [`gravity_torques`] g(q), [`nonlinear_effects`]
+//!   C(q, q̇) q̇ + g(q), [`mass_matrix`] M(q) (CRBA), [`coriolis_matrix`] C(q, q̇) with Ṁ − 2C
+//!   skew, [`aba`] (q̈ from τ).
+//! - Errors: [`ModelError`] (with [`ModelErrorKind`]) names file, line and element, e.g.
+//!   `robots/x.urdf:12: link "panda_link3": inertia is not positive definite (...)`.
+//!
+//! Agreement with Pinocchio 4.1.0 on the same URDFs (tests/python/test_rigid_body_pinocchio.py):
+//! kinematics to ~1e-15 m, dynamics to ~1e-12 relative.
+//!
 //! ## Conventions
 //! - All poses, Jacobians and spatial vectors are in the **base frame** (the base link's frame)
 //!   unless a name says world; world = `options.base_pose_in_world` ∗ base-frame quantity.
