@@ -111,7 +111,7 @@ pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 
 /// Rigid-body spatial inertia about the base origin in base axes: mass `mass_kg`, first moment
 /// `first_moment_kg_m = m c` (c: centre of mass in the base frame) and rotational inertia
-/// `inertia_about_origin_kg_m2` = I_c − m [c]². Bodies add by adding the three fields.
+/// `inertia_about_origin_kg_m2` = I_c − m \[c\]². Bodies add by adding the three fields.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RigidInertia {
     pub mass_kg: f64,
