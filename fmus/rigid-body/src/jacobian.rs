@@ -47,3 +47,29 @@ pub fn tool_jacobian<'w>(
     }
     &ws.jacobian
 }
+
+/// Geometric Jacobian of the tool frame with world axes (origin at the tool point): the
+/// [`JacobianFrame::BaseAligned`] Jacobian with both row blocks rotated by R_world_base. (The
+/// base is fixed in the world, so J̇q̇ in world axes is R_world_base times each half of the
+/// `BaseAligned` [`crate::jacobian_derivative_times_qd`].)
+pub fn tool_jacobian_world_aligned<'w>(
+    model: &RobotModel,
+    ws: &'w mut Workspace,
+    q: &[f64],
+) -> &'w DMatrix<f64> {
+    tool_jacobian(model, ws, q, JacobianFrame::BaseAligned);
+    let r = model
+        .options
+        .base_pose_in_world
+        .rotation
+        .to_rotation_matrix()
+        .into_inner();
+    for i in 0..model.dof() {
+        let mut col = ws.jacobian.column_mut(i);
+        let lin = r * nalgebra::Vector3::new(col[0], col[1], col[2]);
+        let ang = r * nalgebra::Vector3::new(col[3], col[4], col[5]);
+        col.fixed_rows_mut::<3>(0).copy_from(&lin);
+        col.fixed_rows_mut::<3>(3).copy_from(&ang);
+    }
+    &ws.jacobian
+}

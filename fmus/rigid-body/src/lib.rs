@@ -77,7 +77,7 @@ pub use aba::aba;
 pub use coriolis::coriolis_matrix;
 pub use crba::mass_matrix;
 pub use error::{ModelError, ModelErrorKind};
-pub use jacobian::{JacobianFrame, tool_jacobian};
+pub use jacobian::{JacobianFrame, tool_jacobian, tool_jacobian_world_aligned};
 pub use jacobian_derivative::jacobian_derivative_times_qd;
 pub use kinematics::forward_kinematics;
 pub use manipulability::{manipulability, manipulability_sqrt};

@@ -273,3 +273,40 @@ fn jacobian_derivative_matches_finite_differences() {
         }
     }
 }
+
+#[test]
+fn world_aligned_jacobian_is_the_derivative_of_the_world_tool_position() {
+    for robot in ROBOTS {
+        let model = shipped(robot, &loaded_options());
+        let mut ws = model.workspace();
+        let n = model.dof();
+        let mut rng = Rng::new(8);
+        let h = 1e-6;
+        for _ in 0..20 {
+            let q = rng.q(&model);
+            let j = rigid_body::tool_jacobian_world_aligned(&model, &mut ws, &q).clone();
+            for k in 0..n {
+                let mut qp = q.clone();
+                let mut qm = q.clone();
+                qp[k] += h;
+                qm[k] -= h;
+                rigid_body::forward_kinematics(&model, &mut ws, &qp);
+                let tp = ws.tool_pose_in_world(&model);
+                rigid_body::forward_kinematics(&model, &mut ws, &qm);
+                let tm = ws.tool_pose_in_world(&model);
+                let v = (tp.translation.vector - tm.translation.vector) / (2.0 * h);
+                let w = (tp.rotation * tm.rotation.inverse()).scaled_axis() / (2.0 * h);
+                for r in 0..3 {
+                    assert!(
+                        (j[(r, k)] - v[r]).abs() < 1e-7,
+                        "{robot}: linear column {k}"
+                    );
+                    assert!(
+                        (j[(r + 3, k)] - w[r]).abs() < 1e-7,
+                        "{robot}: angular column {k}"
+                    );
+                }
+            }
+        }
+    }
+}
