@@ -185,7 +185,9 @@ def run_libcosim(folder, step, steps, outputs):
 
 
 def ssd_parameters(ssd_path):
-    """The SSD's component-level bindings (inline and .ssv) as fmpy parameter_set entries."""
+    """The SSD's component-level bindings (inline and .ssv) as fmpy parameter_set entries.
+    fmpy.ssp cannot set Strings, so String bindings are left out: the example's (robot = panda,
+    effort_limits = thesis) equal the FMUs' start values."""
     tree = lxml_etree.parse(str(ssd_path))
     params = []
 
@@ -195,7 +197,8 @@ def ssd_parameters(ssd_path):
             raw = typed.get("value")
             kind = lxml_etree.QName(typed).localname
             value = {"Real": float, "Integer": int, "Boolean": lambda s: s in ("true", "1"), "String": str}[kind](raw)
-            params.append(types.SimpleNamespace(name=f"{comp_name}.{p.get('name')}", value=value))
+            if kind != "String":
+                params.append(types.SimpleNamespace(name=f"{comp_name}.{p.get('name')}", value=value))
 
     for comp in tree.iterfind(".//ssd:Component", NS):
         for binding in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
@@ -347,22 +350,31 @@ def test_example_jacobi_matches_libcosim(example_copy, orchestrator_bin, tmp_pat
 
 def test_example_fmpy_ssp_agrees_after_labelling(example_copy, orchestrator_bin, tmp_path):
     _, ours = run_orchestrator(orchestrator_bin, example_copy, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*")
-    inputs = {}
+    inputs, outputs = {}, set()
     tree = lxml_etree.parse(str(example_copy / "SystemStructure.ssd"))
     for comp in tree.iterfind(".//ssd:Component", NS):
         for c in comp.iterfind("ssd:Connectors/ssd:Connector", NS):
             key = f"{comp.get('name')}.{c.get('name')}"
             if c.get("kind") == "input" and key in ours.dtype.names:
                 inputs[key] = ours[key][0]
+            if c.get("kind") == "output":
+                outputs.add(key)
     theirs = run_fmpy(example_copy, 1.5, 1e-3, inputs)
     n = min(len(theirs), len(ours) - 1)
     worst, worst_name = 0.0, ""
-    for name in ["generator.ref_p[1]", "generator.ref_p[3]", "ik.q_des[1]", "ik.q_des[4]", "plant.q[2]", "plant.q[4]"]:
-        column = next(c for c in theirs.dtype.names if c.endswith(name))
-        d = np.abs(theirs[column][:n] - ours[name][1 : n + 1]).max()
+    compared = 0
+    for column in theirs.dtype.names[1:]:
+        # fmpy names columns by connector path (<component>.<connector>); its input columns hold
+        # the value transferred after the step (used in the next one), so compare outputs.
+        name = column
+        if name not in outputs:
+            continue
+        compared += 1
+        d = np.abs(theirs[column][:n].astype(float) - ours[name][1 : n + 1]).max()
         if d > worst:
             worst, worst_name = d, name
-    print(f"single_panda_move: largest difference orchestrator (jacobi) vs fmpy.ssp: {worst:.3g} ({worst_name})")
+    print(f"single_panda_move: largest difference orchestrator (jacobi) vs fmpy.ssp over {compared} signals: {worst:.3g} ({worst_name})")
+    assert compared >= 70
     assert worst <= 1e-6, f"{worst_name}: {worst}"
 
 
