@@ -134,6 +134,28 @@ pub fn resolve(
         .collect();
     let usable = |ci: usize| !unreadable[components[ci].fmu];
 
+    for (fi, fmu) in fmus.iter().enumerate() {
+        let users: Vec<&str> = components
+            .iter()
+            .filter(|c| c.fmu == fi)
+            .map(|c| c.name.as_str())
+            .collect();
+        let once = fmu
+            .model_description
+            .co_simulation
+            .as_ref()
+            .is_some_and(|cs| cs.only_one_instance);
+        if once && users.len() > 1 {
+            problems.push(Problem::new(
+                Some(Location::file(&structure.ssd_file)),
+                format!(
+                    "components {} share FMU {}, which declares canBeInstantiatedOnlyOncePerProcess=\"true\"",
+                    users.join(", "),
+                    fmu.path.display()
+                ),
+            ));
+        }
+    }
     for (ci, c) in structure.components.iter().enumerate() {
         if usable(ci) {
             check_connectors(
@@ -472,5 +494,120 @@ fn empty_model(path: &std::path::Path) -> ModelDescription {
         outputs: Vec::new(),
         units: Vec::new(),
         file: path.to_path_buf(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmu::model_description::parse_model_description;
+    use crate::ssp::parse_ssd;
+    use crate::testing::{clock_md, gain_md, ssd};
+    use std::path::Path;
+
+    fn resolve_text(
+        ssd_text: &str,
+        models: &[(&str, String)],
+    ) -> Result<ResolvedSystem, Vec<Problem>> {
+        let structure = parse_ssd(ssd_text, Path::new("t.ssd"), Path::new("m")).unwrap();
+        let mds = fmu_paths(&structure)
+            .iter()
+            .map(|p| {
+                let name = p.file_name().unwrap().to_str().unwrap();
+                let text = &models.iter().find(|(n, _)| *n == name).unwrap().1;
+                Some(parse_model_description(text, p).unwrap())
+            })
+            .collect();
+        resolve(structure, mds)
+    }
+
+    fn messages(problems: Vec<Problem>) -> String {
+        problems
+            .iter()
+            .map(|p| p.to_string())
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    #[test]
+    fn single_instance_fmus_cannot_serve_two_components() {
+        let text = ssd(
+            &[
+                ("a", "Gain.fmu", &[("u", "input")]),
+                ("b", "Gain.fmu", &[("u", "input")]),
+            ],
+            &[],
+        );
+        let once = gain_md().replace(
+            "<CoSimulation ",
+            "<CoSimulation canBeInstantiatedOnlyOncePerProcess=\"true\" ",
+        );
+        let all = messages(resolve_text(&text, &[("Gain.fmu", once)]).unwrap_err());
+        assert!(
+            all.contains("components a, b share FMU m/Gain.fmu"),
+            "{all}"
+        );
+        assert!(resolve_text(&text, &[("Gain.fmu", gain_md())]).is_ok());
+    }
+
+    #[test]
+    fn connector_kind_type_and_causality_are_checked() {
+        let text = ssd(
+            &[
+                ("c", "Clock.fmu", &[("y", "input")]),
+                (
+                    "g",
+                    "Gain.fmu",
+                    &[("u", "input"), ("y", "output"), ("zz", "output")],
+                ),
+            ],
+            &[("g", "u", "g", "y"), ("g", "y", "c", "y")],
+        )
+        .replace(
+            "<ssd:Connector name=\"u\" kind=\"input\"><ssc:Real/>",
+            "<ssd:Connector name=\"u\" kind=\"input\"><ssc:Integer/>",
+        );
+        let all = messages(
+            resolve_text(&text, &[("Clock.fmu", clock_md()), ("Gain.fmu", gain_md())]).unwrap_err(),
+        );
+        for needle in [
+            "component 'c', connector 'y': kind input but the FMU variable has causality output",
+            "component 'g', connector 'u': type mismatch: connector is Integer but the FMU variable is Real",
+            "component 'g': connector 'zz' is not a variable of FMU Gain",
+            "connection g.u -> g.y: start 'g.u' has causality input, expected output",
+            "connection g.u -> g.y: end 'g.y' has causality output, expected input",
+        ] {
+            assert!(all.contains(needle), "'{needle}' missing in:\n{all}");
+        }
+    }
+
+    #[test]
+    fn undefined_or_incompatible_units_are_reported() {
+        let base = ssd(
+            &[
+                ("c", "Clock.fmu", &[("y", "output")]),
+                ("g", "Gain.fmu", &[("u", "input")]),
+            ],
+            &[("c", "y", "g", "u")],
+        );
+        let with_units = |from: &str, to: &str| {
+            base.replace(
+                "<ssd:Connector name=\"y\" kind=\"output\"><ssc:Real/>",
+                &format!("<ssd:Connector name=\"y\" kind=\"output\"><ssc:Real unit=\"{from}\"/>"),
+            )
+            .replace(
+                "<ssd:Connector name=\"u\" kind=\"input\"><ssc:Real/>",
+                &format!("<ssd:Connector name=\"u\" kind=\"input\"><ssc:Real unit=\"{to}\"/>"),
+            )
+        };
+        let models = [("Clock.fmu", clock_md()), ("Gain.fmu", gain_md())];
+        let all = messages(resolve_text(&with_units("s", "m"), &models).unwrap_err());
+        assert!(
+            all.contains("units 's' and 'm' have different dimensions"),
+            "{all}"
+        );
+        let all = messages(resolve_text(&with_units("furlong", "m"), &models).unwrap_err());
+        assert!(all.contains("unit 'furlong' is not defined"), "{all}");
+        assert!(resolve_text(&with_units("m", "m"), &models).is_ok());
     }
 }

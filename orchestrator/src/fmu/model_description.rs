@@ -93,6 +93,8 @@ pub struct OutputDependencies {
 pub struct CoSimulation {
     pub model_identifier: String,
     pub can_handle_variable_step_size: bool,
+    /// canBeInstantiatedOnlyOncePerProcess: then one FMU cannot serve two components.
+    pub only_one_instance: bool,
 }
 
 #[derive(Debug, Clone)]
@@ -156,6 +158,8 @@ pub fn parse_model_description(text: &str, file: &Path) -> Result<ModelDescripti
                 model_identifier: id.to_string(),
                 can_handle_variable_step_size: cs
                     .attribute("canHandleVariableCommunicationStepSize")
+                    == Some("true"),
+                only_one_instance: cs.attribute("canBeInstantiatedOnlyOncePerProcess")
                     == Some("true"),
             }),
             Err(p) => {
