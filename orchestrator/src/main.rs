@@ -68,8 +68,9 @@ enum Command {
         /// default: all outputs.
         #[arg(long, num_args = 1..)]
         signals: Vec<String>,
-        /// A plot NAME=PATTERN[,PATTERN...] written as NAME.png and NAME.svg; repeatable. Adds to
-        /// (or, by NAME, replaces) the plots the SSD's annotation asks for.
+        /// A plot NAME=ENTRY[,ENTRY...] written as NAME.png and NAME.svg; repeatable. An entry is
+        /// a signal pattern, `A - B` (differences of two patterns, paired in order) or `const:V` (a
+        /// line at V, e.g. a limit). Adds to (or, by NAME, replaces) the SSD annotation's plots.
         #[arg(long)]
         plot: Vec<PlotSpec>,
         /// Time between recorded rows (s), a multiple of the step; default: every step.
@@ -107,6 +108,12 @@ fn main() {
         1 => log::Level::Info,
         _ => log::Level::Debug,
     });
+    // An empty FMU_DIR means none.
+    let fmu_dirs: Vec<PathBuf> = cli
+        .fmu_dirs
+        .into_iter()
+        .filter(|d| !d.as_os_str().is_empty())
+        .collect();
     let result: Result<(), Error> = match cli.command {
         Command::Run {
             input,
@@ -128,7 +135,7 @@ fn main() {
                 signals,
                 plots: plot,
                 output_interval,
-                fmu_dirs: cli.fmu_dirs,
+                fmu_dirs,
                 show_progress: !quiet,
             };
             app::run(&options).map(|report| {
@@ -138,9 +145,9 @@ fn main() {
                 }
             })
         }
-        Command::Check { input } => app::check(&input, &cli.fmu_dirs).map(|s| println!("{s}")),
+        Command::Check { input } => app::check(&input, &fmu_dirs).map(|s| println!("{s}")),
         Command::Info { input, algorithm } => {
-            app::info(&input, &cli.fmu_dirs, algorithm.into()).map(|s| print!("{s}"))
+            app::info(&input, &fmu_dirs, algorithm.into()).map(|s| print!("{s}"))
         }
     };
     if let Err(e) = result {
