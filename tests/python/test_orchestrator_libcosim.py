@@ -45,12 +45,15 @@ NS = {
 
 @pytest.fixture(scope="module")
 def orchestrator_bin():
-    """The release binary (built here if needed); the target dir comes from cargo metadata."""
+    """The orchestrator binary, built here if needed (the debug profile `cargo test` already built;
+    ORCHESTRATOR_PROFILE=release for timing); the target dir comes from cargo metadata."""
+    profile = os.environ.get("ORCHESTRATOR_PROFILE", "debug")
     meta = json.loads(
         subprocess.check_output(["cargo", "metadata", "--format-version", "1", "--no-deps"], cwd=REPO)
     )
-    subprocess.check_call(["cargo", "build", "--release", "-q", "-p", "orchestrator"], cwd=REPO)
-    return Path(meta["target_directory"]) / "release" / "orchestrator"
+    flags = ["--release"] if profile == "release" else []
+    subprocess.check_call(["cargo", "build", "-q", "-p", "orchestrator", "--bin", "orchestrator", *flags], cwd=REPO)
+    return Path(meta["target_directory"]) / profile / "orchestrator"
 
 
 def run_orchestrator(binary, folder, out, *args):
