@@ -30,6 +30,8 @@ pub struct RunOptions {
     /// Where to look for an FMU whose `source` does not exist (by file name).
     pub fmu_dirs: Vec<PathBuf>,
     pub show_progress: bool,
+    /// Draw the plots the SSD's annotation asks for.
+    pub default_plots: bool,
 }
 
 /// Outcome of a successful run.
@@ -335,7 +337,7 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         .default_experiment
         .plots
         .iter()
-        .filter(|p| !options.plots.iter().any(|o| o.name == p.name))
+        .filter(|p| options.default_plots && !options.plots.iter().any(|o| o.name == p.name))
         .map(|p| PlotSpec {
             name: p.name.clone(),
             patterns: p.patterns.clone(),

@@ -79,6 +79,9 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Skip the plots the SSD's annotation asks for (only --plot ones are drawn).
+        #[arg(long)]
+        no_default_plots: bool,
     },
     /// Validate the SSD and its FMUs; print every problem found.
     Check { input: PathBuf },
@@ -125,6 +128,7 @@ fn main() {
             plot,
             output_interval,
             quiet,
+            no_default_plots,
         } => {
             let options = RunOptions {
                 input,
@@ -137,6 +141,7 @@ fn main() {
                 output_interval,
                 fmu_dirs,
                 show_progress: !quiet,
+                default_plots: !no_default_plots,
             };
             app::run(&options).map(|report| {
                 println!("{}", report.summary_line());
