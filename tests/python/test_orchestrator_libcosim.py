@@ -274,8 +274,15 @@ def test_block_ssds_validate_and_jacobi_matches_libcosim(block_fmus, orchestrato
     ]
     connections = [("clock", "y", "gain", "u"), ("plant", "y", "ctrl", "u"), ("ctrl", "y", "plant", "u")]
     folder = make_block_system(tmp_path / "sys", block_fmus, components, connections, stop=1.0, step=1e-3)
-    validate_ssd(folder / "SystemStructure.ssd")
+    ssd = folder / "SystemStructure.ssd"
+    # libcosim applies ssc:LinearTransformation as we do (after unit conversion, none here)
+    ssd.write_text(ssd.read_text().replace(
+        'endElement="gain" endConnector="u"/>',
+        'endElement="gain" endConnector="u"><ssc:LinearTransformation factor="4" offset="-0.25"/></ssd:Connection>',
+    ))
+    validate_ssd(ssd)
     _, ours = run_orchestrator(orchestrator_bin, folder, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*.y")
+    assert np.allclose(ours["gain.y"][1:], -2.0 * (4.0 * ours["clock.y"][:-1] - 0.25), atol=1e-12)
     outputs = component_outputs(folder / "SystemStructure.ssd", lambda s: folder / s)
     theirs = run_libcosim(folder, 1e-3, 1000, outputs)
     worst = max(np.abs(ours[name][1:] - theirs[name]).max() for name in theirs)
@@ -283,6 +290,29 @@ def test_block_ssds_validate_and_jacobi_matches_libcosim(block_fmus, orchestrato
     assert worst <= 1e-9
     # the Jacobi delay is visible: ctrl.y(t_k) = -3 plant.y(t_{k-1})
     assert np.allclose(ours["ctrl.y"][1:], -3.0 * ours["plant.y"][:-1], atol=1e-12)
+
+
+def test_libcosim_ignores_the_unit_conversion_we_apply(block_fmus, orchestrator_bin, tmp_path):
+    """A finding, kept as a test: libcosimpy 0.0.6 leaves out SSP unit conversion between
+    connector units (mm -> m here), which SSP 1.0 asks for and we apply. Our examples therefore use
+    the FMUs' units on both ends of every connection, so both tools agree on them."""
+    components = [("clock", "Clock", {"k": 1.0}), ("g", "Gain", {"k": 1.0})]
+    folder = make_block_system(tmp_path / "sys", block_fmus, components, [("clock", "y", "g", "u")], stop=0.05, step=1e-2)
+    ssd = folder / "SystemStructure.ssd"
+    text = ssd.read_text()
+    text = text.replace('<ssd:Connector name="y" kind="output"><ssc:Real/>', '<ssd:Connector name="y" kind="output"><ssc:Real unit="mm"/>', 1)
+    text = text.replace('<ssd:Connector name="u" kind="input"><ssc:Real/>', '<ssd:Connector name="u" kind="input"><ssc:Real unit="m"/>')
+    text = text.replace(
+        "<ssd:DefaultExperiment",
+        '<ssd:Units><ssc:Unit name="mm"><ssc:BaseUnit m="1" factor="0.001"/></ssc:Unit>'
+        '<ssc:Unit name="m"><ssc:BaseUnit m="1"/></ssc:Unit></ssd:Units><ssd:DefaultExperiment',
+    )
+    ssd.write_text(text)
+    validate_ssd(ssd)
+    _, ours = run_orchestrator(orchestrator_bin, folder, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*.y")
+    theirs = run_libcosim(folder, 1e-2, 5, component_outputs(ssd, lambda s: folder / s))
+    assert np.allclose(ours["g.y"][1:], 1e-3 * ours["clock.y"][:-1], atol=1e-15), "we convert mm to m"
+    assert np.allclose(theirs["g.y"], ours["clock.y"][:-1], atol=1e-12), "libcosim passes the number on"
 
 
 def test_jacobi_matches_fmpy_after_its_one_step_labelling(block_fmus, orchestrator_bin, tmp_path):
