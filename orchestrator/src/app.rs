@@ -121,39 +121,17 @@ fn loop_problem(system: &ResolvedSystem, l: &master::AlgebraicLoop) -> Problem {
 
 /// `orchestrator check`: every problem of the SSD and its FMUs, or a short summary.
 pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
-    let opened = open_structure(input, fmu_dirs)?;
-    let structure = opened.structure.clone();
-    let mut problems = Vec::new();
-    let mut models = Vec::new();
-    for path in system::fmu_paths(&structure) {
-        match fmu::inspect(&path) {
-            Ok(md) => models.push(Some(md)),
-            Err(p) => {
-                problems.extend(label_fmu_problems(&structure, &path, p));
-                models.push(None);
-            }
-        }
+    let system = resolve_without_loading(input, fmu_dirs)?;
+    if let Err(l) = master::build(&system, Algorithm::Sorted, &[]) {
+        return Err(Error::Input(vec![loop_problem(&system, &l)]));
     }
-    match system::resolve(structure, models) {
-        Ok(system) => {
-            if problems.is_empty()
-                && let Err(l) = master::build(&system, Algorithm::Sorted, &[])
-            {
-                problems.push(loop_problem(&system, &l));
-            }
-            if problems.is_empty() {
-                return Ok(format!(
-                    "ok: {} components, {} FMUs, {} connections, {} parameter bindings",
-                    system.components.len(),
-                    system.fmus.len(),
-                    system.connections.len(),
-                    system.bindings.len()
-                ));
-            }
-        }
-        Err(p) => problems.extend(p),
-    }
-    Err(Error::Input(problems))
+    Ok(format!(
+        "ok: {} components, {} FMUs, {} connections, {} parameter bindings",
+        system.components.len(),
+        system.fmus.len(),
+        system.connections.len(),
+        system.bindings.len()
+    ))
 }
 
 /// Reads the SSD and its FMUs' modelDescriptions (no library loaded).
@@ -410,8 +388,10 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     );
     progress.finish();
 
-    // Plots also after a failure: what was simulated is worth seeing.
+    // Plots also after a failure: what was simulated is worth seeing. The simulation's error, if
+    // any, is the one reported.
     let mut plots = Vec::new();
+    let mut plot_error = None;
     for (spec, entries) in plot_specs.iter().zip(&plot_entries) {
         let column_of = |p: Port| {
             let col = recorded.iter().position(|r| *r == p).expect("recorded");
@@ -448,12 +428,18 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
                 },
             })
             .collect();
-        write_plot(&options.out_dir, &spec.name, &writer.times, &series)
-            .map_err(Error::Simulation)?;
-        plots.push(options.out_dir.join(format!("{}.png", spec.name)));
-        plots.push(options.out_dir.join(format!("{}.svg", spec.name)));
+        match write_plot(&options.out_dir, &spec.name, &writer.times, &series) {
+            Ok(()) => {
+                plots.push(options.out_dir.join(format!("{}.png", spec.name)));
+                plots.push(options.out_dir.join(format!("{}.svg", spec.name)));
+            }
+            Err(m) => plot_error = plot_error.or(Some(Error::Simulation(m))),
+        }
     }
     let summary = outcome?;
+    if let Some(e) = plot_error {
+        return Err(e);
+    }
     Ok(RunReport {
         summary,
         step_size: settings.step_size,
