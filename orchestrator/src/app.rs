@@ -48,14 +48,19 @@ impl RunReport {
         let s = &self.summary;
         format!(
             "simulated {} s in {:.3} s wall time (real-time factor {:.2}), {} steps of {} s; results: {}",
-            s.simulated_time,
+            rounded(s.simulated_time),
             s.wall_time.as_secs_f64(),
             s.real_time_factor(),
             s.steps,
-            self.step_size,
+            rounded(self.step_size),
             self.csv.display()
         )
     }
+}
+
+/// A time for messages: 12 significant digits, so t0 + n·h rounding noise does not show.
+fn rounded(t: f64) -> f64 {
+    format!("{t:.12e}").parse().unwrap_or(t)
 }
 
 /// Uses `fmu_dirs` for components whose FMU is not at its `source`.

@@ -121,7 +121,9 @@ pub fn simulate(
     match result {
         Err(RunError::Call(f)) => Err(Error::Simulation(format!(
             "simulation failed at t = {} s in component '{}': {}",
-            f.time, plan.component_names[f.component], f.error
+            format!("{:.12e}", f.time).parse::<f64>().unwrap_or(f.time),
+            plan.component_names[f.component],
+            f.error
         ))),
         Err(RunError::Observer(m)) => {
             Err(Error::Simulation(format!("cannot write the results: {m}")))
