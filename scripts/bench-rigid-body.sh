@@ -5,7 +5,7 @@
 #   scripts/bench-rigid-body.sh [states (1000)] [repeats (300)]
 # Needs the test venv (.venv, scripts/test.sh creates it) with `pin`; installs the C++ headers
 # Pinocchio needs (cmeel-eigen, cmeel-urdfdom-headers) into it. The C++ program is compiled
-# once (about 3 min) and cached in <target dir>/rigid-body-bench/, keyed by its source hash.
+# once (3 to 15 min, depending on load) and cached in <target dir>/rigid-body-bench/, keyed by its source hash.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 states=${1:-1000}
@@ -37,7 +37,7 @@ flags=(-std=c++17 -O3 -DNDEBUG
 key=$( (cat "$src"; echo "${flags[*]}") | sha256sum | cut -c1-16)
 exe="$out/pinocchio_bench-$key"
 if [ ! -x "$exe" ]; then
-    echo "== compiling $src against Pinocchio (once, about 3 min)"
+    echo "== compiling $src against Pinocchio (once; 3-15 min)"
     c++ "${flags[@]}" "$src" -o "$exe.tmp" -L"$prefix/lib" -Wl,-rpath,"$prefix/lib" \
         -lpinocchio_parsers -lpinocchio_default -lurdfdom_model
     mv "$exe.tmp" "$exe"
