@@ -225,9 +225,14 @@ pub fn info(input: &Path, fmu_dirs: &[PathBuf], algorithm: Algorithm) -> Result<
         } else {
             format!("  (y = {} * x + {})", c.map.factor, c.map.offset)
         };
+        let init = if c.init_only {
+            "  (initialization only: the end is a parameter)"
+        } else {
+            ""
+        };
         let _ = writeln!(
             out,
-            "  {} -> {}{map}",
+            "  {} -> {}{map}{init}",
             system.port_name(c.from),
             system.port_name(c.to)
         );
@@ -244,17 +249,39 @@ pub fn info(input: &Path, fmu_dirs: &[PathBuf], algorithm: Algorithm) -> Result<
         "\nevaluation order at each communication point ({:?}):",
         algorithm
     );
+    write_order(&mut out, &system, &plan.order);
+    if algorithm == Algorithm::Sorted {
+        let _ = writeln!(out, "  then doStep(t, h) on every component");
+    } else {
+        let _ = writeln!(
+            out,
+            "  (Jacobi: per component set inputs, doStep, get outputs; then transfer all)"
+        );
+    }
+    if let Some(init) = &plan.init {
+        let _ = writeln!(
+            out,
+            "\ninitialization pass (in initialization mode, connections to parameters included):"
+        );
+        write_order(&mut out, &system, &init.order);
+    }
+    Ok(out)
+}
+
+/// Writes an evaluation order as numbered set/get groups per component.
+fn write_order(out: &mut String, system: &ResolvedSystem, order: &[Node]) {
+    use std::fmt::Write;
     let mut step = 0;
     let mut i = 0;
-    while i < plan.order.len() {
-        let component = plan.order[i].component(&system);
-        let is_input = matches!(plan.order[i], Node::Input(_));
+    while i < order.len() {
+        let component = order[i].component(system);
+        let is_input = matches!(order[i], Node::Input(_));
         let mut names = Vec::new();
-        while i < plan.order.len()
-            && plan.order[i].component(&system) == component
-            && matches!(plan.order[i], Node::Input(_)) == is_input
+        while i < order.len()
+            && order[i].component(system) == component
+            && matches!(order[i], Node::Input(_)) == is_input
         {
-            names.push(match plan.order[i] {
+            names.push(match order[i] {
                 Node::Input(c) => system.variable(system.connections[c].to).name.clone(),
                 Node::Output(p) => system.variable(p).name.clone(),
             });
@@ -269,15 +296,6 @@ pub fn info(input: &Path, fmu_dirs: &[PathBuf], algorithm: Algorithm) -> Result<
             names.join(", ")
         );
     }
-    if algorithm == Algorithm::Sorted {
-        let _ = writeln!(out, "  then doStep(t, h) on every component");
-    } else {
-        let _ = writeln!(
-            out,
-            "  (Jacobi: per component set inputs, doStep, get outputs; then transfer all)"
-        );
-    }
-    Ok(out)
 }
 
 /// `orchestrator run`.

@@ -32,6 +32,10 @@ pub struct ResolvedConnection {
     pub ty: ScalarType,
     /// Unit conversion followed by the LinearTransformation (Real only).
     pub map: Affine,
+    /// The end is a parameter: the connection is applied in initialization mode only (a
+    /// fixed parameter cannot change after fmi2ExitInitializationMode), e.g. the IK's initial
+    /// solution as the plant's initial joint positions.
+    pub init_only: bool,
     pub location: Location,
 }
 
@@ -228,11 +232,21 @@ pub fn resolve(
             ));
             ok = false;
         }
-        if tvar.causality != Causality::Input {
+        let init_only = tvar.causality == Causality::Parameter;
+        if init_only && tvar.variability == Variability::Constant {
             problems.push(Problem::at(
                 conn.location.clone(),
                 format!(
-                    "{label}: end '{}.{}' has causality {}, expected input",
+                    "{label}: end '{}.{}' is a constant parameter and cannot be set",
+                    conn.end_element, tvar.name
+                ),
+            ));
+            ok = false;
+        } else if tvar.causality != Causality::Input && !init_only {
+            problems.push(Problem::at(
+                conn.location.clone(),
+                format!(
+                    "{label}: end '{}.{}' has causality {}, expected input (or parameter, set in initialization mode)",
                     conn.end_element,
                     tvar.name,
                     tvar.causality.as_str()
@@ -327,6 +341,7 @@ pub fn resolve(
                 to,
                 ty,
                 map,
+                init_only,
                 location: conn.location.clone(),
             });
         }
@@ -575,7 +590,7 @@ mod tests {
             "component 'g', connector 'u': type mismatch: connector is Integer but the FMU variable is Real",
             "component 'g': connector 'zz' is not a variable of FMU Gain",
             "connection g.u -> g.y: start 'g.u' has causality input, expected output",
-            "connection g.u -> g.y: end 'g.y' has causality output, expected input",
+            "connection g.u -> g.y: end 'g.y' has causality output, expected input (or parameter, set in initialization mode)",
         ] {
             assert!(all.contains(needle), "'{needle}' missing in:\n{all}");
         }

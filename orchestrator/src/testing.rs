@@ -135,6 +135,9 @@ pub struct Mock {
     pub time: f64,
     /// doStep fails (fmi2Error) when started at or after this time (s).
     pub fail_at: Option<f64>,
+    /// Between enter and exit initialization mode: setting the Integrator's x0 re-initialises
+    /// its state (as the fmi2-export layer re-runs initialize on the next get).
+    pub initializing: bool,
 }
 
 impl Mock {
@@ -153,6 +156,7 @@ impl Mock {
             values,
             time: 0.0,
             fail_at: None,
+            initializing: false,
         }
     }
     fn value(&self, vr: u32) -> f64 {
@@ -174,14 +178,19 @@ impl Slave for Mock {
             let x0 = self.values[&2];
             self.values.insert(1, x0);
         }
+        self.initializing = true;
         Ok(())
     }
     fn exit_initialization_mode(&mut self) -> CallResult {
+        self.initializing = false;
         Ok(())
     }
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
         for (vr, v) in vrs.iter().zip(values) {
             self.values.insert(*vr, *v);
+            if self.initializing && *vr == 2 && matches!(self.behaviour, Behaviour::Integrator) {
+                self.values.insert(1, *v);
+            }
         }
         Ok(())
     }

@@ -51,22 +51,47 @@ impl AlgebraicLoop {
     }
 }
 
-/// The sorted evaluation order over the connected inputs and the `outputs` to read (every
-/// connection source must be among them).
+/// The sorted evaluation order of a communication point over the connected inputs (not the
+/// initialization-only connections to parameters) and the `outputs` to read (every connection
+/// source must be among them).
 pub fn sorted_order(system: &ResolvedSystem, outputs: &[Port]) -> Result<Vec<Node>, AlgebraicLoop> {
+    let connections: Vec<usize> = (0..system.connections.len())
+        .filter(|&c| !system.connections[c].init_only)
+        .collect();
+    order_over(system, outputs, &connections)
+}
+
+/// The sorted evaluation order of the initialization pass: every connection, including those
+/// ending at a parameter. Setting a parameter makes the FMU re-initialise, so each of its
+/// outputs is taken to depend on it (ModelStructure lists input dependencies only).
+pub fn sorted_init_order(
+    system: &ResolvedSystem,
+    outputs: &[Port],
+) -> Result<Vec<Node>, AlgebraicLoop> {
+    let connections: Vec<usize> = (0..system.connections.len()).collect();
+    order_over(system, outputs, &connections)
+}
+
+fn order_over(
+    system: &ResolvedSystem,
+    outputs: &[Port],
+    connections: &[usize],
+) -> Result<Vec<Node>, AlgebraicLoop> {
     let mut nodes: Vec<Node> = outputs.iter().map(|p| Node::Output(*p)).collect();
-    nodes.extend((0..system.connections.len()).map(Node::Input));
+    nodes.extend(connections.iter().map(|&c| Node::Input(c)));
     let index_of_output = |p: Port| outputs.iter().position(|o| *o == p);
     let n_out = outputs.len();
     // successors[i]: nodes that must come after node i.
     let mut successors: Vec<Vec<usize>> = vec![Vec::new(); nodes.len()];
-    for (ci, conn) in system.connections.iter().enumerate() {
-        let input_node = n_out + ci;
+    for (k, &ci) in connections.iter().enumerate() {
+        let conn = &system.connections[ci];
+        let input_node = n_out + k;
         let source = index_of_output(conn.from).expect("every connection source is an output node");
         successors[source].push(input_node);
         for (oi, out) in outputs.iter().enumerate() {
             if out.component == conn.to.component
-                && system.depends_on(out.component, out.variable, conn.to.variable)
+                && (conn.init_only
+                    || system.depends_on(out.component, out.variable, conn.to.variable))
             {
                 successors[input_node].push(oi);
             }

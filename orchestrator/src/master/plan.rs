@@ -2,7 +2,7 @@
 //! of set/get operations per communication point, built once so the per-step loop allocates
 //! nothing.
 
-use super::graph::{AlgebraicLoop, Node, sorted_order};
+use super::graph::{AlgebraicLoop, Node, sorted_init_order, sorted_order};
 use crate::fmu::Causality;
 use crate::system::{Port, ResolvedSystem};
 use crate::units::Affine;
@@ -75,6 +75,10 @@ pub struct Plan {
     pub columns: Vec<Column>,
     /// (component, value reference, value) set before initialization.
     pub bindings: Vec<(usize, u32, Value)>,
+    /// The initialization pass when connections end at parameters: its own order (those
+    /// connections included), ops and arrays, used with buffers of its own in initialization
+    /// mode only. `None`: the initialization pass uses this plan's ops.
+    pub init: Option<Box<Plan>>,
 }
 
 /// The values of one run; sized by the plan, reused for every step.
@@ -121,6 +125,69 @@ fn class(ty: ScalarType) -> ScalarType {
 }
 
 impl Builder {
+    /// Batches consecutive nodes of one component and kind into ops.
+    fn ops(&mut self, system: &ResolvedSystem, order: &[Node]) -> Vec<Op> {
+        let mut ops = Vec::new();
+        let mut i = 0;
+        while i < order.len() {
+            let component = order[i].component(system);
+            let is_input = matches!(order[i], Node::Input(_));
+            let mut j = i;
+            while j < order.len()
+                && order[j].component(system) == component
+                && matches!(order[j], Node::Input(_)) == is_input
+            {
+                j += 1;
+            }
+            if is_input {
+                let conns: Vec<usize> = order[i..j]
+                    .iter()
+                    .filter_map(|n| match n {
+                        Node::Input(c) => Some(*c),
+                        Node::Output(_) => None,
+                    })
+                    .collect();
+                ops.push(self.set_op(system, component, &conns));
+            } else {
+                let ports: Vec<Port> = order[i..j]
+                    .iter()
+                    .filter_map(|n| match n {
+                        Node::Output(p) => Some(*p),
+                        Node::Input(_) => None,
+                    })
+                    .collect();
+                ops.push(self.get_op(system, component, &ports));
+            }
+            i = j;
+        }
+        ops
+    }
+
+    fn into_plan(
+        self,
+        algorithm: Algorithm,
+        component_names: Vec<String>,
+        order: Vec<Node>,
+        ops: Vec<Op>,
+    ) -> Plan {
+        Plan {
+            algorithm,
+            component_names,
+            order,
+            ops,
+            record_ops: Vec::new(),
+            real_out_vr: self.real_out_vr,
+            integer_out_vr: self.integer_out_vr,
+            boolean_out_vr: self.boolean_out_vr,
+            real_in: self.real_in,
+            integer_in: self.integer_in,
+            boolean_in: self.boolean_in,
+            columns: Vec::new(),
+            bindings: Vec::new(),
+            init: None,
+        }
+    }
+
     fn get_op(&mut self, system: &ResolvedSystem, component: usize, ports: &[Port]) -> Op {
         let (r0, i0, b0) = (
             self.real_out_vr.len(),
@@ -205,57 +272,10 @@ pub fn build(
 
     let order = match algorithm {
         Algorithm::Sorted => sorted_order(system, &outputs)?,
-        Algorithm::Jacobi => {
-            // All reads after the step, then all writes: no order among components matters.
-            let mut order: Vec<Node> = outputs.iter().map(|p| Node::Output(*p)).collect();
-            let mut inputs: Vec<usize> = (0..system.connections.len()).collect();
-            inputs.sort_by_key(|&c| system.connections[c].to);
-            order.extend(inputs.into_iter().map(Node::Input));
-            order
-        }
+        Algorithm::Jacobi => jacobi_order(system, &outputs, false),
     };
-
     let mut b = Builder::default();
-    let mut ops = Vec::new();
-    let mut i = 0;
-    while i < order.len() {
-        let component = order[i].component(system);
-        let is_input = matches!(order[i], Node::Input(_));
-        let mut j = i;
-        while j < order.len()
-            && order[j].component(system) == component
-            && matches!(order[j], Node::Input(_)) == is_input
-        {
-            j += 1;
-        }
-        if is_input {
-            let conns: Vec<usize> = order[i..j]
-                .iter()
-                .map(|n| {
-                    if let Node::Input(c) = n {
-                        *c
-                    } else {
-                        unreachable!()
-                    }
-                })
-                .collect();
-            ops.push(b.set_op(system, component, &conns));
-        } else {
-            let ports: Vec<Port> = order[i..j]
-                .iter()
-                .map(|n| {
-                    if let Node::Output(p) = n {
-                        *p
-                    } else {
-                        unreachable!()
-                    }
-                })
-                .collect();
-            ops.push(b.get_op(system, component, &ports));
-        }
-        i = j;
-    }
-
+    let ops = b.ops(system, &order);
     // Recorded variables that are not read as outputs get their own slots and gets.
     let mut extra: Vec<Port> = recorded
         .iter()
@@ -299,19 +319,39 @@ pub fn build(
             )
         })
         .collect();
-    Ok(Plan {
-        algorithm,
-        component_names: system.components.iter().map(|c| c.name.clone()).collect(),
-        order,
-        ops,
-        record_ops,
-        real_out_vr: b.real_out_vr,
-        integer_out_vr: b.integer_out_vr,
-        boolean_out_vr: b.boolean_out_vr,
-        real_in: b.real_in,
-        integer_in: b.integer_in,
-        boolean_in: b.boolean_in,
-        columns,
-        bindings,
-    })
+    let component_names: Vec<String> = system.components.iter().map(|c| c.name.clone()).collect();
+    let init = if system.connections.iter().any(|c| c.init_only) {
+        let init_order = match algorithm {
+            Algorithm::Sorted => sorted_init_order(system, &outputs)?,
+            Algorithm::Jacobi => jacobi_order(system, &outputs, true),
+        };
+        let mut ib = Builder::default();
+        let init_ops = ib.ops(system, &init_order);
+        Some(Box::new(ib.into_plan(
+            algorithm,
+            component_names.clone(),
+            init_order,
+            init_ops,
+        )))
+    } else {
+        None
+    };
+    let mut plan = b.into_plan(algorithm, component_names, order, ops);
+    plan.record_ops = record_ops;
+    plan.columns = columns;
+    plan.bindings = bindings;
+    plan.init = init;
+    Ok(plan)
+}
+
+/// Jacobi: all reads after the step, then all writes, so no order among components matters.
+/// `with_init_only`: include the connections to parameters (the initialization passes).
+fn jacobi_order(system: &ResolvedSystem, outputs: &[Port], with_init_only: bool) -> Vec<Node> {
+    let mut order: Vec<Node> = outputs.iter().map(|p| Node::Output(*p)).collect();
+    let mut inputs: Vec<usize> = (0..system.connections.len())
+        .filter(|&c| with_init_only || !system.connections[c].init_only)
+        .collect();
+    inputs.sort_by_key(|&c| system.connections[c].to);
+    order.extend(inputs.into_iter().map(Node::Input));
+    order
 }

@@ -279,7 +279,11 @@ fn run_sorted(
 ) -> Result<(), RunError> {
     let t0 = settings.start_time;
     initialize_common(plan, slaves, settings)?;
-    evaluate_sorted(plan, slaves, b, t0)?;
+    match &plan.init {
+        // Connections to parameters: the initialization pass has its own order and buffers.
+        Some(init) => evaluate_sorted(init, slaves, &mut init.buffers(), t0)?,
+        None => evaluate_sorted(plan, slaves, b, t0)?,
+    }
     for (k, s) in slaves.iter_mut().enumerate() {
         s.exit_initialization_mode().map_err(at(k, t0))?;
     }
@@ -316,52 +320,40 @@ fn run_jacobi(
     steps_done: &mut u64,
 ) -> Result<(), RunError> {
     let t0 = settings.start_time;
-    let (gets, sets): (Vec<&Op>, Vec<&Op>) = plan.ops.iter().partition(|op| op.kind == OpKind::Get);
-    let transfer_all = |b: &mut Buffers| {
-        for op in &sets {
-            transfer(plan, op, b);
-        }
-    };
-    let set_component = |k: usize, slave: &mut dyn Slave, b: &Buffers| -> Result<(), CallError> {
-        for op in sets.iter().filter(|op| op.component == k) {
-            set_inputs(plan, op, slave, b)?;
-        }
-        Ok(())
-    };
-    let get_component =
-        |k: usize, slave: &mut dyn Slave, b: &mut Buffers| -> Result<(), CallError> {
-            for op in gets.iter().filter(|op| op.component == k) {
-                get_outputs(plan, op, slave, b)?;
-            }
-            Ok(())
-        };
+    let jacobi = JacobiOps::new(plan);
 
     initialize_common(plan, slaves, settings)?;
+    // Connections to parameters: the initialization passes have their own ops and buffers.
+    let (init, mut init_buffers) = match &plan.init {
+        Some(init) => (JacobiOps::new(init), Some(init.buffers())),
+        None => (JacobiOps::new(plan), None),
+    };
+    let ib = init_buffers.as_mut().unwrap_or(&mut *b);
     for pass in 0..slaves.len() {
         for (k, s) in slaves.iter_mut().enumerate() {
             if pass > 0 {
-                set_component(k, s.as_mut(), b).map_err(at(k, t0))?;
+                init.set_component(k, s.as_mut(), ib).map_err(at(k, t0))?;
             }
-            get_component(k, s.as_mut(), b).map_err(at(k, t0))?;
+            init.get_component(k, s.as_mut(), ib).map_err(at(k, t0))?;
         }
-        transfer_all(b);
+        init.transfer_all(ib);
     }
     for (k, s) in slaves.iter_mut().enumerate() {
         s.exit_initialization_mode().map_err(at(k, t0))?;
-        get_component(k, s.as_mut(), b).map_err(at(k, t0))?;
+        jacobi.get_component(k, s.as_mut(), b).map_err(at(k, t0))?;
     }
-    transfer_all(b);
+    jacobi.transfer_all(b);
     record(plan, slaves, b, t0, observer)?;
     let total = settings.step_count();
     let h = settings.step_size;
     for n in 0..total {
         let t = settings.time(n);
         for (k, s) in slaves.iter_mut().enumerate() {
-            set_component(k, s.as_mut(), b).map_err(at(k, t))?;
+            jacobi.set_component(k, s.as_mut(), b).map_err(at(k, t))?;
             s.do_step(t, h).map_err(at(k, t))?;
-            get_component(k, s.as_mut(), b).map_err(at(k, t))?;
+            jacobi.get_component(k, s.as_mut(), b).map_err(at(k, t))?;
         }
-        transfer_all(b);
+        jacobi.transfer_all(b);
         *steps_done = n + 1;
         let t_next = settings.time(n + 1);
         if (n + 1) % settings.record_every == 0 {
@@ -373,4 +365,43 @@ fn run_jacobi(
     }
     progress(total, total);
     Ok(())
+}
+
+/// A plan's ops split for the Jacobi algorithm: per component, set its inputs, get its outputs.
+struct JacobiOps<'a> {
+    plan: &'a Plan,
+    gets: Vec<&'a Op>,
+    sets: Vec<&'a Op>,
+}
+
+impl<'a> JacobiOps<'a> {
+    fn new(plan: &'a Plan) -> Self {
+        let (gets, sets) = plan.ops.iter().partition(|op| op.kind == OpKind::Get);
+        Self { plan, gets, sets }
+    }
+
+    fn transfer_all(&self, b: &mut Buffers) {
+        for op in &self.sets {
+            transfer(self.plan, op, b);
+        }
+    }
+
+    fn set_component(&self, k: usize, slave: &mut dyn Slave, b: &Buffers) -> Result<(), CallError> {
+        for op in self.sets.iter().filter(|op| op.component == k) {
+            set_inputs(self.plan, op, slave, b)?;
+        }
+        Ok(())
+    }
+
+    fn get_component(
+        &self,
+        k: usize,
+        slave: &mut dyn Slave,
+        b: &mut Buffers,
+    ) -> Result<(), CallError> {
+        for op in self.gets.iter().filter(|op| op.component == k) {
+            get_outputs(self.plan, op, slave, b)?;
+        }
+        Ok(())
+    }
 }

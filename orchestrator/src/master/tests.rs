@@ -238,6 +238,101 @@ fn a_component_without_feedthrough_breaks_the_loop() {
     }
 }
 
+/// clock → g1 (k = 2) → integ.x0 (a parameter: initialization only); integ.y → g2; clock → integ.u.
+fn initial_value_from_a_connection() -> ResolvedSystem {
+    let ssd = ssd(
+        &[
+            ("clock", "Clock.fmu", &[("y", "output")]),
+            ("g1", "Gain.fmu", &[("u", "input"), ("y", "output")]),
+            (
+                "integ",
+                "Integrator.fmu",
+                &[("u", "input"), ("x0", "parameter"), ("y", "output")],
+            ),
+            ("g2", "Gain.fmu", &[("u", "input"), ("y", "output")]),
+        ],
+        &[
+            ("integ", "y", "g2", "u"),
+            ("g1", "y", "integ", "x0"),
+            ("clock", "y", "g1", "u"),
+            ("clock", "y", "integ", "u"),
+        ],
+    );
+    system(
+        &ssd,
+        &[
+            ("Clock.fmu", clock_md()),
+            ("Gain.fmu", gain_md()),
+            ("Integrator.fmu", integrator_md()),
+        ],
+    )
+}
+
+#[test]
+fn connections_to_parameters_apply_in_initialization_only_and_in_order() {
+    for algorithm in [Algorithm::Sorted, Algorithm::Jacobi] {
+        let system = initial_value_from_a_connection();
+        let integ = system.component_index("integ").unwrap();
+        let g1 = system.component_index("g1").unwrap();
+        let to_x0 = system
+            .connections
+            .iter()
+            .position(|c| c.init_only)
+            .expect("the connection to x0 is initialization-only");
+        assert_eq!(system.connections.iter().filter(|c| c.init_only).count(), 1);
+        let mut slaves = mocks(&system);
+        slaves[g1].set_real(&[2], &[2.0]).unwrap();
+        let (plan, obs, result) = run(&system, algorithm, &mut slaves, settings(1.0, 1.5));
+        result.unwrap();
+        let init = plan.init.as_ref().expect("an initialization plan");
+        assert!(init.order.contains(&Node::Input(to_x0)));
+        assert!(
+            !plan.order.contains(&Node::Input(to_x0)),
+            "not set per step"
+        );
+        if algorithm == Algorithm::Sorted {
+            // g1.y before integ.x0 before integ.y before g2.u
+            let pos = |n: Node| init.order.iter().position(|m| *m == n).unwrap();
+            let port = |c: &str, v: &str| crate::system::Port {
+                component: system.component_index(c).unwrap(),
+                variable: system
+                    .model_description(system.component_index(c).unwrap())
+                    .variable(v)
+                    .unwrap()
+                    .0,
+            };
+            let to_g2 = system
+                .connections
+                .iter()
+                .position(|c| c.to == port("g2", "u"))
+                .unwrap();
+            assert!(pos(Node::Output(port("g1", "y"))) < pos(Node::Input(to_x0)));
+            assert!(pos(Node::Input(to_x0)) < pos(Node::Output(port("integ", "y"))));
+            assert!(pos(Node::Output(port("integ", "y"))) < pos(Node::Input(to_g2)));
+        }
+        // x0 = g1.y(t0) = 2·t0 = 2, then x' = t (explicit Euler).
+        let y = column(&plan, &obs, "integ.y");
+        let g2 = column(&plan, &obs, "g2.y");
+        assert_eq!(
+            y[0], 2.0,
+            "{algorithm:?}: initial state from the connection"
+        );
+        if algorithm == Algorithm::Sorted {
+            assert_eq!(g2[0], 2.0, "the initialization pass propagated it");
+        }
+        assert!(
+            (y[1] - (2.0 + H * 1.0)).abs() < 1e-12,
+            "{algorithm:?}: {y:?}"
+        );
+        let step_sets_x0 = plan
+            .ops
+            .iter()
+            .filter(|op| op.kind == plan::OpKind::Set && op.component == integ)
+            .any(|op| plan.real_in.vr[op.real.clone()].contains(&2));
+        assert!(!step_sets_x0, "{algorithm:?}: steps never set x0");
+    }
+}
+
 #[test]
 fn failure_names_component_time_and_function_and_keeps_rows() {
     let system = chain();

@@ -1,0 +1,674 @@
+#!/usr/bin/env python3
+"""The four thesis scenarios (section 3.9) as SSP 1.0 folders, generated from one geometry.
+
+    python3 examples/scenarios.py generate [--check-only]   # (re)writes examples/<scenario>/
+    python3 examples/scenarios.py check                     # reachability/manipulability (needs pin)
+
+`generate` needs only the standard library and writes, per scenario, SystemStructure.ssd (flat,
+typed connectors, component-to-component connections), parameters.ssv (every parameter, named
+Component.variable) and scan.toml (the MainController phases). With --check-only it compares
+instead of writing (the test suite uses that so the committed files never drift from this script).
+`check` solves the IK of every waypoint with Pinocchio and prints manipulability, joint-limit
+margins and static torques (gravity with the 0.7 kg end effector) as a fraction of the limits.
+
+World frame: x along the patient table, y across it, z up; the table top at z = 0.80 m.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent
+
+# --- geometry (m, rad; world frame) ----------------------------------------------------------
+TABLE_TOP_Z = 0.80
+TABLE_WIDTH = 0.60
+ISOCENTRE = (0.0, 0.0, 1.05)  # 0.25 m above the table top, on its centre line
+SOURCE_DETECTOR_DISTANCE = 0.60  # leader tool to follower tool, along the beam
+SCAN_HALF_ANGLE = math.radians(25.0)  # the orbit about the table axis: -25 deg -> +25 deg
+PARK_LIFT = 0.15  # towards/away: straight down from / up to a parked pose this far above
+PEDESTAL_Z = 0.75  # robot bases on pedestals beside the table
+
+# Thesis defaults (sections 4.1.2, 4.2, 4.5, 5.1).
+SPEED = 0.5
+ACCELERATION = 10.0
+OMEGA_N = 100.0
+SPACING = 0.03
+TOLERANCE = 0.001
+DESIRED_ERROR = 0.0008
+PAYLOAD_KG = 0.7
+
+THESIS_LIMITS = {
+    "panda": [87, 87, 87, 87, 12, 12, 12],
+    "kinova_gen3": [54, 54, 54, 54, 34, 34, 34],
+    "ur10": [330, 330, 150, 56, 56, 56],
+}
+
+
+@dataclass
+class Robot:
+    """One arm: shipped robot name, base pose in the world, IK seed, tool frame on the flange."""
+
+    robot: str
+    base_p_world: tuple[float, float, float]
+    base_rpy_world: tuple[float, float, float]
+    q_seed: list[float]
+    # The tool frame's z axis is the beam axis, at right angles to the flange's normal (the
+    # source/detector sits on an L-bracket), so the flange points down while the beam is
+    # horizontal: the arms' most comfortable workspace. Tool x = the flange normal (Panda and
+    # Kinova flanges have z out of the flange, the UR10's ROS-Industrial flange x).
+    tool_rpy_flange: tuple[float, float, float]
+    payload_mass_plant: float = PAYLOAD_KG
+    payload_mass_controller: float = PAYLOAD_KG
+
+    @property
+    def limits(self) -> list[int]:
+        return THESIS_LIMITS[self.robot]
+
+
+# IK seeds (rad): natural configurations near the start of each robot's path, found with
+# `python3 examples/scenarios.py check`; the IK solves the exact start from them (thesis 4.1.4).
+PANDA_LEADER_SEED = [-0.26, 0.08, 0.27, -1.53, 0.0, 1.17, 0.0]
+PANDA_FOLLOWER_SEED = [-0.17, 0.08, 0.17, -2.42, 0.0, 2.94, 0.0]
+KINOVA_SEED = [0.0, 0.86, 3.14, -1.83, 0.0, -0.02, 1.57]
+UR10_SEED = [-0.22, -1.29, 1.97, -2.67, -1.48, -0.2]
+
+# Tool frames on the flange (roll-pitch-yaw, rad), chosen so that the wrist's last joint sits
+# mid-range along the scan.
+PANDA_TOOL = (0.0, -math.pi / 2, math.pi)
+KINOVA_TOOL = (0.0, -math.pi / 2, -math.pi / 2)
+UR10_TOOL = (math.pi, 0.0, 0.0)
+
+
+def leader_panda() -> Robot:
+    # Beside the table at y = -0.80 m, facing +y (base x axis towards the table).
+    return Robot("panda", (0.0, -0.80, PEDESTAL_Z), (0.0, 0.0, math.pi / 2), PANDA_LEADER_SEED, PANDA_TOOL)
+
+
+def follower(robot: str) -> Robot:
+    """Across the table, facing -y. The Kinova (reach ~0.9 m) on a taller pedestal (0.95 m) so
+    its wrist stays inside joint 6's +-2.09 rad when the detector is lifted; the UR10 (reach
+    ~1.3 m) further back (1.05 m) so its elbow stays bent."""
+    base, seed, tool = {
+        "panda": ((0.0, 0.80, PEDESTAL_Z), PANDA_FOLLOWER_SEED, PANDA_TOOL),
+        "kinova_gen3": ((0.0, 0.80, 0.95), KINOVA_SEED, KINOVA_TOOL),
+        "ur10": ((0.0, 1.05, PEDESTAL_Z), UR10_SEED, UR10_TOOL),
+    }[robot]
+    return Robot(robot, base, (0.0, 0.0, -math.pi / 2), seed, tool)
+
+
+# --- small rigid-body helpers (3x3 lists) ----------------------------------------------------
+def rot_rpy(r: float, p: float, y: float):
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+
+
+def mat_t(a):
+    return [[a[j][i] for j in range(3)] for i in range(3)]
+
+
+def mat_mul(a, b):
+    return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+
+
+def mat_vec(a, v):
+    return [sum(a[i][k] * v[k] for k in range(3)) for i in range(3)]
+
+
+def rpy_of(m):
+    """URDF roll-pitch-yaw (fixed X, Y, Z) of a rotation matrix."""
+    pitch = math.asin(max(-1.0, min(1.0, -m[2][0])))
+    roll = math.atan2(m[2][1], m[2][2])
+    yaw = math.atan2(m[1][0], m[0][0])
+    return roll, pitch, yaw
+
+
+def rot_x(a):
+    return rot_rpy(a, 0.0, 0.0)
+
+
+def to_base(robot: Robot, p_world, r_world=None):
+    """A world point (and rotation) in the robot's base frame."""
+    rb = rot_rpy(*robot.base_rpy_world)
+    d = [p_world[i] - robot.base_p_world[i] for i in range(3)]
+    p = mat_vec(mat_t(rb), d)
+    return (p, mat_mul(mat_t(rb), r_world)) if r_world is not None else p
+
+
+# --- the X-ray scan ----------------------------------------------------------------------------
+def source_pose_world(theta: float, lift: float = 0.0):
+    """Leader tool (X-ray source) at orbit angle theta about the table axis through the
+    isocentre, `lift` m above that; tool z (the beam) points at the isocentre (before the lift)."""
+    c = ISOCENTRE
+    r = rot_x(theta)
+    offset = mat_vec(r, [0.0, -SOURCE_DETECTOR_DISTANCE / 2, 0.0])
+    p = [c[0] + offset[0], c[1] + offset[1], c[2] + offset[2] + lift]
+    # tool z along the beam (world +y turned by theta); tool x towards the table's foot (-z
+    # turned): the source's cable side faces down.
+    z = mat_vec(r, [0.0, 1.0, 0.0])
+    x = mat_vec(r, [0.0, 0.0, -1.0])
+    y = [z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0]]
+    rot = [[x[i], y[i], z[i]] for i in range(3)]
+    return p, rot
+
+
+EE_RELATION_P = (0.0, 0.0, SOURCE_DETECTOR_DISTANCE)  # follower tool in the leader tool frame
+EE_RELATION_RPY = (math.pi, 0.0, 0.0)  # turned about x by pi: the tools point at each other
+
+
+def fmt(v: float) -> str:
+    r = repr(round(v, 12) + 0.0)
+    return r
+
+
+@dataclass
+class Scenario:
+    name: str
+    title: str
+    leader: Robot
+    follower: Robot | None
+    phases: list[dict]
+    stop_time: float
+    main: dict = field(default_factory=dict)
+
+
+def xray_phases(leader: Robot, towards="leaderless", around="perfect_transformation", away="leaderless"):
+    p_park, r_start = source_pose_world(-SCAN_HALF_ANGLE, PARK_LIFT)
+    p_start, _ = source_pose_world(-SCAN_HALF_ANGLE)
+    p_end, _ = source_pose_world(SCAN_HALF_ANGLE)
+    p_up, _ = source_pose_world(SCAN_HALF_ANGLE, PARK_LIFT)
+    park_b, rot_b = to_base(leader, p_park, r_start)
+    start_b = to_base(leader, p_start)
+    up_b = to_base(leader, p_up)
+    centre_b = to_base(leader, ISOCENTRE)
+    axis_b = mat_vec(mat_t(rot_rpy(*leader.base_rpy_world)), [1.0, 0.0, 0.0])
+    return [
+        {
+            "name": "towards",
+            "algorithm": towards,
+            "shape": "line",
+            "start_p": park_b,
+            "start_rpy": list(rpy_of(rot_b)),
+            "end_p": start_b,
+        },
+        {
+            "name": "around",
+            "algorithm": around,
+            "shape": "arc",
+            "center": centre_b,
+            "axis": axis_b,
+            "angle": 2 * SCAN_HALF_ANGLE,
+        },
+        {"name": "away", "algorithm": away, "shape": "line", "end_p": up_b},
+    ]
+
+
+def single_panda_phases(leader: Robot):
+    """A 3-D path for one Panda: down, an arc about a tilted axis, then diagonally up and aside."""
+    p0, r0 = source_pose_world(0.0, PARK_LIFT)
+    start_b, rot_b = to_base(leader, p0, r0)
+    return [
+        {
+            "name": "down",
+            "algorithm": "leaderless",
+            "shape": "line",
+            "start_p": start_b,
+            "start_rpy": list(rpy_of(rot_b)),
+            "end_p": [start_b[0], start_b[1], start_b[2] - 0.15],
+        },
+        {
+            "name": "arc",
+            "algorithm": "leaderless",
+            "shape": "arc",
+            "center": [start_b[0], start_b[1] + 0.12, start_b[2] - 0.15],
+            "axis": [0.3, 0.0, 1.0],
+            "angle": 1.2,
+        },
+        {
+            "name": "diagonal",
+            "algorithm": "leaderless",
+            "shape": "line",
+            "end_p": [start_b[0] - 0.05, start_b[1] - 0.10, start_b[2] + 0.05],
+        },
+    ]
+
+
+def scenarios() -> list[Scenario]:
+    lead = leader_panda()
+    out = [
+        Scenario(
+            "single_panda",
+            "One Panda on a 3-D path (down, a tilted arc, diagonally up), MainController leader only",
+            lead,
+            None,
+            single_panda_phases(lead),
+            2.0,
+        )
+    ]
+    for name, robot, title in [
+        ("dual_panda_xray", "panda", "Two Pandas across a patient table: the X-ray scan"),
+        ("panda_kinova_xray", "kinova_gen3", "Panda leader, Kinova Gen3 follower: the X-ray scan"),
+        ("panda_ur10_xray", "ur10", "Panda leader, UR10 follower: the X-ray scan"),
+    ]:
+        out.append(Scenario(name, title, lead, follower(robot), xray_phases(lead), 1.8))
+    return out
+
+
+# --- SSD writing ---------------------------------------------------------------------------------
+def vec(name: str, n: int) -> list[str]:
+    return [f"{name}[{i}]" for i in range(1, n + 1)]
+
+
+POSE_TWIST_ACC = vec("p", 3) + vec("quat", 4) + vec("v", 3) + vec("omega", 3) + vec("a", 3) + vec("alpha", 3)
+SEGMENT = ["seg_t0", "seg_duration"] + [f"start_{x}" for x in POSE_TWIST_ACC] + [f"end_{x}" for x in POSE_TWIST_ACC]
+REF = [f"ref_{x}" for x in POSE_TWIST_ACC]
+JOINT7 = lambda n: vec(n, 7)  # noqa: E731
+
+
+def robot_components(r: str, follower_present: bool):
+    """(name, fmu, [(connector, kind, type)]) of one robot's chain."""
+    tg = [(s, "input", "Real") for s in SEGMENT] + [(s, "output", "Real") for s in REF + ["seg_progress"]]
+    ik = [(s, "input", "Real") for s in REF]
+    ik += [(s, "output", "Real") for s in JOINT7("q_des") + JOINT7("dq_des") + JOINT7("ddq_des")]
+    ik += [(s, "output", "Real") for s in ["residual_position", "residual_orientation", "manipulability"]]
+    ik += [("reachable", "output", "Boolean")]
+    jc = [(s, "input", "Real") for s in JOINT7("q_des") + JOINT7("dq_des") + JOINT7("ddq_des") + JOINT7("q") + JOINT7("dq")]
+    jc += [(s, "output", "Real") for s in JOINT7("tau") + JOINT7("tau_unsaturated")]
+    jc += [(s, "output", "Boolean") for s in JOINT7("saturated")]
+    plant = [(s, "input", "Real") for s in JOINT7("tau")]
+    plant += [(s, "parameter", "Real") for s in JOINT7("q0")]
+    plant += [
+        (s, "output", "Real")
+        for s in JOINT7("q") + JOINT7("dq") + JOINT7("ddq") + JOINT7("tau_applied")
+        + vec("tool_p", 3) + vec("tool_quat", 4) + vec("tool_p_world", 3) + vec("tool_quat_world", 4)
+    ]
+    return [
+        (f"{r}_tg", "TrajectoryGenerator", tg),
+        (f"{r}_ik", "InverseKinematics", ik),
+        (f"{r}_jc", "JointController", jc),
+        (f"{r}_plant", "RobotPlant", plant),
+    ]
+
+
+def main_connectors(robots: list[str]):
+    c = []
+    for r in ("leader", "follower"):
+        c += [(f"{r}_{s}", "input", "Real") for s in vec("tool_p", 3) + vec("tool_quat", 4) + vec("ref_p", 3) + vec("ref_quat", 4)]
+        if r in robots:
+            c += [(f"{r}_{s}", "input", "Real") for s in ["residual_position", "residual_orientation", "manipulability"]]
+            c += [(f"{r}_reachable", "input", "Boolean")]
+        c += [(f"{r}_{s}", "output", "Real") for s in SEGMENT]
+    for r in ("leader", "follower"):
+        c += [(f"{r}_{s}", "output", "Real") for s in ["position_error", "orientation_error", "projection_error", "progress", "speed_target"]]
+    c += [(s, "output", "Real") for s in ["sender_error", "receiver_error", "total_error"]]
+    c += [("phase", "output", "Integer"), ("stop_code", "output", "Integer")]
+    c += [("done", "output", "Boolean"), ("stopped", "output", "Boolean")]
+    return c
+
+
+def robot_connections(r: str):
+    out = [("main", f"{r}_{s}", f"{r}_tg", s) for s in SEGMENT]
+    out += [(f"{r}_tg", s, f"{r}_ik", s) for s in REF]
+    out += [(f"{r}_tg", s, "main", f"{r}_{s}") for s in vec("ref_p", 3) + vec("ref_quat", 4)]
+    out += [(f"{r}_ik", s, "main", f"{r}_{s}") for s in ["residual_position", "residual_orientation", "manipulability", "reachable"]]
+    out += [(f"{r}_ik", s, f"{r}_jc", s) for s in JOINT7("q_des") + JOINT7("dq_des") + JOINT7("ddq_des")]
+    out += [(f"{r}_plant", s, f"{r}_jc", s) for s in JOINT7("q") + JOINT7("dq")]
+    out += [(f"{r}_jc", s, f"{r}_plant", s) for s in JOINT7("tau")]
+    out += [(f"{r}_plant", s, "main", f"{r}_{s}") for s in vec("tool_p", 3) + vec("tool_quat", 4)]
+    # Initialization only (the end is a parameter): the plant starts where the IK's initial
+    # solve puts the robot, at the beginning of its trajectory (thesis 4.1.4).
+    out += [(f"{r}_ik", f"q_des[{i}]", f"{r}_plant", f"q0[{i}]") for i in range(1, 8)]
+    return out
+
+
+def ideal_follower_component():
+    """One robot: the MainController always coordinates two, so the follower channel is closed
+    by an ideal follower, a TrajectoryGenerator whose reference is fed back as the measured
+    pose (it tracks exactly). The follower's phases then end as soon as its segments do."""
+    tg = [(s, "input", "Real") for s in SEGMENT] + [(s, "output", "Real") for s in REF + ["seg_progress"]]
+    return ("follower_tg", "TrajectoryGenerator", tg)
+
+
+def ideal_follower_connections():
+    out = [("main", f"follower_{s}", "follower_tg", s) for s in SEGMENT]
+    for x in vec("p", 3) + vec("quat", 4):
+        out.append(("follower_tg", f"ref_{x}", "main", f"follower_ref_{x}"))
+        out.append(("follower_tg", f"ref_{x}", "main", f"follower_tool_{x}"))
+    return out
+
+
+def plots(s: Scenario):
+    robots = ["leader"] + (["follower"] if s.follower else [])
+    p = []
+    errs = ",".join(f"main.{r}_position_error" for r in robots)
+    if s.follower:
+        errs += ",main.total_error"
+    p.append(("errors", errs + ",const:0.001"))
+    p.append(("speed_targets", ",".join(f"main.{r}_speed_target" for r in robots)))
+    p.append(("progress", ",".join(f"main.{r}_progress" for r in robots)))
+    for r in robots:
+        lim = (s.leader if r == "leader" else s.follower).limits
+        consts = ",".join(f"const:{v},const:-{v}" for v in sorted(set(lim)))
+        p.append((f"{r}_velocity", f"{r}_tg.ref_v[*]"))
+        p.append((f"{r}_acceleration", f"{r}_tg.ref_a[*]"))
+        p.append((f"{r}_joint_torques", f"{r}_jc.tau[*],{consts}"))
+        p.append((f"{r}_tool_position_world", f"{r}_plant.tool_p_world[*]"))
+    p.append(("ik_residual", ",".join(f"{r}_ik.residual_position" for r in robots)))
+    p.append(("manipulability", ",".join(f"{r}_ik.manipulability" for r in robots)))
+    return p
+
+
+def connector_xml(name, kind, ty):
+    return f'          <ssd:Connector name="{name}" kind="{kind}"><ssc:{ty}/></ssd:Connector>'
+
+
+def ssd_text(s: Scenario) -> str:
+    robots = ["leader"] + (["follower"] if s.follower else [])
+    comps = [("main", "MainController", main_connectors(robots))]
+    for r in robots:
+        comps += robot_components(r, bool(s.follower))
+    conns = []
+    for r in robots:
+        conns += robot_connections(r)
+    if not s.follower:
+        comps.append(ideal_follower_component())
+        conns += ideal_follower_connections()
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f"<!-- {s.title}. Generated by examples/scenarios.py (edit that, then run",
+        "     `python3 examples/scenarios.py generate`); geometry and phases in examples/README.md.",
+        "     Per robot: TrajectoryGenerator -> InverseKinematics -> JointController -> RobotPlant, one",
+        "     MainController for both. The connections ik.q_des -> plant.q0 end at parameters: the",
+        "     orchestrator applies them in initialization mode only (the plant starts on the path). -->",
+        '<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"',
+        '    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"',
+        '    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"',
+        f'    version="1.0" name="{s.name}">',
+        f'  <ssd:System name="{s.name}">',
+        "    <ssd:ParameterBindings>",
+        '      <ssd:ParameterBinding source="parameters.ssv"/>',
+        "    </ssd:ParameterBindings>",
+        "    <ssd:Elements>",
+    ]
+    for name, fmu, connectors in comps:
+        lines.append(f'      <ssd:Component name="{name}" type="application/x-fmu-sharedlibrary" source="resources/{fmu}.fmu">')
+        lines.append("        <ssd:Connectors>")
+        lines += [connector_xml(*c) for c in connectors]
+        lines.append("        </ssd:Connectors>")
+        lines.append("      </ssd:Component>")
+    lines.append("    </ssd:Elements>")
+    lines.append("    <ssd:Connections>")
+    for a, o, b, i in conns:
+        lines.append(f'      <ssd:Connection startElement="{a}" startConnector="{o}" endElement="{b}" endConnector="{i}"/>')
+    lines.append("    </ssd:Connections>")
+    lines.append("  </ssd:System>")
+    lines.append(f'  <ssd:DefaultExperiment startTime="0" stopTime="{fmt(s.stop_time)}">')
+    lines.append("    <ssd:Annotations>")
+    lines.append('      <ssc:Annotation type="dual-arm-xray.orchestrator">')
+    lines.append('        <o:Orchestrator xmlns:o="urn:dual-arm-xray:orchestrator" stepSize="0.001">')
+    for name, signals in plots(s):
+        lines.append(f'          <o:Plot name="{name}" signals="{signals}"/>')
+    lines.append("        </o:Orchestrator>")
+    lines.append("      </ssc:Annotation>")
+    lines.append("    </ssd:Annotations>")
+    lines.append("  </ssd:DefaultExperiment>")
+    lines.append("</ssd:SystemStructureDescription>")
+    return "\n".join(lines) + "\n"
+
+
+def parameters(s: Scenario) -> list[tuple[str, object]]:
+    """(Component.variable, value) of every parameter the scenario sets."""
+    p: list[tuple[str, object]] = []
+    robots = [("leader", s.leader)] + ([("follower", s.follower)] if s.follower else [])
+    p.append(("main.scenario", f"examples/{s.name}/scan.toml"))
+    p.append(("main.waypoint_spacing", SPACING))
+    p.append(("main.waypoint_tolerance", TOLERANCE))
+    p.append(("main.desired_error", DESIRED_ERROR))
+    p.append(("main.time_scaling", False))
+    p.append(("main.deviation_policy", "stop"))
+    for r, robot in robots:
+        p.append((f"main.{r}_speed", SPEED))
+        p.append((f"main.{r}_acceleration", ACCELERATION))
+    # Bases of both robots in the world and the end-effector relation. One robot: the ideal
+    # follower shares the leader's base and tool, so its path (and schedule) is the leader's.
+    bases = [("leader", s.leader), ("follower", s.follower or s.leader)]
+    for r, robot in bases:
+        for i in range(3):
+            p.append((f"main.{r}_base_p_world[{i + 1}]", robot.base_p_world[i]))
+        for i in range(3):
+            p.append((f"main.{r}_base_rpy_world[{i + 1}]", robot.base_rpy_world[i]))
+    relation = (EE_RELATION_P, EE_RELATION_RPY) if s.follower else ((0.0,) * 3, (0.0,) * 3)
+    for i in range(3):
+        p.append((f"main.ee_relation_p[{i + 1}]", relation[0][i]))
+    for i in range(3):
+        p.append((f"main.ee_relation_rpy[{i + 1}]", relation[1][i]))
+    for r, robot in robots:
+        p.append((f"{r}_ik.robot", robot.robot))
+        p.append((f"{r}_ik.initial_q_mode", "solve"))
+        for i, q in enumerate(robot.q_seed):
+            p.append((f"{r}_ik.q_seed[{i + 1}]", q))
+        for comp in ("ik", "plant"):
+            for i in range(3):
+                p.append((f"{r}_{comp}.tool_rpy_flange[{i + 1}]", robot.tool_rpy_flange[i]))
+        for comp, mass in (("jc", robot.payload_mass_controller), ("plant", robot.payload_mass_plant)):
+            p.append((f"{r}_{comp}.robot", robot.robot))
+            p.append((f"{r}_{comp}.payload_mass", mass))
+            p.append((f"{r}_{comp}.effort_limits", "thesis"))
+            for i in range(3):
+                p.append((f"{r}_{comp}.base_p_world[{i + 1}]", robot.base_p_world[i]))
+            for i in range(3):
+                p.append((f"{r}_{comp}.base_rpy_world[{i + 1}]", robot.base_rpy_world[i]))
+        p.append((f"{r}_jc.omega_n", OMEGA_N))
+    return p
+
+
+def ssv_text(s: Scenario, params=None) -> str:
+    params = parameters(s) if params is None else params
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f"<!-- {s.name}: every parameter of the system (generated by examples/scenarios.py). -->",
+        '<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="parameters">',
+        "  <ssv:Parameters>",
+    ]
+    for name, value in params:
+        if isinstance(value, bool):
+            v = f'<ssv:Boolean value="{str(value).lower()}"/>'
+        elif isinstance(value, str):
+            v = f'<ssv:String value="{value}"/>'
+        else:
+            v = f'<ssv:Real value="{fmt(float(value))}"/>'
+        lines.append(f'    <ssv:Parameter name="{name}">{v}</ssv:Parameter>')
+    lines += ["  </ssv:Parameters>", "</ssv:ParameterSet>"]
+    return "\n".join(lines) + "\n"
+
+
+def toml_value(v) -> str:
+    if isinstance(v, str):
+        return f'"{v}"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    return fmt(float(v))
+
+
+def toml_text(s: Scenario, phases=None) -> str:
+    phases = s.phases if phases is None else phases
+    lines = [
+        f"# {s.name}: MainController phases (leader tool in the leader base frame; m, rad).",
+        "# Generated by examples/scenarios.py; see examples/README.md for the geometry.",
+        f"spacing = {fmt(SPACING)}",
+    ]
+    for ph in phases:
+        lines.append("")
+        lines.append("[[phase]]")
+        for k, v in ph.items():
+            lines.append(f"{k} = {toml_value(v)}")
+    return "\n".join(lines) + "\n"
+
+
+def files(s: Scenario) -> dict[str, str]:
+    return {
+        "SystemStructure.ssd": ssd_text(s),
+        "parameters.ssv": ssv_text(s),
+        "scan.toml": toml_text(s),
+    }
+
+
+def generate(check_only: bool) -> int:
+    stale = []
+    for s in scenarios():
+        folder = HERE / s.name
+        for name, text in files(s).items():
+            path = folder / name
+            if check_only:
+                if not path.is_file() or path.read_text() != text:
+                    stale.append(str(path.relative_to(REPO)))
+            else:
+                folder.mkdir(exist_ok=True)
+                path.write_text(text)
+    if stale:
+        print("out of date (run python3 examples/scenarios.py generate):", *stale, sep="\n  ")
+        return 1
+    return 0
+
+
+# --- reachability check (Pinocchio) ------------------------------------------------------------
+def check() -> int:
+    import numpy as np
+    import pinocchio as pin
+
+    tips = {"panda": "panda_link8", "kinova_gen3": "end_effector_link", "ur10": "flange"}
+    for s in scenarios():
+        robots = [("leader", s.leader)] + ([("follower", s.follower)] if s.follower else [])
+        # leader waypoints in the world
+        leader_world = []
+        rb = rot_rpy(*s.leader.base_rpy_world)
+        for k in range(0, 101):
+            leader_world.append(sample_leader(s, k / 100.0))
+        print(f"== {s.name}")
+        for r, robot in robots:
+            model = pin.buildModelFromUrdf(str(REPO / "robots" / f"{robot.robot}.urdf"))
+            data = model.createData()
+            fid = model.getFrameId(tips[robot.robot])
+            tool = pin.SE3(np.array(rot_rpy(*robot.tool_rpy_flange)), np.zeros(3))
+            q = np.array(robot.q_seed, dtype=float)
+            base = pin.SE3(np.array(rot_rpy(*robot.base_rpy_world)), np.array(robot.base_p_world))
+            rel = pin.SE3(np.array(rot_rpy(*EE_RELATION_RPY)), np.array(EE_RELATION_P))
+            worst_m, worst_res, worst_tau, worst_lim = 1e9, 0.0, 0.0, 1e9
+            # gravity torque with the payload: a point mass at the flange
+            model_pl = model.copy()
+            joint = model.frames[fid].parentJoint
+            placement = model.frames[fid].placement
+            model_pl.appendBodyToJoint(joint, pin.Inertia(PAYLOAD_KG, placement.translation, np.zeros((3, 3))), pin.SE3.Identity())
+            model_pl.gravity = pin.Motion(np.concatenate([base.rotation.T @ np.array([0, 0, -9.81]), np.zeros(3)]))
+            data_pl = model_pl.createData()
+            lim = np.array(robot.limits, dtype=float)
+            for pw, rw in leader_world:
+                target_w = pin.SE3(np.array(rw), np.array(pw))
+                if r == "follower":
+                    target_w = target_w * rel
+                target = base.inverse() * target_w
+                for _ in range(200):
+                    pin.framesForwardKinematics(model, data, q)
+                    cur = data.oMf[fid] * tool
+                    err = pin.log6(cur.inverse() * target).vector
+                    if np.linalg.norm(err) < 1e-10:
+                        break
+                    J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
+                    J = tool.inverse().toActionMatrix() @ J
+                    q = q + J.T @ np.linalg.solve(J @ J.T + 1e-6 * np.eye(6), err)
+                    q = np.clip(q, model.lowerPositionLimit, model.upperPositionLimit)
+                worst_res = max(worst_res, np.linalg.norm(err))
+                J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+                worst_m = min(worst_m, float(np.linalg.det(J @ J.T)))
+                margin = np.minimum(q - model.lowerPositionLimit, model.upperPositionLimit - q).min()
+                worst_lim = min(worst_lim, margin)
+                g = pin.computeGeneralizedGravity(model_pl, data_pl, q)
+                worst_tau = max(worst_tau, float(np.max(np.abs(g) / lim)))
+            print(
+                f"  {r:8s} {robot.robot:12s} min det(JJ^T) {worst_m:.3e}, IK residual {worst_res:.1e}, "
+                f"joint-limit margin {worst_lim:.2f} rad, static torque {100 * worst_tau:.0f} % of limit; "
+                f"q(start) = {np.round(first_q(model, fid, tool, robot, base, rel if r == 'follower' else None, leader_world[0], pin, np), 3).tolist()}"
+            )
+    return 0
+
+
+def first_q(model, fid, tool, robot, base, rel, first, pin, np):
+    data = model.createData()
+    q = np.array(robot.q_seed, dtype=float)
+    pw, rw = first
+    target_w = pin.SE3(np.array(rw), np.array(pw))
+    if rel is not None:
+        target_w = target_w * rel
+    target = base.inverse() * target_w
+    for _ in range(300):
+        pin.framesForwardKinematics(model, data, q)
+        err = pin.log6((data.oMf[fid] * tool).inverse() * target).vector
+        J = tool.inverse().toActionMatrix() @ pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
+        q = q + J.T @ np.linalg.solve(J @ J.T + 1e-6 * np.eye(6), err)
+    return q
+
+
+def sample_leader(s: Scenario, u: float):
+    """Leader tool pose in the world at fraction u of the whole path (phases by thirds)."""
+    rb = rot_rpy(*s.leader.base_rpy_world)
+    bp = s.leader.base_p_world
+
+    def world(p_b, r_b):
+        pw = mat_vec(rb, p_b)
+        return [pw[i] + bp[i] for i in range(3)], mat_mul(rb, r_b)
+
+    ph = s.phases
+    r0 = rot_rpy(*ph[0]["start_rpy"])
+    p0 = ph[0]["start_p"]
+    p1 = ph[0]["end_p"]
+    if u < 1 / 3:
+        a = 3 * u
+        return world([p0[i] + a * (p1[i] - p0[i]) for i in range(3)], r0)
+    a = min(1.0, 3 * u - 1) if u < 2 / 3 else 1.0
+    c, axis, ang = ph[1]["center"], ph[1]["axis"], ph[1]["angle"] * a
+    rot = axis_angle(axis, ang)
+    d = [p1[i] - c[i] for i in range(3)]
+    pd = mat_vec(rot, d)
+    p2 = [c[i] + pd[i] for i in range(3)]
+    r2 = mat_mul(rot, r0)
+    if u < 2 / 3:
+        return world(p2, r2)
+    b = 3 * u - 2
+    p3 = ph[2]["end_p"]
+    return world([p2[i] + b * (p3[i] - p2[i]) for i in range(3)], r2)
+
+
+def axis_angle(axis, ang):
+    n = math.sqrt(sum(a * a for a in axis))
+    x, y, z = (a / n for a in axis)
+    c, s_, C = math.cos(ang), math.sin(ang), 1 - math.cos(ang)
+    return [
+        [c + x * x * C, x * y * C - z * s_, x * z * C + y * s_],
+        [y * x * C + z * s_, c + y * y * C, y * z * C - x * s_],
+        [z * x * C - y * s_, z * y * C + x * s_, c + z * z * C],
+    ]
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="command", required=True)
+    g = sub.add_parser("generate")
+    g.add_argument("--check-only", action="store_true")
+    sub.add_parser("check")
+    args = ap.parse_args()
+    if args.command == "generate":
+        return generate(args.check_only)
+    return check()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
