@@ -13,11 +13,11 @@ use fmi2_export::{
     Block, BlockError, BlockResult, Context, StateReader, StateWriter, StepOutcome, Variables,
     export_fmi2,
 };
+use rigid_body::RobotSpec;
 use rigid_body::nalgebra::{Vector3, Vector6};
 
 use crate::pinv::{JointVector, MAX_DOF, PinvDamping};
 use crate::pose::{QuaternionIssue, TargetPose, quaternion_from_wxyz};
-use crate::robot::RobotChoice;
 use crate::solver::SolverSettings;
 use crate::tracker::{
     IkOutputs, IkSettings, InitialConfiguration, InverseKinematics, Reference, VelocityMethod,
@@ -57,6 +57,21 @@ fn read_inputs(vars: &Variables) -> RawInputs {
     raw[13..16].copy_from_slice(&vars.reals(&vr::REF_A));
     raw[16..19].copy_from_slice(&vars.reals(&vr::REF_ALPHA));
     raw
+}
+
+/// The robot parameters the block has: which robot and the tool offset. Base pose, payload,
+/// mass multiplier and effort limits do not change base-frame kinematics, so the IK block has
+/// no such parameters and keeps their defaults.
+fn read_robot_spec(vars: &Variables) -> RobotSpec {
+    RobotSpec {
+        robot: vars.string(vr::ROBOT).to_owned(),
+        urdf_path: vars.string(vr::URDF_PATH).to_owned(),
+        base_link: vars.string(vr::BASE_LINK).to_owned(),
+        tip_link: vars.string(vr::TIP_LINK).to_owned(),
+        tool_p_flange_m: vars.reals(&vr::TOOL_P_FLANGE),
+        tool_rpy_flange_rad: vars.reals(&vr::TOOL_RPY_FLANGE),
+        ..RobotSpec::default()
+    }
 }
 
 fn vector6(a: &[f64], b: &[f64]) -> Vector6<f64> {
@@ -214,18 +229,10 @@ impl Block for InverseKinematicsBlock {
     }
 
     fn initialize(&mut self, vars: &mut Variables, ctx: &Context<'_>) -> BlockResult<()> {
-        let choice = RobotChoice {
-            robot: vars.string(vr::ROBOT).to_owned(),
-            urdf_path: vars.string(vr::URDF_PATH).to_owned(),
-            base_link: vars.string(vr::BASE_LINK).to_owned(),
-            tip_link: vars.string(vr::TIP_LINK).to_owned(),
-            tool_p_flange_m: vars.reals(&vr::TOOL_P_FLANGE),
-            tool_rpy_flange_rad: vars.reals(&vr::TOOL_RPY_FLANGE),
-        };
         let robots_dir = ctx.resources_dir.map(|d| d.join("robots"));
-        let model = choice
-            .load(robots_dir.as_deref())
-            .map_err(BlockError::new)?;
+        let model = read_robot_spec(vars)
+            .build(robots_dir.as_deref())
+            .map_err(|e| BlockError::new(e.to_string()))?;
         let settings = settings_from(vars)?;
         let ik = InverseKinematics::new(Arc::new(model), settings)
             .map_err(|e| BlockError::new(e.to_string()))?;

@@ -25,7 +25,6 @@
 pub mod fmu;
 pub mod pinv;
 pub mod pose;
-pub mod robot;
 pub mod solver;
 pub mod tracker;
 

@@ -5,7 +5,7 @@
 use rigid_body::nalgebra::{DMatrix, Matrix6, SMatrix, SVector, Vector6};
 
 /// Largest number of moving joints a chain may have (docs/interfaces.md).
-pub const MAX_DOF: usize = 7;
+pub const MAX_DOF: usize = rigid_body::MAX_JOINTS;
 
 /// Geometric Jacobian, rows [linear (m/s); angular (rad/s)] per rad/s, base-aligned axes at the
 /// tool point; columns beyond the robot's dof are zero.

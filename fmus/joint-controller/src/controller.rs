@@ -9,9 +9,7 @@
 
 use std::sync::Arc;
 
-use rigid_body::{RobotModel, Workspace, mass_matrix, nonlinear_effects};
-
-use crate::robot_params::MAX_JOINTS;
+use rigid_body::{MAX_JOINTS, RobotModel, Workspace, mass_matrix, nonlinear_effects};
 
 /// Joint-space setpoint and measurement, 7 entries each (entries beyond the robot's joints
 /// are ignored).

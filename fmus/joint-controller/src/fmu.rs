@@ -11,8 +11,9 @@ use fmi2_export::{
     Variables,
 };
 
+use rigid_body::{EffortLimitSet, MAX_JOINTS, RobotSpec};
+
 use crate::controller::{ComputedTorqueController, ControllerInput, ControllerOutput};
-use crate::robot_params::{EffortLimitSet, MAX_JOINTS, RobotParameters};
 
 mod generated {
     fmi2_export::include_model!();
@@ -29,8 +30,8 @@ pub struct JointController {
 }
 
 /// The per-robot parameters as set on the instance.
-pub fn read_robot_parameters(vars: &Variables) -> BlockResult<RobotParameters> {
-    Ok(RobotParameters {
+pub fn read_robot_spec(vars: &Variables) -> BlockResult<RobotSpec> {
+    Ok(RobotSpec {
         robot: vars.string(vr::ROBOT).to_owned(),
         urdf_path: vars.string(vr::URDF_PATH).to_owned(),
         base_link: vars.string(vr::BASE_LINK).to_owned(),
@@ -44,7 +45,8 @@ pub fn read_robot_parameters(vars: &Variables) -> BlockResult<RobotParameters> {
         // The controller uses dynamics only: a tool offset does not change them.
         tool_p_flange_m: [0.0; 3],
         tool_rpy_flange_rad: [0.0; 3],
-        effort_limits: EffortLimitSet::parse(vars.string(vr::EFFORT_LIMITS))?,
+        effort_limits: EffortLimitSet::parse(vars.string(vr::EFFORT_LIMITS))
+            .map_err(|e| BlockError::new(e.to_string()))?,
     })
 }
 
@@ -76,9 +78,11 @@ impl Block for JointController {
     }
 
     fn initialize(&mut self, vars: &mut Variables, ctx: &Context<'_>) -> BlockResult<()> {
-        let params = read_robot_parameters(vars)?;
+        let spec = read_robot_spec(vars)?;
         let robots_dir: Option<PathBuf> = ctx.resources_dir.map(|d| d.join("robots"));
-        let model = params.build_model(robots_dir.as_deref())?;
+        let model = spec
+            .build(robots_dir.as_deref())
+            .map_err(|e| BlockError::new(e.to_string()))?;
         ctx.log.event(format_args!(
             "JointController: model {} ({} joints, effort limits {:?} N m, gravity in base {:?} m/s2)",
             model.source_name(),

@@ -5,33 +5,14 @@
 #![allow(clippy::needless_range_loop)]
 
 use std::f64::consts::PI;
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use joint_controller::controller::{ComputedTorqueController, ControllerInput, ControllerOutput};
-use joint_controller::robot_params::{EffortLimitSet, RobotParameters};
-use rigid_body::{RobotModel, gravity_torques, rnea};
+use rigid_body::test_support::{PANDA_READY_RAD as READY_RAD, repo_robots_dir};
+use rigid_body::{RobotModel, RobotSpec, gravity_torques, rnea};
 
-const READY_RAD: [f64; 7] = [
-    0.0,
-    -PI / 4.0,
-    0.0,
-    -3.0 * PI / 4.0,
-    0.0,
-    PI / 2.0,
-    PI / 4.0,
-];
-
-fn robots_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots")
-}
-
-fn model(params: &RobotParameters) -> Arc<RobotModel> {
-    Arc::new(
-        params
-            .build_model(Some(&robots_dir()))
-            .expect("model builds"),
-    )
+fn model(spec: &RobotSpec) -> Arc<RobotModel> {
+    Arc::new(spec.build(Some(&repo_robots_dir())).expect("model builds"))
 }
 
 fn at_rest(q: [f64; 7]) -> ControllerInput {
@@ -50,21 +31,21 @@ fn gravity(model: &RobotModel, q: &[f64]) -> Vec<f64> {
 
 #[test]
 fn at_the_setpoint_and_at_rest_it_returns_gravity_for_each_mounting_and_payload() {
-    let upside_down = RobotParameters {
+    let upside_down = RobotSpec {
         base_p_world_m: [0.0, 0.0, 2.0],
         base_rpy_world_rad: [PI, 0.0, 0.0],
-        ..RobotParameters::default()
+        ..RobotSpec::default()
     };
-    let with_payload = RobotParameters {
+    let with_payload = RobotSpec {
         payload_mass_kg: 0.7,
         payload_com_m: [0.01, -0.02, 0.05],
         payload_inertia_kg_m2: [2e-3, 3e-3, 1.5e-3, 1e-4, -2e-4, 3e-4],
         mass_multiplier: 1.5,
-        ..RobotParameters::default()
+        ..RobotSpec::default()
     };
     let mut upright_g = None;
-    for params in [RobotParameters::default(), upside_down, with_payload] {
-        let model = model(&params);
+    for spec in [RobotSpec::default(), upside_down, with_payload] {
+        let model = model(&spec);
         let g = gravity(&model, &READY_RAD);
         let mut controller = ComputedTorqueController::new(model, 100.0).unwrap();
         let mut out = ControllerOutput::default();
@@ -80,7 +61,7 @@ fn at_the_setpoint_and_at_rest_it_returns_gravity_for_each_mounting_and_payload(
         // Upside down, gravity reverses: the torques change sign.
         match &upright_g {
             None => upright_g = Some(g),
-            Some(up) if params.base_rpy_world_rad[0] == PI => {
+            Some(up) if spec.base_rpy_world_rad[0] == PI => {
                 for i in 0..7 {
                     assert!(
                         (g[i] + up[i]).abs() < 1e-9,
@@ -99,9 +80,9 @@ fn at_the_setpoint_and_at_rest_it_returns_gravity_for_each_mounting_and_payload(
 
 #[test]
 fn the_law_is_inverse_dynamics_at_the_commanded_acceleration() {
-    let model = model(&RobotParameters {
+    let model = model(&RobotSpec {
         base_rpy_world_rad: [0.3, -0.2, 0.1],
-        ..RobotParameters::default()
+        ..RobotSpec::default()
     });
     let omega_n = 20.0;
     let mut controller = ComputedTorqueController::new(model.clone(), omega_n).unwrap();
@@ -144,7 +125,7 @@ fn the_law_is_inverse_dynamics_at_the_commanded_acceleration() {
 
 #[test]
 fn saturation_clamps_at_the_limits_and_flags_only_the_saturated_joints() {
-    let model = model(&RobotParameters::default());
+    let model = model(&RobotSpec::default());
     let limits = model.effort_limits_n_m().to_vec();
     assert_eq!(limits, [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]);
     let mut controller = ComputedTorqueController::new(model, 100.0).unwrap();
@@ -172,27 +153,10 @@ fn saturation_clamps_at_the_limits_and_flags_only_the_saturated_joints() {
 }
 
 #[test]
-fn kinova_limits_follow_the_effort_limit_set() {
-    let thesis = model(&RobotParameters {
-        robot: "kinova_gen3".into(),
-        ..RobotParameters::default()
-    });
-    let urdf = model(&RobotParameters {
-        robot: "kinova_gen3".into(),
-        effort_limits: EffortLimitSet::Urdf,
-        ..RobotParameters::default()
-    });
-    assert_eq!(thesis.effort_limits_n_m()[0], 54.0);
-    assert_eq!(thesis.effort_limits_n_m()[6], 34.0);
-    assert_eq!(urdf.effort_limits_n_m()[0], 39.0);
-    assert_eq!(urdf.effort_limits_n_m()[6], 9.0);
-}
-
-#[test]
 fn a_six_joint_robot_ignores_entry_7_and_outputs_zero_there() {
-    let model = model(&RobotParameters {
+    let model = model(&RobotSpec {
         robot: "ur10".into(),
-        ..RobotParameters::default()
+        ..RobotSpec::default()
     });
     assert_eq!(model.dof(), 6);
     let q = [0.1, -1.2, 1.0, -0.5, 0.4, 0.2, 123.0];
@@ -213,24 +177,9 @@ fn a_six_joint_robot_ignores_entry_7_and_outputs_zero_there() {
 }
 
 #[test]
-fn bad_parameters_are_refused_with_their_name() {
-    let model = model(&RobotParameters::default());
+fn a_bad_natural_frequency_is_refused_with_its_name() {
+    let model = model(&RobotSpec::default());
     let err = ComputedTorqueController::new(model, -1.0).unwrap_err();
     assert!(err.contains("omega_n"), "{err}");
-    let err = RobotParameters {
-        payload_mass_kg: -0.1,
-        ..RobotParameters::default()
-    }
-    .build_model(Some(&robots_dir()))
-    .unwrap_err();
-    assert!(err.contains("payload_mass"), "{err}");
-    let err = RobotParameters {
-        robot: "nao".into(),
-        ..RobotParameters::default()
-    }
-    .build_model(Some(&robots_dir()))
-    .unwrap_err();
-    assert!(err.contains("robot = \"nao\""), "{err}");
-    let err = EffortLimitSet::parse("max").unwrap_err();
-    assert!(err.contains("effort_limits"), "{err}");
+    // The per-robot parameters' refusals: rigid-body's tests/robot_spec.rs.
 }

@@ -32,6 +32,9 @@
 //! - Dynamics: [`rnea`] (τ from q, q̇, q̈), [`gravity_torques`] g(q), [`nonlinear_effects`]
 //!   C(q, q̇) q̇ + g(q), [`mass_matrix`] M(q) (CRBA), [`coriolis_matrix`] C(q, q̇) with Ṁ − 2C
 //!   skew, [`aba`] (q̈ from τ).
+//! - Block parameters: [`RobotSpec`] holds the per-robot parameters every block shares
+//!   (docs/interfaces.md) and [`RobotSpec::build`]s the model from them; [`RobotSpecError`]
+//!   names the parameter at fault.
 //! - Errors: [`ModelError`] (with [`ModelErrorKind`]) names file, line and element, e.g.
 //!   `robots/x.urdf:12: link "panda_link3": inertia is not positive definite (...)`.
 //!
@@ -67,8 +70,12 @@ mod manipulability;
 mod model;
 mod options;
 mod rnea;
+mod robot_spec;
 mod shipped;
 pub mod spatial;
+#[cfg(feature = "test-support")]
+#[doc(hidden)]
+pub mod test_support;
 mod trig;
 mod urdf;
 mod workspace;
@@ -84,6 +91,7 @@ pub use manipulability::{manipulability, manipulability_sqrt};
 pub use model::{BodyInertia, Joint, JointKind, RobotModel};
 pub use options::{ChainSpec, ModelOptions, Payload};
 pub use rnea::{gravity_torques, nonlinear_effects, rnea};
+pub use robot_spec::{EffortLimitSet, MAX_JOINTS, RobotSpec, RobotSpecError, pose_from_xyz_rpy};
 pub use shipped::{SHIPPED_ROBOTS, ShippedRobot, shipped_robot};
 pub use workspace::Workspace;
 

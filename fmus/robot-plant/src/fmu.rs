@@ -10,9 +10,9 @@ use fmi2_export::{
     Variables,
 };
 use rigid_body::nalgebra::{Isometry3, UnitQuaternion};
+use rigid_body::{EffortLimitSet, MAX_JOINTS, RobotSpec};
 
 use crate::plant::{JointState, PlantDynamics};
-use crate::robot_params::{EffortLimitSet, MAX_JOINTS, RobotParameters};
 
 mod generated {
     // The q0 start values (Panda ready pose) are multiples of π/4 written as decimals.
@@ -33,8 +33,8 @@ pub struct RobotPlant {
 }
 
 /// The per-robot parameters as set on the instance.
-pub fn read_robot_parameters(vars: &Variables) -> BlockResult<RobotParameters> {
-    Ok(RobotParameters {
+pub fn read_robot_spec(vars: &Variables) -> BlockResult<RobotSpec> {
+    Ok(RobotSpec {
         robot: vars.string(vr::ROBOT).to_owned(),
         urdf_path: vars.string(vr::URDF_PATH).to_owned(),
         base_link: vars.string(vr::BASE_LINK).to_owned(),
@@ -47,7 +47,8 @@ pub fn read_robot_parameters(vars: &Variables) -> BlockResult<RobotParameters> {
         mass_multiplier: vars.real(vr::MASS_MULTIPLIER),
         tool_p_flange_m: vars.reals(&vr::TOOL_P_FLANGE),
         tool_rpy_flange_rad: vars.reals(&vr::TOOL_RPY_FLANGE),
-        effort_limits: EffortLimitSet::parse(vars.string(vr::EFFORT_LIMITS))?,
+        effort_limits: EffortLimitSet::parse(vars.string(vr::EFFORT_LIMITS))
+            .map_err(|e| BlockError::new(e.to_string()))?,
     })
 }
 
@@ -121,9 +122,11 @@ impl Block for RobotPlant {
     }
 
     fn initialize(&mut self, vars: &mut Variables, ctx: &Context<'_>) -> BlockResult<()> {
-        let params = read_robot_parameters(vars)?;
+        let spec = read_robot_spec(vars)?;
         let robots_dir: Option<PathBuf> = ctx.resources_dir.map(|d| d.join("robots"));
-        let model = params.build_model(robots_dir.as_deref())?;
+        let model = spec
+            .build(robots_dir.as_deref())
+            .map_err(|e| BlockError::new(e.to_string()))?;
         let dof = model.dof();
         ctx.log.event(format_args!(
             "RobotPlant: model {} ({dof} joints, moving mass {} kg, gravity in base {:?} m/s2)",

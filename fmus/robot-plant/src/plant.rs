@@ -10,9 +10,7 @@
 use std::sync::Arc;
 
 use rigid_body::nalgebra::Isometry3;
-use rigid_body::{RobotModel, Workspace, aba, forward_kinematics};
-
-use crate::robot_params::MAX_JOINTS;
+use rigid_body::{MAX_JOINTS, RobotModel, Workspace, aba, forward_kinematics};
 
 /// Joint positions (rad) and velocities (rad/s); entries beyond the robot's joints stay 0.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -5,30 +5,17 @@
 #![allow(clippy::needless_range_loop)]
 
 use std::f64::consts::PI;
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use rigid_body::nalgebra::Vector3;
-use rigid_body::{ModelOptions, RobotModel, forward_kinematics, gravity_torques, mass_matrix};
+use rigid_body::test_support::{PANDA_READY_RAD as READY_RAD, repo_robots_dir};
+use rigid_body::{
+    ModelOptions, RobotModel, RobotSpec, forward_kinematics, gravity_torques, mass_matrix,
+};
 use robot_plant::plant::{JointState, PlantDynamics, substep_count};
-use robot_plant::robot_params::RobotParameters;
-
-const READY_RAD: [f64; 7] = [
-    0.0,
-    -PI / 4.0,
-    0.0,
-    -3.0 * PI / 4.0,
-    0.0,
-    PI / 2.0,
-    PI / 4.0,
-];
-
-fn robots_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots")
-}
 
 fn panda(options: &ModelOptions) -> Arc<RobotModel> {
-    Arc::new(RobotModel::shipped("panda", &robots_dir(), options).unwrap())
+    Arc::new(RobotModel::shipped("panda", &repo_robots_dir(), options).unwrap())
 }
 
 fn ready_at_rest() -> JointState {
@@ -74,12 +61,12 @@ fn substeps_cover_the_communication_step_with_at_most_the_integration_step() {
 fn fed_its_gravity_torques_the_plant_holds_still() {
     for options in [
         ModelOptions::default(),
-        RobotParameters {
+        RobotSpec {
             base_rpy_world_rad: [PI, 0.0, 0.0],
             payload_mass_kg: 0.7,
             payload_com_m: [0.0, 0.0, 0.05],
             mass_multiplier: 2.0,
-            ..RobotParameters::default()
+            ..RobotSpec::default()
         }
         .model_options()
         .unwrap(),

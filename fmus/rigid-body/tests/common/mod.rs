@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use rigid_body::{ModelOptions, RobotModel};
 
 pub fn robots_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots")
+    rigid_body::test_support::repo_robots_dir()
 }
 
 pub fn shipped(name: &str, options: &ModelOptions) -> RobotModel {
