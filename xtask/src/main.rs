@@ -2,6 +2,9 @@
 //!
 //! - `cargo xtask fmus [--only <ModelIdentifier>]... [--out <dir>]`: builds every block that
 //!   has a `modelDescriptions/<Id>.xml` in release and packs `<target-dir>/fmus/<Id>.fmu`.
+//! - `cargo xtask run <example> [--out <dir>] [-- <orchestrator run options>]`: packs the FMUs
+//!   (a no-op rebuild when they are up to date), then runs `examples/<example>` with the
+//!   orchestrator (release) from the repository root, writing `results/<example>/` by default.
 //! - `cargo xtask test-fmu --out <dir>`: builds and packs the export layer's test block
 //!   (`fmus/fmi2/tests/test-block`) into `<dir>` (for the conformance tests; never shipped).
 
@@ -37,7 +40,7 @@ fn main() -> ExitCode {
 }
 
 fn usage() -> &'static str {
-    "usage: cargo xtask fmus [--only <ModelIdentifier>]... [--out <dir>]\n       cargo xtask test-fmu --out <dir>"
+    "usage: cargo xtask fmus [--only <ModelIdentifier>]... [--out <dir>]\n       cargo xtask run <example> [--out <dir>] [-- <orchestrator run options>]\n       cargo xtask test-fmu --out <dir>"
 }
 
 fn repo_root() -> PathBuf {
@@ -83,6 +86,7 @@ fn run(args: Vec<String>) -> Result<()> {
             let options = parse_options(rest)?;
             fmus(&root, &options)
         }
+        "run" => run_example(&root, rest),
         "test-fmu" => {
             let options = parse_options(rest)?;
             if !options.only.is_empty() {
@@ -158,6 +162,62 @@ fn fmus(root: &Path, options: &Options) -> Result<()> {
     }
     if packed == 0 {
         eprintln!("xtask: note: no FMU packed (no modelDescriptions for the selected blocks)");
+    }
+    Ok(())
+}
+
+/// `cargo xtask run <example>`: FMUs, then the orchestrator on `examples/<example>`.
+fn run_example(root: &Path, args: &[String]) -> Result<()> {
+    let (ours, passed) = match args.iter().position(|a| a == "--") {
+        Some(k) => (&args[..k], &args[k + 1..]),
+        None => (args, &[][..]),
+    };
+    let mut example = None;
+    let mut out = None;
+    let mut it = ours.iter();
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--out" => out = Some(PathBuf::from(it.next().context("--out needs a directory")?)),
+            other if other.starts_with('-') => bail!("unknown argument '{other}'\n{}", usage()),
+            name if example.is_none() => example = Some(name.to_owned()),
+            extra => bail!("one example only, got also '{extra}'"),
+        }
+    }
+    let example = example.context("run needs an example name, e.g. dual_panda_xray")?;
+    let folder = root.join("examples").join(&example);
+    if !folder.join("SystemStructure.ssd").is_file() {
+        let mut known: Vec<String> = std::fs::read_dir(root.join("examples"))?
+            .filter_map(|e| e.ok())
+            .filter(|e| e.path().join("SystemStructure.ssd").is_file())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        known.sort();
+        bail!("no example '{example}' (known: {})", known.join(", "));
+    }
+    fmus(
+        root,
+        &Options {
+            only: Vec::new(),
+            out: None,
+        },
+    )?;
+    let fmu_dir = build::target_dir(root)?.join("fmus");
+    let out = out.unwrap_or_else(|| PathBuf::from("results").join(&example));
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    // From the repository root: the examples name their scenario files relative to it.
+    let status = std::process::Command::new(cargo)
+        .current_dir(root)
+        .args(["run", "--release", "-q", "-p", "orchestrator", "--", "run"])
+        .arg(folder.strip_prefix(root).unwrap_or(&folder))
+        .arg("--fmu-dir")
+        .arg(&fmu_dir)
+        .arg("--out")
+        .arg(&out)
+        .args(passed)
+        .status()
+        .context("cannot start cargo run -p orchestrator")?;
+    if !status.success() {
+        bail!("orchestrator run {example} failed ({status})");
     }
     Ok(())
 }
