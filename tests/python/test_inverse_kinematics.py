@@ -130,17 +130,31 @@ def test_inverse_kinematics_bare_run_holds_still():
     assert np.abs(np.column_stack([res[f"dq_des[{i}]"] for i in J7])).max() < 1e-9
 
 
-def test_inverse_kinematics_line_in_workspace(ik_panda):
-    # 10 cm forward at 0.5 m/s, 1 ms steps, turning at 0.2 rad/s about z.
-    rows = line_inputs(ik_panda, np.array([0.5, 0, 0]), np.array([0, 0, 0.2]), 0.2)
+# Rows before this one: the backward difference is still of order 1 to 3, or reaches the
+# start-up samples (Euler and Adams-Bashforth 2 warm starts).
+SETTLED = 5
+# 10 cm at 0.5 m/s, 1 ms steps: forward turning about z, and sideways-down turning about y and z
+# (where a second-order difference alone is 1.2e-6 rad/s off).
+LINES = {
+    "forward": (np.array([0.5, 0, 0]), np.array([0, 0, 0.2])),
+    "sideways": (0.5 * np.array([0, 1, -0.5]) / np.linalg.norm([0, 1, -0.5]), np.array([0, 0.3, 0.4])),
+}
+
+
+@pytest.mark.parametrize("line", list(LINES))
+def test_inverse_kinematics_line_in_workspace(ik_panda, line):
+    velocity, omega = LINES[line]
+    rows = line_inputs(ik_panda, velocity, omega, 0.2)
     for method in ("pinv", "derivative"):
         res = run_feedthrough(rows, {"velocity_method": method})
         q = joints(res, "q_des")
         assert res["residual_position"].max() < 1e-6
         assert res["reachable"].all()
-        gap = np.abs(joints(res, "dq_des_derivative") - joints(res, "dq_des_pinv"))[3:].max()
-        print(f"velocity_method {method}: max residual {res['residual_position'].max():.3e} m, "
-              f"max |dq_derivative - dq_pinv| after 2 steps {gap:.3e} rad/s")
+        gaps = np.abs(joints(res, "dq_des_derivative") - joints(res, "dq_des_pinv")).max(axis=1)
+        gap = gaps[SETTLED:].max()
+        print(f"{line}, velocity_method {method}: max residual {res['residual_position'].max():.3e} m, "
+              f"max |dq_derivative - dq_pinv| from row {SETTLED} {gap:.3e} rad/s "
+              f"(rows 1-4: {', '.join(f'{g:.1e}' for g in gaps[1:SETTLED])})")
         assert gap < 1e-6
         chosen = joints(res, "dq_des")
         expected = joints(res, "dq_des_pinv" if method == "pinv" else "dq_des_derivative")
@@ -151,6 +165,25 @@ def test_inverse_kinematics_line_in_workspace(ik_panda):
             assert np.abs(pose.translation - rows[k, 1:4]).max() < 1e-9
             rel = pose.rotation.T @ pin.Quaternion(*rows[k, 4:8]).toRotationMatrix()
             assert np.linalg.norm(pin.log3(rel)) < 1e-9
+
+
+def test_inverse_kinematics_derivative_is_fourth_order(ik_panda):
+    """On the sideways line, dq_des_derivative is the fourth-order backward difference of the
+    FMU's own q_des, (25q - 48q1 + 36q2 - 16q3 + 3q4)/12h; the second-order one would differ
+    from J+xdot by its truncation error h^2/3 d3q/dt3, more than 1e-6 rad/s here."""
+    velocity, omega = LINES["sideways"]
+    rows = line_inputs(ik_panda, velocity, omega, 0.2)
+    res = run_feedthrough(rows)
+    q, pinv_dq = joints(res, "q_des"), joints(res, "dq_des_pinv")
+    bdf4 = (25 * q[4:] - 48 * q[3:-1] + 36 * q[2:-2] - 16 * q[1:-3] + 3 * q[:-4]) / (12 * H)
+    bdf2 = (3 * q[2:] - 4 * q[1:-1] + q[:-2]) / (2 * H)
+    derivative = joints(res, "dq_des_derivative")
+    fourth = np.abs(derivative[4:] - bdf4).max()
+    bdf2_gap = np.abs(bdf2 - pinv_dq[2:])[2 * SETTLED:].max()
+    print(f"dq_des_derivative vs 4th-order difference of q_des: {fourth:.3e} rad/s; "
+          f"2nd-order difference vs J+xdot: {bdf2_gap:.3e} rad/s")
+    assert fourth < 1e-8
+    assert bdf2_gap > 1e-6
 
 
 def test_inverse_kinematics_simulate_fmu_rows_show_previous_reference(ik_panda):

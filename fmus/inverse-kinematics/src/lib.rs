@@ -10,10 +10,12 @@
 //!   optional reset on failure (§4.4.3); the initial configuration solved from the first
 //!   reference pose (§4.1.4) or given.
 //! - Velocity level: `dq_des_pinv` = J⁺ [v; ω] with the base-aligned geometric Jacobian at the
-//!   tool point and the angular velocity ω (eq. 4.12), and `dq_des_derivative`, a second-order
-//!   backward difference of `q_des`; both are output, `velocity_method` picks which is
-//!   `dq_des`. They agree to O(h²) (measured: below 1e-6 rad/s at 0.5 m/s, 1 ms steps) — see
-//!   [`tracker`] for why the thesis saw a 35× gap and what avoids it.
+//!   tool point and the angular velocity ω (eq. 4.12), and `dq_des_derivative`, a backward
+//!   difference of `q_des` (fourth order, variable-step weights, lower order in the first
+//!   samples after the start or a reset); both are output, `velocity_method` picks which is
+//!   `dq_des`. From the fifth sample on they agree to below 1e-7 rad/s at 0.5 m/s, 1 ms steps
+//!   (a second-order difference alone would be 1.2e-6 rad/s off) — see [`tracker`] for why
+//!   the thesis saw a 35× gap and what avoids it.
 //! - `ddq_des` is the time derivative of J⁺ẋ: J⁺([a; α] − J̇q̇) + (I − J⁺J) J̇ᵀ(J Jᵀ)⁻¹ẋ.
 //! - Diagnostics: residuals |FK(q_des) − reference| (§4.2.6), manipulability det(J Jᵀ) and its
 //!   square root, `reachable`.

@@ -12,7 +12,11 @@
 //! Here the warm start is a predictor along the J⁺ẋ flow (Adams–Bashforth 3 on the committed
 //! J⁺ẋ values) and the corrections are minimum-norm (row space of J, see
 //! [`crate::solver`]), so q_n follows q*(t) to O(h⁴) per step and the derivative method
-//! (second-order backward difference) matches J⁺ẋ to its truncation error h²/3·q'''.
+//! matches J⁺ẋ to its own truncation error. That method is a fourth-order backward
+//! difference (the derivative at t of the polynomial through q_des at t and the last four
+//! committed samples; on equal steps h it is (25q − 48q₁ + 36q₂ − 16q₃ + 3q₄)/(12h), error
+//! h⁴/5·q⁽⁵⁾): the second-order one's h²/3·q''' alone is about 1.2e-6 rad/s at 0.5 m/s and
+//! 1 ms steps on a sideways line, more than the whole disagreement it is meant to show.
 //!
 //! The thesis's 35× gap has further likely causes on the velocity side, all avoided here:
 //! feeding Euler-angle (roll-pitch-yaw) rates as the angular part of ẋ where the geometric
@@ -37,7 +41,7 @@ use crate::solver::{PositionSolver, SolveReport, SolverSettings};
 pub enum VelocityMethod {
     /// q̇ = J⁺ [v; ω] (eq. 4.12), exact for the reference twist; the default.
     Pinv,
-    /// Second-order backward difference of q_des.
+    /// Backward difference of q_des (fourth order once four samples are committed).
     Derivative,
 }
 
@@ -138,7 +142,8 @@ pub struct IkOutputs {
     pub dq_des: JointVector,
     /// rad/s²: J⁺(ẍ − J̇q̇) + (I − J⁺J) J̇ᵀ (J Jᵀ)⁻¹ ẋ, the time derivative of J⁺ẋ.
     pub ddq_des: JointVector,
-    /// rad/s, backward difference of q_des.
+    /// rad/s, backward difference of q_des: fourth order from the fifth sample of a path on,
+    /// lower before (module docs).
     pub dq_des_derivative: JointVector,
     /// rad/s, J⁺ [v; ω].
     pub dq_des_pinv: JointVector,
@@ -161,6 +166,9 @@ struct Sample {
     t_s: f64,
     q: JointVector,
     dq_pinv: JointVector,
+    /// The path starts (initial solve) or jumps (reset) here: neither the predictor nor the
+    /// backward difference reaches past this sample.
+    starts_path: bool,
 }
 
 /// Error building the block's logic.
@@ -175,10 +183,15 @@ impl std::fmt::Display for SetupError {
 
 impl std::error::Error for SetupError {}
 
-/// Committed samples kept: three for the Adams–Bashforth 3 predictor.
-const HISTORY: usize = 3;
+/// Committed samples kept: four for the fourth-order backward difference (the Adams–Bashforth 3
+/// predictor uses three).
+const HISTORY: usize = 4;
+/// Highest order of the backward difference (previous samples it uses).
+const MAX_DIFFERENCE_ORDER: usize = HISTORY;
+/// Numbers per sample in [`InverseKinematics::history_numbers`]: t, q, dq_pinv, starts_path.
+const SAMPLE_NUMBERS: usize = 2 + 2 * MAX_DOF;
 /// Length of [`InverseKinematics::history_numbers`].
-pub const HISTORY_NUMBERS: usize = 1 + HISTORY * (1 + 2 * MAX_DOF);
+pub const HISTORY_NUMBERS: usize = 1 + HISTORY * SAMPLE_NUMBERS;
 
 /// The stateful inverse kinematics of one robot.
 #[derive(Clone, Debug)]
@@ -210,6 +223,7 @@ impl InverseKinematics {
             t_s: 0.0,
             q: JointVector::zeros(),
             dq_pinv: JointVector::zeros(),
+            starts_path: true,
         };
         Ok(InverseKinematics {
             solver,
@@ -236,7 +250,7 @@ impl InverseKinematics {
         self.history_len = 0;
     }
 
-    /// Number of committed samples kept (0 to 3).
+    /// Number of committed samples kept (0 to 4).
     pub fn history_len(&self) -> usize {
         self.history_len
     }
@@ -249,25 +263,37 @@ impl InverseKinematics {
     /// Makes `outputs` (computed by [`Self::evaluate`] at `t_s`) part of the solution path that
     /// later evaluations warm-start from and differentiate.
     pub fn commit(&mut self, t_s: f64, outputs: &IkOutputs) {
+        let starts_path = self.history_len == 0 || outputs.reset;
         self.history.copy_within(0..HISTORY - 1, 1);
         self.history[0] = Sample {
             t_s,
             q: outputs.q_des,
             dq_pinv: outputs.dq_des_pinv,
+            starts_path,
         };
         self.history_len = (self.history_len + 1).min(HISTORY);
     }
 
+    /// Committed samples on the current continuous piece of the path: back to (and
+    /// including) the latest initial solve or reset.
+    fn path_len(&self) -> usize {
+        self.history[..self.history_len]
+            .iter()
+            .position(|s| s.starts_path)
+            .map_or(self.history_len, |i| i + 1)
+    }
+
     /// The history as flat numbers (for FMU state serialisation): len, then per sample
-    /// t, q[7], dq_pinv[7].
+    /// t, q[7], dq_pinv[7], starts_path (0 or 1).
     pub fn history_numbers(&self) -> [f64; HISTORY_NUMBERS] {
         let mut out = [0.0; HISTORY_NUMBERS];
         out[0] = self.history_len as f64;
         for (k, s) in self.history.iter().enumerate() {
-            let base = 1 + k * (1 + 2 * MAX_DOF);
+            let base = 1 + k * SAMPLE_NUMBERS;
             out[base] = s.t_s;
             out[base + 1..base + 1 + MAX_DOF].copy_from_slice(s.q.as_slice());
             out[base + 1 + MAX_DOF..base + 1 + 2 * MAX_DOF].copy_from_slice(s.dq_pinv.as_slice());
+            out[base + 1 + 2 * MAX_DOF] = if s.starts_path { 1.0 } else { 0.0 };
         }
         out
     }
@@ -276,12 +302,13 @@ impl InverseKinematics {
     pub fn set_history_numbers(&mut self, numbers: &[f64; HISTORY_NUMBERS]) {
         self.history_len = (numbers[0] as usize).min(HISTORY);
         for (k, s) in self.history.iter_mut().enumerate() {
-            let base = 1 + k * (1 + 2 * MAX_DOF);
+            let base = 1 + k * SAMPLE_NUMBERS;
             s.t_s = numbers[base];
             s.q = JointVector::from_column_slice(&numbers[base + 1..base + 1 + MAX_DOF]);
             s.dq_pinv = JointVector::from_column_slice(
                 &numbers[base + 1 + MAX_DOF..base + 1 + 2 * MAX_DOF],
             );
+            s.starts_path = numbers[base + 1 + 2 * MAX_DOF] != 0.0;
         }
     }
 
@@ -337,23 +364,25 @@ impl InverseKinematics {
         self.solver.solve(q, target, &s, 0)
     }
 
-    /// Warm start at `t_s` along the J⁺ẋ flow from the committed J⁺ẋ values: Adams–Bashforth 3
-    /// for equal steps (local error O(h⁴)), variable-step Adams–Bashforth 2 otherwise or with
-    /// two samples, explicit Euler with one; None without history.
+    /// Warm start at `t_s` along the J⁺ẋ flow from the committed J⁺ẋ values of the current
+    /// path piece: Adams–Bashforth 3 for equal steps (local error O(h⁴)), variable-step
+    /// Adams–Bashforth 2 otherwise or with two samples, explicit Euler with one; None without
+    /// history.
     fn predictor(&self, t_s: f64) -> Option<JointVector> {
-        if self.history_len == 0 {
+        let len = self.path_len();
+        if len == 0 {
             return None;
         }
-        let [s1, s2, s3] = &self.history;
+        let [s1, s2, s3, _] = &self.history;
         let h = t_s - s1.t_s;
         let h2 = s1.t_s - s2.t_s;
         let h3 = s2.t_s - s3.t_s;
         let equal = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
         let mut q = if h <= 0.0 {
             s1.q
-        } else if self.history_len >= 3 && equal(h, h2) && equal(h2, h3) {
+        } else if len >= 3 && equal(h, h2) && equal(h2, h3) {
             s1.q + (s1.dq_pinv * 23.0 - s2.dq_pinv * 16.0 + s3.dq_pinv * 5.0) * (h / 12.0)
-        } else if self.history_len >= 2 && h2 > 0.0 {
+        } else if len >= 2 && h2 > 0.0 {
             let r = h / h2;
             s1.q + (s1.dq_pinv * (1.0 + 0.5 * r) - s2.dq_pinv * (0.5 * r)) * h
         } else {
@@ -464,31 +493,41 @@ impl InverseKinematics {
         }
     }
 
-    /// dq/dt at `t_s` from q at `t_s` and the committed samples: second-order backward
-    /// difference for (possibly unequal) steps h₁ = t − t₁, h₂ = t₁ − t₂,
-    /// q̇ ≈ (2h₁+h₂)/(h₁(h₁+h₂)) q − (h₁+h₂)/(h₁h₂) q₁ + h₁/(h₂(h₁+h₂)) q₂ (error O(h²));
-    /// first-order with one sample; None without history or at the same time.
+    /// dq/dt at `t_s` from q at `t_s` and up to four committed samples of the current path
+    /// piece: q̇ ≈ w₀ q + Σ wᵢ qᵢ, the derivative at t₀ = `t_s` of the polynomial through
+    /// (t₀, q), (t₁, q₁), …, (t_k, q_k) ([`difference_weights`], exact for any steps).
+    /// Order k: error O(hᵏ), on equal steps hᵏ/(k+1)·q⁽ᵏ⁺¹⁾ (k = 4: h⁴/5·q⁽⁵⁾). k is the
+    /// number of samples committed since the start or the last reset, at most four, lowered
+    /// (down to 2) while the stencil's round-off amplification Σ|wᵢ| exceeds
+    /// [`MAX_AMPLIFICATION`]/h₁ (h₁ = t₀ − t₁): on very uneven steps a high-order stencil
+    /// amplifies the solver's round-off. None without history or at the time of the last
+    /// sample.
     fn backward_difference(&self, t_s: f64, q: &JointVector) -> Option<JointVector> {
-        if self.history_len == 0 {
+        let len = self.path_len();
+        if len == 0 {
             return None;
         }
-        let s1 = &self.history[0];
-        let h1 = t_s - s1.t_s;
+        let h1 = t_s - self.history[0].t_s;
         if h1 <= 0.0 {
             return None;
         }
-        if self.history_len == 1 {
-            return Some((q - s1.q) / h1);
+        // Nodes t₀ = t_s, tᵢ = history[i − 1].t_s, strictly decreasing.
+        let mut nodes = [t_s; MAX_DIFFERENCE_ORDER + 1];
+        let mut order = 0;
+        while order < len.min(MAX_DIFFERENCE_ORDER) && self.history[order].t_s < nodes[order] {
+            nodes[order + 1] = self.history[order].t_s;
+            order += 1;
         }
-        let s2 = &self.history[1];
-        let h2 = s1.t_s - s2.t_s;
-        if h2 <= 0.0 {
-            return Some((q - s1.q) / h1);
+        let mut weights = difference_weights(&nodes, order);
+        while order > 2 && weights.iter().map(|w| w.abs()).sum::<f64>() * h1 > MAX_AMPLIFICATION {
+            order -= 1;
+            weights = difference_weights(&nodes, order);
         }
-        let c0 = (2.0 * h1 + h2) / (h1 * (h1 + h2));
-        let c1 = (h1 + h2) / (h1 * h2);
-        let c2 = h1 / (h2 * (h1 + h2));
-        Some(q * c0 - s1.q * c1 + s2.q * c2)
+        let mut dq = q * weights[0];
+        for (sample, w) in self.history.iter().zip(&weights[1..=order]) {
+            dq += sample.q * *w;
+        }
+        Some(dq)
     }
 
     /// q̈ = J⁺(ẍ − J̇q̇) + (I − J⁺J) J̇ᵀ y with y = (J Jᵀ)⁻¹ẋ: the exact time derivative of
@@ -531,5 +570,77 @@ impl InverseKinematics {
         let jdot_t_y = (j_plus - j_minus).transpose() * y / (2.0 * eps);
         let (range_part, _) = pinv.apply(jacobian, &(jacobian * jdot_t_y));
         min_norm + (jdot_t_y - range_part)
+    }
+}
+
+/// Largest round-off amplification Σ|wᵢ|·h₁ a backward-difference stencil may have above
+/// second order: equal steps give 4 (k = 2) to 10.7 (k = 4); older steps a tenth of the latest
+/// would give 1764 at k = 4.
+pub const MAX_AMPLIFICATION: f64 = 100.0;
+
+/// Weights w₀ … w_k of the derivative at `nodes[0]` of the polynomial through the values at
+/// `nodes[0..=order]` (distinct times, s): w₀ = Σⱼ 1/(t₀ − tⱼ),
+/// wᵢ = Πⱼ≠₀,ᵢ (t₀ − tⱼ) / Πⱼ≠ᵢ (tᵢ − tⱼ). On equal steps h, order 4: (25, −48, 36, −16, 3)/12h.
+pub fn difference_weights(
+    nodes: &[f64; MAX_DIFFERENCE_ORDER + 1],
+    order: usize,
+) -> [f64; MAX_DIFFERENCE_ORDER + 1] {
+    let t0 = nodes[0];
+    let mut weights = [0.0; MAX_DIFFERENCE_ORDER + 1];
+    weights[0] = (1..=order).map(|j| 1.0 / (t0 - nodes[j])).sum();
+    for i in 1..=order {
+        let mut w = 1.0;
+        for j in 0..=order {
+            if j != i {
+                w /= nodes[i] - nodes[j];
+                if j != 0 {
+                    w *= t0 - nodes[j];
+                }
+            }
+        }
+        weights[i] = w;
+    }
+    weights
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn difference_weights_are_the_backward_difference_formulas() {
+        let h = 1e-3;
+        let nodes = [1.0, 1.0 - h, 1.0 - 2.0 * h, 1.0 - 3.0 * h, 1.0 - 4.0 * h];
+        let expected: [&[f64]; 4] = [
+            &[1.0, -1.0],
+            &[1.5, -2.0, 0.5],
+            &[11.0 / 6.0, -3.0, 1.5, -1.0 / 3.0],
+            &[25.0 / 12.0, -4.0, 3.0, -4.0 / 3.0, 0.25],
+        ];
+        for (k, want) in expected.iter().enumerate() {
+            let w = difference_weights(&nodes, k + 1);
+            for (i, x) in want.iter().enumerate() {
+                assert!(
+                    (w[i] * h - x).abs() < 1e-9,
+                    "order {}: w{i} = {}",
+                    k + 1,
+                    w[i] * h
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn uneven_steps_differentiate_a_quartic_exactly() {
+        let f = |t: f64| 0.3 + t - 2.0 * t * t + 0.5 * t.powi(3) - 0.25 * t.powi(4);
+        let df = |t: f64| 1.0 - 4.0 * t + 1.5 * t * t - t.powi(3);
+        let nodes = [0.9, 0.8993, 0.8977, 0.897, 0.8952];
+        let w = difference_weights(&nodes, 4);
+        let estimate: f64 = (0..5).map(|i| w[i] * f(nodes[i])).sum();
+        assert!(
+            (estimate - df(0.9)).abs() < 1e-8,
+            "{estimate} vs {}",
+            df(0.9)
+        );
     }
 }

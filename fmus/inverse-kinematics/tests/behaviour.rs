@@ -182,8 +182,13 @@ fn pinv_velocity_equals_finite_difference_of_fk() {
     );
 }
 
-/// Runs the line at 1 ms steps and returns the largest |dq_derivative − dq_pinv| after the
-/// first two steps and the largest joint step.
+/// Samples after the start of the path whose backward difference is still of lower order
+/// (1 to 3) or reaches the start-up samples (Euler and Adams–Bashforth 2 warm starts): the
+/// velocity methods are compared from sample `SETTLED` on.
+const SETTLED: usize = 5;
+
+/// Runs the line at steps of `h` and returns the largest |dq_derivative − dq_pinv| from
+/// sample `SETTLED` on, the largest joint step and the largest position residual.
 fn run_line(ik: &mut InverseKinematics, line: &Line, steps: usize, h: f64) -> (f64, f64, f64) {
     let mut max_gap: f64 = 0.0;
     let mut max_jump: f64 = 0.0;
@@ -192,7 +197,7 @@ fn run_line(ik: &mut InverseKinematics, line: &Line, steps: usize, h: f64) -> (f
     for n in 0..=steps {
         let t = n as f64 * h;
         let out = ik.evaluate(t, &line.at(t));
-        if n > 2 {
+        if n >= SETTLED {
             max_gap = max_gap.max((out.dq_des_derivative - out.dq_des_pinv).amax());
         }
         if let Some(p) = previous {
@@ -207,24 +212,36 @@ fn run_line(ik: &mut InverseKinematics, line: &Line, steps: usize, h: f64) -> (f
 
 #[test]
 fn velocity_methods_agree_and_warm_start_is_continuous() {
-    let mut solver = PositionSolver::new(panda());
-    // 10 cm forward at 0.5 m/s (0.2 s), 1 ms steps, turning at 0.2 rad/s about z as well.
-    let line = Line::new(&mut solver, Vector3::x(), 0.5, Vector3::new(0.0, 0.0, 0.2));
-    let mut ik = InverseKinematics::new(panda(), IkSettings::panda_defaults()).unwrap();
-    let (gap, jump, residual) = run_line(&mut ik, &line, 200, 1e-3);
-    println!(
-        "forward line: max |dq_derivative - dq_pinv| = {gap:e} rad/s, max joint step {jump:e} rad, max residual {residual:e} m"
-    );
-    assert!(gap < 1e-6, "velocity methods differ by {gap} rad/s");
-    // Continuity: a joint moves at most ~|q̇| h per step (|q̇| < 2 rad/s here).
-    assert!(jump < 2e-3, "joint step of {jump} rad");
-    assert!(residual < 1e-9);
+    // 10 cm at 0.5 m/s (0.2 s), 1 ms steps: forward turning at 0.2 rad/s about z, and
+    // sideways-down turning about y and z (where the second-order difference alone was off by
+    // 1.2e-6 rad/s).
+    let lines = [
+        ("forward", Vector3::x(), Vector3::new(0.0, 0.0, 0.2)),
+        (
+            "sideways",
+            Vector3::new(0.0, 1.0, -0.5),
+            Vector3::new(0.0, 0.3, 0.4),
+        ),
+    ];
+    for (name, direction, omega) in lines {
+        let mut solver = PositionSolver::new(panda());
+        let line = Line::new(&mut solver, direction, 0.5, omega);
+        let mut ik = InverseKinematics::new(panda(), IkSettings::panda_defaults()).unwrap();
+        let (gap, jump, residual) = run_line(&mut ik, &line, 200, 1e-3);
+        println!(
+            "{name} line: max |dq_derivative - dq_pinv| from sample {SETTLED} = {gap:e} rad/s, max joint step {jump:e} rad, max residual {residual:e} m"
+        );
+        assert!(gap < 1e-6, "{name}: velocity methods differ by {gap} rad/s");
+        // Continuity: a joint moves at most ~|q̇| h per step (|q̇| < 2 rad/s here).
+        assert!(jump < 2e-3, "{name}: joint step of {jump} rad");
+        assert!(residual < 1e-9, "{name}: residual {residual} m");
+    }
 }
 
-/// What remains between the two methods is the truncation error of the second-order backward
-/// difference, h²/3 q''' (about 1e-6 rad/s at 0.5 m/s and 1 ms on a sideways line), not an
-/// inconsistency: a fourth-order difference of the same q_des matches J⁺ẋ to 1e-8 rad/s, and
-/// halving h quarters the output gap.
+/// The derivative method is a fourth-order backward difference. The second-order one of the
+/// same q_des would miss J⁺ẋ by its truncation error h²/3·q''' (1.2e-6 rad/s at 0.5 m/s and
+/// 1 ms on this sideways line; a quarter of it at h/2), not by an inconsistency: q_des follows
+/// the J⁺ẋ flow to high order, so the output gap is the fourth-order one, far below 1e-6.
 #[test]
 fn q_des_follows_the_pinv_flow_to_high_order() {
     let mut solver = PositionSolver::new(panda());
@@ -234,37 +251,94 @@ fn q_des_follows_the_pinv_flow_to_high_order() {
         0.5,
         Vector3::new(0.0, 0.3, 0.4),
     );
-    let mut gaps = Vec::new();
+    let mut bdf2_gaps = Vec::new();
     for h in [1e-3_f64, 5e-4] {
         let mut ik = InverseKinematics::new(panda(), IkSettings::panda_defaults()).unwrap();
         let steps = (0.2 / h).round() as usize;
         let mut q = Vec::new();
+        let mut output_gap: f64 = 0.0;
         let mut bdf2_gap: f64 = 0.0;
-        let mut bdf4_gap: f64 = 0.0;
         for n in 0..=steps {
             let t = n as f64 * h;
             let out = ik.evaluate(t, &line.at(t));
             q.push(out.q_des);
-            if n > 2 {
-                bdf2_gap = bdf2_gap.max((out.dq_des_derivative - out.dq_des_pinv).amax());
-            }
-            if n > 6 {
-                let bdf4 = (q[n] * 25.0 - q[n - 1] * 48.0 + q[n - 2] * 36.0 - q[n - 3] * 16.0
-                    + q[n - 4] * 3.0)
-                    / (12.0 * h);
-                bdf4_gap = bdf4_gap.max((bdf4 - out.dq_des_pinv).amax());
+            // Past the start-up samples, for both differences alike.
+            if n >= 2 * SETTLED {
+                output_gap = output_gap.max((out.dq_des_derivative - out.dq_des_pinv).amax());
+                let bdf2 = (q[n] * 3.0 - q[n - 1] * 4.0 + q[n - 2]) / (2.0 * h);
+                bdf2_gap = bdf2_gap.max((bdf2 - out.dq_des_pinv).amax());
             }
             ik.commit(t, &out);
         }
-        println!("h = {h} s: BDF2 gap {bdf2_gap:e} rad/s, BDF4 gap {bdf4_gap:e} rad/s");
-        assert!(bdf4_gap < 1e-8, "q_des leaves the J+ xdot flow: {bdf4_gap}");
-        gaps.push(bdf2_gap);
+        println!(
+            "h = {h} s: output (4th-order) gap {output_gap:e} rad/s, 2nd-order gap {bdf2_gap:e} rad/s"
+        );
+        assert!(
+            output_gap < 1e-8,
+            "q_des leaves the J+ xdot flow: {output_gap}"
+        );
+        bdf2_gaps.push(bdf2_gap);
     }
-    let ratio = gaps[0] / gaps[1];
+    assert!(
+        bdf2_gaps[0] > 1e-6,
+        "2nd-order truncation error {}",
+        bdf2_gaps[0]
+    );
+    let ratio = bdf2_gaps[0] / bdf2_gaps[1];
     assert!(
         (3.5..4.5).contains(&ratio),
-        "BDF2 gap ratio {ratio} for h halved"
+        "2nd-order gap ratio {ratio} for h halved"
     );
+}
+
+/// Steps that differ: the difference stays consistent (variable-step weights), and a jump
+/// (a cleared history, as after a reset) is never differenced across.
+#[test]
+fn backward_difference_handles_uneven_steps_and_restarts() {
+    let mut solver = PositionSolver::new(panda());
+    let line = Line::new(
+        &mut solver,
+        Vector3::new(0.0, 1.0, -0.5),
+        0.5,
+        Vector3::new(0.0, 0.3, 0.4),
+    );
+    let mut ik = InverseKinematics::new(panda(), IkSettings::panda_defaults()).unwrap();
+    // 1 ms, then alternating 0.7 ms and 1.3 ms (full order), then one 0.2 ms step (ratio 5:
+    // the stencils reaching over it shorten to second order) and 1 ms again.
+    let mut times = vec![0.0];
+    for k in 0..60 {
+        let h = match k {
+            0..10 => 1e-3,
+            10..40 if k % 2 == 0 => 0.7e-3,
+            10..40 => 1.3e-3,
+            40 => 0.2e-3,
+            _ => 1e-3,
+        };
+        times.push(times.last().unwrap() + h);
+    }
+    let mut worst: f64 = 0.0;
+    for (n, &t) in times.iter().enumerate() {
+        let out = ik.evaluate(t, &line.at(t));
+        if n >= SETTLED {
+            worst = worst.max((out.dq_des_derivative - out.dq_des_pinv).amax());
+        }
+        ik.commit(t, &out);
+    }
+    // What remains (up to ~7e-7 rad/s) comes from q_des, not the difference: on unequal
+    // steps the warm start is Adams–Bashforth 2, whose O(h³) null-space error kinks the path.
+    println!("uneven steps: max |dq_derivative - dq_pinv| = {worst:e} rad/s");
+    assert!(worst < 1e-6, "{worst}");
+
+    // A fresh path: its first sample has no derivative of its own (J⁺ẋ stands in), the
+    // next one a first-order difference from it only.
+    let t_jump = times.last().unwrap() + 1e-3;
+    ik.clear_history();
+    let first = ik.evaluate(t_jump, &line.at(t_jump + 0.05));
+    assert_eq!(first.dq_des_derivative, first.dq_des_pinv);
+    ik.commit(t_jump, &first);
+    let next = ik.evaluate(t_jump + 1e-3, &line.at(t_jump + 0.051));
+    let first_order = (next.q_des - first.q_des) / 1e-3;
+    assert!((next.dq_des_derivative - first_order).amax() < 1e-9);
 }
 
 /// Without the J⁺ẋ predictor (warm start = previous solution) the redundant arm drifts in the
