@@ -234,3 +234,77 @@ def test_inverse_kinematics_reference_csv():
           f"max |dq_des_pinv - ref| {dq_gap:.3e} rad/s")
     assert q_gap < 1e-7
     assert dq_gap < 1e-7
+
+
+def pinocchio_frame(robot_file, flange, tool_p=(0, 0, 0), tool_rpy=(0, 0, 0)):
+    """(model, data, frame id) of a repo robot with a frame at flange * tool offset, for FK."""
+    model = pin.buildModelFromUrdf(str(ROOT / "robots" / robot_file))
+    parent = model.frames[model.getFrameId(flange)]
+    offset = pin.SE3(pin.rpy.rpyToMatrix(*tool_rpy), np.array(tool_p, float))
+    frame = model.addFrame(pin.Frame("test_tool", parent.parentJoint, model.getFrameId(flange),
+                                     parent.placement * offset, pin.FrameType.OP_FRAME))
+    return model, model.createData(), frame
+
+
+def assert_tracks(res, rows, chain, what):
+    """q_des solves every row's pose (Pinocchio FK of `chain`, 1e-9) with residual < 1 um,
+    reachable throughout, and the velocity methods agree from row SETTLED on."""
+    n = chain[0].nq
+    q = joints(res, "q_des")
+    assert res["residual_position"].max() < 1e-6, what
+    assert res["reachable"].all(), what
+    for k in range(0, len(rows), 10):
+        pose = flange_pose(chain, q[k, :n])
+        assert np.abs(pose.translation - rows[k, 1:4]).max() < 1e-9, (what, k)
+        rel = pose.rotation.T @ pin.Quaternion(*rows[k, 4:8]).toRotationMatrix()
+        assert np.linalg.norm(pin.log3(rel)) < 1e-9, (what, k)
+    gap = np.abs(joints(res, "dq_des_derivative") - joints(res, "dq_des_pinv"))[SETTLED:].max()
+    return q, gap
+
+
+UR10_START = np.array([0.1, -1.2, 1.0, -0.5, 0.4, 0.2])
+
+
+def padded6(q):
+    """A 6-joint vector as the 7 entries of a port (entry 7 unused)."""
+    return np.concatenate([q, np.zeros(7 - len(q))])
+
+
+@pytest.mark.parametrize("method", ["pinv", "derivative"])
+def test_inverse_kinematics_ur10_line(method):
+    """6-DOF UR10 (no redundancy: J is square) on a 10 cm line at 0.5 m/s turning at 0.3 rad/s:
+    residual below 1 um, entry 7 of every joint output is 0, both velocity methods agree."""
+    chain = pinocchio_frame("ur10.urdf", "flange")
+    rows = line_inputs(chain, np.array([0.3, -0.3, 0.2]) / np.linalg.norm([0.3, -0.3, 0.2]) * 0.5,
+                       np.array([0.1, 0.0, 0.3]), 0.2, q_start=UR10_START)
+    start = {"robot": "ur10", "velocity_method": method}
+    start.update({f"q_seed[{i + 1}]": float(v) for i, v in enumerate(padded6(UR10_START))})
+    res = run_feedthrough(rows, start)
+    q, gap = assert_tracks(res, rows, chain, "ur10")
+    assert np.abs(q[0, :6] - UR10_START).max() < 1e-9, "the initial solve from the seed"
+    for name in ("q_des", "dq_des", "ddq_des", "dq_des_derivative", "dq_des_pinv"):
+        assert np.all(res[f"{name}[7]"] == 0.0), name
+    print(f"ur10, {method}: max residual {res['residual_position'].max():.3e} m, joint motion "
+          f"{np.abs(q[:, :6] - UR10_START).max():.3f} rad, max |dq_derivative - dq_pinv| "
+          f"from row {SETTLED} {gap:.3e} rad/s")
+    assert gap < 1e-6
+
+
+def test_inverse_kinematics_with_a_tool_offset():
+    """The reference is the tool pose (flange * offset): q_des puts the tool frame, by Pinocchio
+    FK, on it, and the velocities are those of the tool point."""
+    tool_p, tool_rpy = (0.05, -0.02, 0.12), (0.0, 0.3, -np.pi / 4)
+    chain = pinocchio_frame("panda.urdf", "panda_link8", tool_p, tool_rpy)
+    rows = line_inputs(chain, np.array([0.0, 0.4, -0.3]), np.array([0.2, 0.0, -0.3]), 0.2)
+    start = {f"tool_p_flange[{i + 1}]": v for i, v in enumerate(tool_p)}
+    start.update({f"tool_rpy_flange[{i + 1}]": v for i, v in enumerate(tool_rpy)})
+    res = run_feedthrough(rows, start)
+    q, gap = assert_tracks(res, rows, chain, "tool offset")
+    # The seed's own tool pose is the first reference: the initial solve stays at the seed.
+    assert np.abs(q[0] - READY).max() < 1e-9
+    # Without the offset the flange, not the tool, would sit on the reference.
+    flange = flange_pose(pinocchio_frame("panda.urdf", "panda_link8"), q[-1])
+    assert np.linalg.norm(flange.translation - rows[-1, 1:4]) > 0.1
+    print(f"tool offset: max residual {res['residual_position'].max():.3e} m, "
+          f"max |dq_derivative - dq_pinv| from row {SETTLED} {gap:.3e} rad/s")
+    assert gap < 1e-6

@@ -11,6 +11,7 @@ import math
 import zipfile
 
 import fmpy
+import pinocchio as pin
 import numpy as np
 import pytest
 from fmpy import read_model_description
@@ -183,3 +184,139 @@ def test_reference_csv_matches_pinocchio_and_the_fmu(jc_fmu):
     assert data[:, -7:].sum() > 0, "the reference exercises saturation"
     print(f"\nJointController_ref.csv: max relative deviation {worst:.3e}")
     assert worst < 1e-9
+
+
+# -- Kinova Gen3 ----------------------------------------------------------------------------------
+
+KINOVA_Q = np.array([0.3, 0.6, -0.2, 1.6, 0.1, -0.9, 0.4])
+
+
+@pytest.mark.parametrize("mounting", ["upright", "tilted_heavy"])
+def test_kinova_gen3_gravity_matches_pinocchio(jc_fmu, mounting):
+    reference = RobotReference("kinova_gen3", **MOUNTINGS[mounting])
+    rng = np.random.default_rng(11)
+    poses = [KINOVA_Q] + [KINOVA_Q + rng.uniform(-0.5, 0.5, 7) for _ in range(4)]
+    rows = [state_inputs(q, np.zeros(7), np.zeros(7), q, np.zeros(7)) for q in poses]
+    result = simulate(jc_fmu, reference, rows)
+    worst, saturating = 0.0, 0
+    for k, q in enumerate(poses):
+        g = reference.gravity(q)
+        worst = max(worst, np.max(np.abs(vec(result, TAU_U, k + 1) - g)))
+        # Doubled link masses and 3.5 kg at the flange can need more than joint 2's 54 N m.
+        tau_u = vec(result, TAU_U, k + 1)
+        assert np.array_equal(vec(result, TAU, k + 1), np.clip(tau_u, -reference.limits, reference.limits))
+        sat = [bool(result[n][k + 1]) for n in SAT]
+        assert sat == list(np.abs(g) > reference.limits)
+        saturating += any(sat)
+    print(f"\nkinova_gen3 {mounting}: max |tau_unsaturated - g_pinocchio| = {worst:.3e} N m, "
+          f"{saturating} of {len(poses)} poses beyond the limits under gravity alone")
+    assert worst < 1e-9
+
+
+def kinova_effort_run(jc_fmu, effort_limits):
+    """A setpoint error that asks exactly tau_u = TARGET (M(q) e omega^2 + g = TARGET): 45 N m on
+    joint 1 (between the URDF's 39 and the thesis's 54) and 20 N m on joint 5 (between 9 and 34)."""
+    reference = RobotReference("kinova_gen3")
+    q = KINOVA_Q
+    target = reference.gravity(q)
+    target[0], target[4] = 45.0, 20.0
+    m = pin.crba(reference.model, reference.data, q)
+    m = np.triu(m) + np.triu(m, 1).T
+    e = np.linalg.solve(m, target - reference.gravity(q)) / 100.0 ** 2
+    rows = [state_inputs(q + e, np.zeros(7), np.zeros(7), q, np.zeros(7))]
+    start = reference.start_values()
+    start["effort_limits"] = effort_limits
+    result = fmpy.simulate_fmu(jc_fmu, stop_time=1e-2, step_size=1e-2, output_interval=1e-2,
+                               input=signal_table([0.0, 1e-2], rows * 2), start_values=start,
+                               output=TAU + TAU_U + SAT)
+    return reference, target, vec(result, TAU, 1), vec(result, TAU_U, 1), [bool(result[n][1]) for n in SAT]
+
+
+def test_kinova_gen3_effort_limits_thesis_54_34_vs_urdf_39_9(jc_fmu):
+    urdf_limits = RobotReference("kinova_gen3").model.effortLimit  # Pinocchio reads <limit effort>
+    assert list(urdf_limits) == [39, 39, 39, 39, 9, 9, 9]
+    _, target, tau, tau_u, sat = kinova_effort_run(jc_fmu, "thesis")
+    assert np.max(np.abs(tau_u - target)) < 1e-9
+    assert not any(sat) and np.array_equal(tau, tau_u), "45 and 20 N m are within 54 / 34 N m"
+    _, _, tau, tau_u, sat = kinova_effort_run(jc_fmu, "urdf")
+    assert np.max(np.abs(tau_u - target)) < 1e-9
+    assert sat == [True, False, False, False, True, False, False]
+    assert tau[0] == 39.0 and tau[4] == 9.0
+    assert np.array_equal(np.delete(tau, [0, 4]), np.delete(tau_u, [0, 4]))
+    print(f"\nkinova_gen3: tau_u = {tau_u[0]:.1f} / {tau_u[4]:.1f} N m on joints 1 / 5; "
+          f"urdf limits clamp them to {tau[0]} / {tau[4]}, thesis limits pass them")
+
+
+def test_unknown_effort_limit_set_is_an_error_naming_it(jc_fmu):
+    start = RobotReference("kinova_gen3").start_values()
+    start["effort_limits"] = "max"
+    at_rest = state_inputs(KINOVA_Q, np.zeros(7), np.zeros(7), KINOVA_Q, np.zeros(7))
+    _, messages, error = ref_lib.run_with_log(jc_fmu, start, [at_rest], 1e-3, TAU)
+    assert error is not None
+    assert any(status == ref_lib.ERROR and "effort_limits" in m and '"max"' in m
+               for status, _, m in messages), messages
+
+
+# -- A user's URDF (urdf_path, base_link, tip_link) ------------------------------------------------
+
+USER_ARM = """<?xml version="1.0"?>
+<robot name="user_arm">
+  <link name="world_plate"/>
+  <link name="base"><inertial><origin xyz="0 0 0.05"/><mass value="4.0"/>
+    <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
+  <link name="upper"><inertial><origin xyz="0.02 0.01 0.2" rpy="0.1 0 0"/><mass value="2.5"/>
+    <inertia ixx="0.03" ixy="0.001" ixz="0" iyy="0.028" iyz="0.002" izz="0.006"/></inertial></link>
+  <link name="fore"><inertial><origin xyz="0.15 0 0.01"/><mass value="1.2"/>
+    <inertia ixx="0.002" ixy="0" ixz="0.0005" iyy="0.012" iyz="0" izz="0.011"/></inertial></link>
+  <link name="hand"><inertial><origin xyz="0 0 0.03"/><mass value="0.4"/>
+    <inertia ixx="0.0004" ixy="0" ixz="0" iyy="0.0004" iyz="0" izz="0.0003"/></inertial></link>
+  <link name="tool0"/>
+  <joint name="plate" type="fixed"><parent link="world_plate"/><child link="base"/>
+    <origin xyz="0 0 0.02"/></joint>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="60" velocity="2"/></joint>
+  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/>
+    <origin xyz="0 0 0.4" rpy="0 0.2 0"/><axis xyz="0 1 0"/><limit lower="-2.5" upper="2.5" effort="30" velocity="2"/></joint>
+  <joint name="wrist" type="revolute"><parent link="fore"/><child link="hand"/>
+    <origin xyz="0.3 0 0"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="5" velocity="3"/></joint>
+  <joint name="tool" type="fixed"><parent link="hand"/><child link="tool0"/>
+    <origin xyz="0 0 0.08"/></joint>
+</robot>
+"""
+
+
+def test_user_urdf_chain_gravity_and_its_own_limits(jc_fmu, tmp_path):
+    """urdf_path / base_link / tip_link: a 3-joint arm of the user's, chain base -> tool0 (a
+    fixed link past the last joint). Gravity against Pinocchio on the same file; the limits are
+    the URDF's (60/30/5 N m) whichever effort_limits set; entries 4-7 are 0."""
+    path = tmp_path / "user arm.urdf"
+    path.write_text(USER_ARM)
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    assert model.nq == 3
+    q = np.array([0.4, -0.7, 1.1])
+    g = pin.computeGeneralizedGravity(model, data, q)
+    start = {"urdf_path": str(path), "base_link": "base", "tip_link": "tool0", "robot": "no_such_robot"}
+    at_rest = state_inputs(q, np.zeros(3), np.zeros(3), q, np.zeros(3))
+    big_error = state_inputs(q + np.array([0.2, -0.3, 0.5]), np.zeros(3), np.zeros(3), q, np.zeros(3))
+    for effort_limits in ("thesis", "urdf"):
+        rows, messages, error = ref_lib.run_with_log(jc_fmu, dict(start, effort_limits=effort_limits),
+                                                     [at_rest, big_error], 1e-3, TAU + TAU_U + SAT)
+        assert error is None, messages
+        tau = np.array([rows[0][n] for n in TAU])
+        assert np.max(np.abs(tau[:3] - g)) < 1e-9 and np.all(tau[3:] == 0.0)
+        saturated = np.array([rows[1][n] for n in TAU])
+        assert np.array_equal(np.abs(saturated[:3]), [60.0, 30.0, 5.0]), saturated
+        assert all(rows[1][f"saturated[{i}]"] for i in (1, 2, 3))
+    print(f"\nuser URDF: g = {np.round(g, 4)} N m, |tau - g_pinocchio| = {np.max(np.abs(tau[:3] - g)):.2e}")
+
+
+def test_user_urdf_without_tip_link_is_an_error_naming_it(jc_fmu, tmp_path):
+    path = tmp_path / "arm.urdf"
+    path.write_text(USER_ARM)
+    at_rest = state_inputs(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
+    _, messages, error = ref_lib.run_with_log(jc_fmu, {"urdf_path": str(path), "base_link": "base"},
+                                              [at_rest], 1e-3, TAU)
+    assert error is not None
+    assert any(status == ref_lib.ERROR and "urdf_path" in m and "tip_link" in m
+               for status, _, m in messages), messages

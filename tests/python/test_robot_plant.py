@@ -183,3 +183,61 @@ def test_non_finite_torque_is_an_error_naming_it(rp_fmu):
     _, messages, error = ref_lib.run_with_log(rp_fmu, {}, [bad, bad], 1e-3, Q + DDQ)
     assert error is not None
     assert any(status == ref_lib.ERROR and "tau[5]" in m for status, _, m in messages), messages
+
+
+# -- Kinova Gen3 ----------------------------------------------------------------------------------
+
+KINOVA_Q0 = np.array([0.3, 0.6, -0.2, 1.6, 0.1, -0.9, 0.4])
+
+
+def test_kinova_gen3_holds_still_fed_pinocchio_gravity(rp_fmu):
+    reference = RobotReference("kinova_gen3", base_rpy=(0.2, -0.3, 0.4), payload_mass=0.7,
+                               payload_com=(0, 0, 0.05))
+    g = reference.gravity(KINOVA_Q0)
+    assert np.all(np.abs(g) < reference.limits)
+    times = comm_times(1.0, 1e-3)
+    extra = {f"q0[{i + 1}]": float(v) for i, v in enumerate(KINOVA_Q0)}
+    result = simulate(rp_fmu, reference, times, [g] * len(times), 1e-3, extra, outputs=Q + DQ)
+    drift = np.max(np.abs(matrix(result, Q) - KINOVA_Q0))
+    print(f"\nkinova_gen3: drift over 1 s fed g(q0): {drift:.3e} rad")
+    assert drift < 1e-9
+
+
+def test_kinova_gen3_trajectory_matches_pinocchio_aba(rp_fmu):
+    reference = RobotReference("kinova_gen3", base_p=(0.1, 0.0, 0.5), base_rpy=(0.0, 0.0, 0.6),
+                               mass_multiplier=1.3, tool_p=(0, 0, 0.15))
+    times = comm_times(0.3, 1e-3)
+    g0 = reference.gravity(KINOVA_Q0)
+    taus = np.array([g0 + np.array([2.0, 3.0, 1.0, 2.0, 0.3, 0.3, 0.05]) * np.sin(2 * np.pi * 3 * t)
+                     for t in times])
+    extra = {f"q0[{i + 1}]": float(v) for i, v in enumerate(KINOVA_Q0)}
+    result = simulate(rp_fmu, reference, times, taus, 1e-3, extra)
+    q_ref, dq_ref = reference.simulate_plant(times, taus, KINOVA_Q0)
+    dev_q = np.max(np.abs(matrix(result, Q) - q_ref))
+    dev_dq = np.max(np.abs(matrix(result, DQ) - dq_ref))
+    p, _ = reference.poses(q_ref[-1])["tool_world"]
+    dev_tool = np.max(np.abs([result[f"tool_p_world[{i}]"][-1] - p[i - 1] for i in (1, 2, 3)]))
+    print(f"\nkinova_gen3: motion {np.max(np.abs(q_ref - KINOVA_Q0)):.3f} rad; max deviation q "
+          f"{dev_q:.3e} rad, dq {dev_dq:.3e} rad/s, tool_p_world {dev_tool:.3e} m")
+    assert np.max(np.abs(q_ref - KINOVA_Q0)) > 1e-3, "the torques move the arm"
+    assert dev_q < 1e-9 and dev_dq < 1e-9 and dev_tool < 1e-9
+
+
+@pytest.mark.parametrize("effort_limits, limits", [("thesis", [54] * 4 + [34] * 3),
+                                                   ("urdf", [39] * 4 + [9] * 3)])
+def test_kinova_gen3_clamps_at_the_chosen_effort_limits(rp_fmu, effort_limits, limits):
+    """Torques of 45 and 20 N m (between the URDF's 39 / 9 and the thesis's 54 / 34) and of
+    ±100 N m: tau_applied is the input clamped to the chosen set."""
+    reference = RobotReference("kinova_gen3")
+    if effort_limits == "urdf":
+        assert list(reference.model.effortLimit) == limits  # Pinocchio reads <limit effort>
+    tau = np.array([45.0, -100.0, 20.0, -45.0, 20.0, -20.0, 100.0])
+    times = comm_times(2e-3, 1e-3)
+    extra = {"effort_limits": effort_limits, **{f"q0[{i + 1}]": float(v) for i, v in enumerate(KINOVA_Q0)}}
+    result = simulate(rp_fmu, reference, times, [tau] * len(times), 1e-3, extra, outputs=TAU_APPLIED + DDQ)
+    applied = matrix(result, TAU_APPLIED)[1]
+    assert np.array_equal(applied, np.clip(tau, -np.array(limits, float), limits)), applied
+    # q̈ answers the clamped torque: Pinocchio ABA at q0, at rest.
+    ddq = reference.aba(KINOVA_Q0, np.zeros(7), applied)
+    assert np.max(np.abs(matrix(result, DDQ)[0] - ddq) / (1 + np.abs(ddq))) < 1e-9
+    print(f"\nkinova_gen3 {effort_limits}: tau_applied {applied}")
