@@ -10,7 +10,7 @@ use crate::errors::{
 use crate::follower::FollowerRelation;
 use crate::phases::{Clocks, Phase, PhasePlan, check_continuity};
 use crate::pose::Pose;
-use crate::reference_model::linear_state;
+use crate::reference_model::{continued_state, linear_state};
 use crate::schedule::{ClockLimits, Profile};
 use crate::segment::{SegmentCommand, Twist};
 use crate::switching::{bumped_start, reached, waypoint_acceleration, waypoint_twist};
@@ -524,7 +524,16 @@ fn start_segment(
         // when the switch follows the hit at once); velocity and acceleration continue it, so
         // the reference stays C² across the switch.
         let (p_hit, _, _) = linear_state(&run.segment, clock.profile, run.t_hit_s);
-        let (p_now, v_now, a_now) = linear_state(&run.segment, clock.profile, t0_s);
+        // A hit before the segment's end, or at the first communication point after it: the
+        // switch continues the path past the end (no stall at every waypoint, which at speed
+        // resets the tracking lag). A later hit: the TG held the end pose for more than a step
+        // while the tool caught up, and the next segment starts from it.
+        let step_s = t0_s - run.t_hit_s;
+        let (p_now, v_now, a_now) = if run.t_hit_s - run.segment.t_end_s() <= step_s + 1e-12 {
+            continued_state(&run.segment, clock.profile, t0_s)
+        } else {
+            linear_state(&run.segment, clock.profile, t0_s)
+        };
         let omega = waypoint_twist(track, i, w0).omega_rad_s;
         let turn_only = Twist {
             v_m_s: Vector3::zeros(),
@@ -623,7 +632,7 @@ impl MainController {
                     out.push(1.0);
                     out.extend_from_slice(&s.to_numbers());
                 }
-                None => out.extend_from_slice(&[0.0; 5]),
+                None => out.extend_from_slice(&[0.0; 6]),
             }
         }
         let o = &self.outputs;
@@ -694,7 +703,7 @@ impl MainController {
         [self.leader, self.follower] = runs;
         for s in [&mut self.leader_scaler, &mut self.follower_scaler] {
             let present = next()? != 0.0;
-            let numbers = [next()?, next()?, next()?, next()?];
+            let numbers = [next()?, next()?, next()?, next()?, next()?];
             if let Some(s) = s.as_mut()
                 && present
             {

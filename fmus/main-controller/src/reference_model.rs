@@ -50,6 +50,23 @@ pub fn linear_state(
     (p, v, a)
 }
 
+/// The reference the running segment stands for at `t_s`, continued past its end: the TG holds
+/// the end pose after the end, but when the switch to the next segment falls a fraction of a
+/// communication step after it (the hit came just before the end), the path the tool follows
+/// goes on at the end velocity; starting the next segment from the held end pose would drop that
+/// travel at every waypoint (a stall of up to one step, which resets the tracking lag at speed).
+/// Past the end: the end state advanced at constant acceleration.
+pub fn continued_state(
+    seg: &SegmentCommand,
+    profile: Profile,
+    t_s: f64,
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let t_end = seg.t0_s + seg.duration_s;
+    let (p, v, a) = linear_state(seg, profile, t_s.min(t_end));
+    let dt = (t_s - t_end).max(0.0);
+    (p + v * dt + a * (0.5 * dt * dt), v + a * dt, a)
+}
+
 /// Coefficients in normalised time of the polynomial with the given value, first and second
 /// s-derivative at s = 0 and s = 1 (and zero third derivative at both ends for the septic).
 fn coefficients(profile: Profile, start: [f64; 3], end: [f64; 3]) -> [f64; 8] {
@@ -120,5 +137,30 @@ mod tests {
                     && a1.norm() < 1e-6
             );
         }
+    }
+
+    #[test]
+    fn continued_state_goes_on_at_the_end_velocity() {
+        let start = pose_from_p_rpy([0.0, 0.0, 0.0], [0.0; 3]);
+        let end = pose_from_p_rpy([0.03, 0.0, 0.0], [0.0; 3]);
+        let tw = Twist {
+            v_m_s: Vector3::new(1.0, 0.0, 0.0),
+            omega_rad_s: Vector3::zeros(),
+        };
+        let seg = SegmentCommand::moving(1.0, 0.03, start, tw, end, tw);
+        let (p_in, _, _) = continued_state(&seg, Profile::Quintic, 1.01);
+        let (q_in, _, _) = linear_state(&seg, Profile::Quintic, 1.01);
+        assert!(
+            (p_in - q_in).norm() < 1e-15,
+            "inside the segment: its own state"
+        );
+        // 0.7 ms past the end at 1 m/s: 0.7 mm further, where the held end pose would lose it
+        let (p, v, _) = continued_state(&seg, Profile::Quintic, 1.0307);
+        assert!(
+            (p.x - 0.0307).abs() < 1e-12 && (v.x - 1.0).abs() < 1e-9,
+            "{p} {v}"
+        );
+        let (held, _, _) = linear_state(&seg, Profile::Quintic, 1.0307);
+        assert!((held.x - 0.03).abs() < 1e-12);
     }
 }

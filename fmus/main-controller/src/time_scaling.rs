@@ -2,10 +2,14 @@
 //!
 //! Conditions (§4.2.7): no change in the last 0.05 s; not while the schedule accelerates or
 //! decelerates (the start ramp, the look-ahead slowdown, or the ramp after a change); the error
-//! is at least 10 % above or below the desired one. `e_curr` is the largest error seen while
-//! cruising since the last change (so the error settles at or below e_des, the goal being to stay
-//! under 1 mm). The new speed is a cruise target: the schedule reaches it within the acceleration
-//! budget, waypoint by waypoint (the step-wise approach of Fig. 4.23).
+//! is at least 10 % above or below the desired one. `e_curr` is the error while cruising: the
+//! largest error of a window of `hold_s` (so the error settles at or below e_des, the goal being
+//! to stay under 1 mm), taken only once it has settled, i.e. once two successive windows' peaks
+//! agree within half the band. Eq. 4.11 assumes the steady error proportional to the speed; the
+//! peak of a window still inside the tracking transient after a speed change (longer than 0.05 s
+//! for a soft joint controller) underestimates it after a rise and overestimates it after a fall,
+//! which made the speed oscillate. The new speed is a cruise target: the schedule reaches it
+//! within the acceleration budget, waypoint by waypoint (the step-wise approach of Fig. 4.23).
 
 /// Time-scaling settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,8 +44,12 @@ pub struct TimeScaler {
     /// Current speed scale (1 = V_EE).
     pub scale: f64,
     last_change_s: f64,
+    /// Start of the current observation window while cruising.
     cruising_since_s: Option<f64>,
+    /// Largest error of the current window (m).
     peak_error_m: f64,
+    /// Largest error of the previous window of this cruise (m), NaN if none yet.
+    previous_peak_error_m: f64,
 }
 
 impl TimeScaler {
@@ -52,6 +60,7 @@ impl TimeScaler {
             last_change_s: t_start_s,
             cruising_since_s: None,
             peak_error_m: 0.0,
+            previous_peak_error_m: f64::NAN,
         }
     }
 
@@ -59,19 +68,27 @@ impl TimeScaler {
     /// commanded speed is neither rising nor falling.
     pub fn update(&mut self, t_s: f64, error_m: f64, cruising: bool) -> Option<f64> {
         if !cruising || !error_m.is_finite() {
-            self.cruising_since_s = None;
-            self.peak_error_m = 0.0;
+            self.restart_observation();
             return None;
         }
         let since = *self.cruising_since_s.get_or_insert(t_s);
         self.peak_error_m = self.peak_error_m.max(error_m);
-        let c = &self.config;
-        let observed_long_enough = t_s - since >= c.hold_s;
-        let held_long_enough = t_s - self.last_change_s >= c.hold_s;
-        if !(observed_long_enough && held_long_enough) || self.peak_error_m <= 0.0 {
+        let c = self.config;
+        if t_s - since < c.hold_s {
             return None;
         }
-        let ratio = self.peak_error_m / c.desired_error_m;
+        // A window is complete: compare it with the previous one, then start the next.
+        let peak = self.peak_error_m;
+        let previous = self.previous_peak_error_m;
+        self.previous_peak_error_m = peak;
+        self.cruising_since_s = Some(t_s);
+        self.peak_error_m = 0.0;
+        let settled = previous.is_finite() && (peak - previous).abs() <= 0.5 * c.band * previous;
+        let held_long_enough = t_s - self.last_change_s >= c.hold_s;
+        if !(settled && held_long_enough) || peak <= 0.0 {
+            return None;
+        }
+        let ratio = peak / c.desired_error_m;
         if (ratio - 1.0).abs() < c.band {
             return None;
         }
@@ -81,28 +98,36 @@ impl TimeScaler {
         }
         self.scale = new_scale;
         self.last_change_s = t_s;
+        self.restart_observation();
+        Some(new_scale)
+    }
+
+    fn restart_observation(&mut self) {
         self.cruising_since_s = None;
         self.peak_error_m = 0.0;
-        Some(new_scale)
+        self.previous_peak_error_m = f64::NAN;
     }
 }
 
 impl TimeScaler {
-    /// Dynamic state as numbers (scale, last change, cruising since or NaN, peak error).
-    pub fn to_numbers(&self) -> [f64; 4] {
+    /// Dynamic state as numbers (scale, last change, window start or NaN, window peak error,
+    /// previous window's peak error or NaN).
+    pub fn to_numbers(&self) -> [f64; 5] {
         [
             self.scale,
             self.last_change_s,
             self.cruising_since_s.unwrap_or(f64::NAN),
             self.peak_error_m,
+            self.previous_peak_error_m,
         ]
     }
 
-    pub fn from_numbers(&mut self, x: [f64; 4]) {
+    pub fn from_numbers(&mut self, x: [f64; 5]) {
         self.scale = x[0];
         self.last_change_s = x[1];
         self.cruising_since_s = if x[2].is_nan() { None } else { Some(x[2]) };
         self.peak_error_m = x[3];
+        self.previous_peak_error_m = x[4];
     }
 }
 
@@ -137,5 +162,52 @@ mod tests {
         }
         assert!(changes.len() >= 2);
         assert!(changes.windows(2).all(|w| w[1] - w[0] >= 0.05 - 1e-9));
+    }
+
+    /// A tracking transient after a speed change: the error rises towards 0.4 mm like a
+    /// critically damped second-order system (w_n = 30 rad/s, settling ~0.2 s). Eq. 4.11 applied
+    /// to the first window's peak would double the speed on an error still far below its steady
+    /// value; the scaler waits until two windows agree, then scales by the settled error.
+    #[test]
+    fn waits_for_the_error_to_settle_before_scaling() {
+        let mut ts = TimeScaler::new(TimeScalingConfig::thesis(100.0), 0.0);
+        let omega = 30.0;
+        let steady_m = 0.4e-3;
+        let mut change = None;
+        for k in 0..1000 {
+            let t = k as f64 * 1e-3;
+            let e = steady_m * (1.0 - (1.0 + omega * t) * (-omega * t).exp());
+            if let Some(scale) = ts.update(t, e, true) {
+                change = Some((t, scale, e));
+                break;
+            }
+        }
+        let (t, scale, e) = change.expect("the error stays at half the desired one: speed up");
+        assert!(
+            t >= 0.15,
+            "decided at {t} s, inside the transient (error {e})"
+        );
+        assert!(
+            (scale - 2.0).abs() < 0.1,
+            "scale {scale}: the settled error is half the desired one"
+        );
+    }
+
+    #[test]
+    fn a_pause_in_cruising_restarts_the_settling() {
+        let mut ts = TimeScaler::new(TimeScalingConfig::thesis(100.0), 0.0);
+        for k in 0..80 {
+            assert_eq!(ts.update(k as f64 * 1e-3, 0.4e-3, true), None);
+        }
+        assert_eq!(ts.update(0.08, 0.4e-3, false), None);
+        let first_change = (81..300)
+            .map(|k| k as f64 * 1e-3)
+            .find(|&t| ts.update(t, 0.4e-3, true).is_some())
+            .expect("a settled error of half the desired one changes the speed");
+        // cruising again from 0.081 s: two full windows of 0.05 s are needed
+        assert!(
+            (0.18..0.185).contains(&first_change),
+            "first change at {first_change} s"
+        );
     }
 }
