@@ -179,6 +179,8 @@ class Scenario:
     phases: list[dict]
     stop_time: float
     main: dict = field(default_factory=dict)
+    # Parameter values (Component.variable -> value) that replace the thesis defaults.
+    overrides: dict = field(default_factory=dict)
 
 
 def xray_phases(leader: Robot, towards="leaderless", around="perfect_transformation", away="leaderless"):
@@ -242,6 +244,65 @@ def single_panda_phases(leader: Robot):
     ]
 
 
+# --- time scaling (thesis 4.2.7) -------------------------------------------------------------------
+# A case where the tracking error grows with speed: viscous joint friction the JointController's
+# model does not know. With computed torque the error dynamics become e'' + 2 w e' + w^2 e =
+# M^-1 D dq, so while cruising the joint error is e = M^-1 D dq / w^2, proportional to the speed.
+# D = 3.5 N.m.s/rad per joint is a test fixture (a few N.m.s/rad, the order of magnitude of a
+# geared joint's viscous friction); omega_n = 40 rad/s, softer than the thesis's 100 (with 100 a
+# plausible friction gives an error far below 0.8 mm), makes the error at the thesis's 0.5 m/s
+# about 0.45 mm, so time scaling has to raise the speed (to about 0.9 m/s).
+TIME_SCALING_OMEGA_N = 40.0
+TIME_SCALING_DAMPING = 3.5  # N.m.s/rad, every joint of the plant only
+TIME_SCALING_RADIUS = 0.50  # m, tool from the base's z axis
+TIME_SCALING_HEIGHT = 0.30  # m, tool above the base
+TIME_SCALING_START = -1.2  # rad, tool azimuth about the base's z axis at the start
+TIME_SCALING_SWEEP = 1.6  # rad about that axis: -1.2 -> +0.4 (0.80 m of path)
+# IK seed near the start of the sweep (rad); the IK solves the exact start from it.
+TIME_SCALING_SEED = [TIME_SCALING_START, -0.3, 0.0, -2.0, 0.0, 1.7, 0.785]
+
+
+def time_scaling_phases():
+    """One arc about the leader base's z axis, the tool pose turning rigidly with it: the arm's
+    shape changes little (mostly joint 1 turns; the minimum-norm IK shares some of it with joints
+    3, 5 and 7). At this radius and height the error-to-speed ratio D M^-1 dq / (w^2 v) varies by
+    about 2 % along the arc (Pinocchio, minimum-norm joint velocities), so the error settles
+    instead of drifting. The arc is gentle: 1.6 m/s^2 centripetal at 0.9 m/s."""
+    a0 = TIME_SCALING_START
+    start = [TIME_SCALING_RADIUS * math.cos(a0), TIME_SCALING_RADIUS * math.sin(a0), TIME_SCALING_HEIGHT]
+    # flange pointing down (its x radially outwards), the L-bracket tool on it
+    flange = mat_mul(rot_rpy(0.0, 0.0, a0), rot_rpy(math.pi, 0.0, 0.0))
+    tool = mat_mul(flange, rot_rpy(*PANDA_TOOL))
+    return [
+        {
+            "name": "sweep",
+            "algorithm": "leaderless",
+            "shape": "arc",
+            "start_p": start,
+            "start_rpy": list(rpy_of(tool)),
+            "center": [0.0, 0.0, TIME_SCALING_HEIGHT],
+            "axis": [0.0, 0.0, 1.0],
+            "angle": TIME_SCALING_SWEEP,
+        }
+    ]
+
+
+def time_scaling_scenario() -> Scenario:
+    lead = leader_panda()
+    lead.q_seed = list(TIME_SCALING_SEED)
+    overrides = {"main.time_scaling": True, "leader_jc.omega_n": TIME_SCALING_OMEGA_N}
+    overrides.update({f"leader_plant.joint_damping[{i}]": TIME_SCALING_DAMPING for i in range(1, 8)})
+    return Scenario(
+        "time_scaling_panda",
+        "One Panda with joint friction its controller does not know: time scaling toward 0.8 mm",
+        lead,
+        None,
+        time_scaling_phases(),
+        2.2,
+        overrides=overrides,
+    )
+
+
 def scenarios() -> list[Scenario]:
     lead = leader_panda()
     out = [
@@ -260,6 +321,7 @@ def scenarios() -> list[Scenario]:
         ("panda_ur10_xray", "ur10", "Panda leader, UR10 follower: the X-ray scan"),
     ]:
         out.append(Scenario(name, title, lead, follower(robot), xray_phases(lead), 1.8))
+    out.append(time_scaling_scenario())
     return out
 
 
@@ -468,6 +530,9 @@ def parameters(s: Scenario) -> list[tuple[str, object]]:
             for i in range(3):
                 p.append((f"{r}_{comp}.base_rpy_world[{i + 1}]", robot.base_rpy_world[i]))
         p.append((f"{r}_jc.omega_n", OMEGA_N))
+    p = [(k, s.overrides.get(k, v)) for k, v in p]
+    known = {k for k, _ in p}
+    p += [(k, v) for k, v in s.overrides.items() if k not in known]
     return p
 
 
@@ -547,6 +612,9 @@ def check() -> int:
 
     tips = {"panda": "panda_link8", "kinova_gen3": "end_effector_link", "ur10": "flange"}
     for s in scenarios():
+        if len(s.phases) != 3:
+            print(f"== {s.name}: not a three-phase path, skipped")
+            continue
         robots = [("leader", s.leader)] + ([("follower", s.follower)] if s.follower else [])
         # leader waypoints in the world
         leader_world = []

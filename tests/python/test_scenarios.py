@@ -6,6 +6,8 @@ orchestrator, each claim measured on its CSV output:
 - leader-follower algorithms (4.2.9): conventional, perfect transformation, leaderless;
 - a leader path leaving the workspace stops with a message naming the robot and the waypoint (4.4.3);
 - the heterogeneous pairs (Kinova Gen3, UR10 followers) within 1 mm and their torque limits.
+- time scaling (4.2.7) with unmodelled joint friction: the error settles within 10 % of 0.8 mm,
+  the speed rises from 0.5 m/s, the acceleration bound holds.
 
 Variants are written to temporary folders: the committed SSD with a regenerated parameters.ssv and
 scan.toml (examples/scenarios.py builds both). Needs the FMUs in FMU_DIR (`cargo xtask fmus`).
@@ -313,3 +315,63 @@ def test_single_panda_follows_its_3d_path(orchestrator, tmp_path):
     assert e.max() <= 1 * MM
     assert not r.saturated("leader")
     assert min(np.ptp(x), np.ptp(y), np.ptp(z)) > 0.04, "a path in all three dimensions"
+
+
+def test_time_scaling_settles_within_10_percent_of_the_desired_error(orchestrator, tmp_path):
+    """Thesis 4.2.7 on a case where the error grows with speed: viscous joint friction in the plant
+    that the JointController's model does not know (examples/time_scaling_panda: D = 3.5 N.m.s/rad
+    per joint, omega_n = 40 rad/s), the Panda's tool on a gentle arc about its base's z axis.
+
+    Settling criterion: the cruise at the final speed target (|ref_v| within 0.5 % of it) from
+    0.15 s after it starts (5.8 / omega_n, the 2 % settling time of the critically damped error
+    dynamics) until the look-ahead slowdown. The error there is judged as the time scaler sees it,
+    its peak over each 10 ms: a waypoint switch that falls a fraction of a step after the running
+    segment's end shows one sample of the TG's held end pose (a dip of the error, never a rise)."""
+    name = "time_scaling_panda"
+    s = scenario(name)
+    desired = S.DESIRED_ERROR
+    r = run(orchestrator, tmp_path, name)
+    e = r["main.leader_position_error"]
+    target = r["main.leader_speed_target"]
+    speed = r.norm("leader_tg.ref_v[{}]")
+    acc = r.norm("leader_tg.ref_a[{}]")
+    assert r["main.done"][-1] == 1 and not r.saturated("leader")
+
+    # the speed target rose from the thesis's 0.5 m/s
+    v0 = S.SPEED
+    assert np.all(target[(r.t > 0) & (r.t < 0.2)] == pytest.approx(v0))
+    v_final = target.max()
+    assert v_final > 1.2 * v0, f"final speed target {v_final:.3f} m/s"
+
+    cruise = np.abs(speed - v_final) <= 5e-3 * v_final
+    t_cruise = r.t[cruise]
+    t_settled = t_cruise[0] + 5.8 / s.overrides["leader_jc.omega_n"]
+    t_end = r.t[(r.t > t_cruise[0]) & (target < v_final - 1e-9)][0]
+    window = (r.t >= t_settled) & (r.t < t_end)
+    assert window.any() and t_end - t_settled >= 0.3, f"settled cruise {t_settled:.3f}-{t_end:.3f} s"
+    assert cruise[window].all(), "the speed stays at the final target while settled"
+    k = np.where(window)[0]
+    peaks = np.array([e[i - 9 : i + 1].max() for i in k])
+    inside = np.mean(np.abs(e[window] / desired - 1) <= 0.1)
+    print(
+        f"time scaling: speed {v0} -> {v_final:.3f} m/s, settled {t_settled:.3f}-{t_end:.3f} s, error "
+        f"(10 ms peak) {peaks.min() / MM:.3f}-{peaks.max() / MM:.3f} mm, raw max {e[window].max() / MM:.3f} mm, "
+        f"{100 * inside:.0f} % of samples in the band, peak |ref_a| {acc.max():.2f} m/s^2"
+    )
+    assert np.all(np.abs(peaks / desired - 1) <= 0.1), "10 ms error peaks within 10 % of 0.8 mm"
+    assert e[window].max() <= 1.1 * desired
+    assert inside >= 0.9
+    # the acceleration bound holds throughout (ramps, slowdown, the centripetal part of the arc)
+    assert acc.max() <= S.ACCELERATION * 1.01
+
+    # the same case without time scaling: at 0.5 m/s the error settles at about half the desired
+    # one, and the error grew linearly with the speed (eq. 4.11's premise)
+    fixed = run(orchestrator, tmp_path / "fixed", name, params={"main.time_scaling": False})
+    fixed_cruise = np.abs(fixed.norm("leader_tg.ref_v[{}]") - v0) <= 5e-3 * v0
+    t_fixed = fixed.t[fixed_cruise]
+    settled_fixed = fixed_cruise & (fixed.t >= t_fixed[0] + 5.8 / s.overrides["leader_jc.omega_n"])
+    e_slow = np.median(fixed["main.leader_position_error"][settled_fixed])
+    e_fast = np.median(e[window])
+    print(f"  without time scaling: {e_slow / MM:.3f} mm at {v0} m/s; ratio of errors {e_fast / e_slow:.3f}, of speeds {v_final / v0:.3f}")
+    assert e_slow < 0.9 * desired, "the thesis speed alone is outside the band"
+    assert e_fast / e_slow == pytest.approx(v_final / v0, rel=0.05)
