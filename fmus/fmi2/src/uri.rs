@@ -65,13 +65,13 @@ mod tests {
     #[test]
     fn accepts_the_three_file_uri_forms() {
         for uri in [
-            "file:///tmp/a b/resources",
-            "file:/tmp/a%20b/resources",
-            "file://localhost/tmp/a%20b/resources",
+            "file:///opt/fmu a b/resources",
+            "file:/opt/fmu%20a%20b/resources",
+            "file://localhost/opt/fmu%20a%20b/resources",
         ] {
             assert_eq!(
                 resource_dir_from_uri(uri).unwrap(),
-                PathBuf::from("/tmp/a b/resources"),
+                PathBuf::from("/opt/fmu a b/resources"),
                 "{uri}"
             );
         }
