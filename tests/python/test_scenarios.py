@@ -223,11 +223,14 @@ def test_conventional_follower_never_ahead_nor_faster(orchestrator, tmp_path):
     vl, vf = r.norm("leader_tg.ref_v[{}]"), r.norm("follower_tg.ref_v[{}]")
     al, af = r.norm("leader_tg.ref_a[{}]"), r.norm("follower_tg.ref_a[{}]")
     print(f"conventional: max speed leader {vl.max():.4f} follower {vf.max():.4f} m/s, max acceleration leader {al.max():.3f} follower {af.max():.3f} m/s2")
-    # The follower's own bounds (0.8 m/s, 15 m/s2) are clamped to the leader's (0.5, 10). Its
-    # peak acceleration may exceed the leader's *actual* peak (it stops at each waypoint the
-    # leader has reached and starts again), never the leader's bound.
+    # Issue 5, on the actual signals: the follower's own bounds (0.8 m/s, 15 m/s2) are clamped to
+    # the leader's (0.5, 10) and it runs the leader's schedule a segment behind (no stop-and-go at
+    # each waypoint the leader has reached), so its speed and acceleration never exceed the
+    # leader's actual peaks. 1 %: the 1 ms samples catch each robot's peak at a different instant.
+    sampling = 1.01
     quintic_overshoot = 1.01  # segment velocity boundary conditions: measured 0.4 % over V_EE
-    assert vf.max() <= vl.max() + 1e-6
+    assert vf.max() <= vl.max() * sampling
+    assert af.max() <= al.max() * sampling
     assert vf.max() <= S.SPEED * quintic_overshoot
     assert af.max() <= S.ACCELERATION * (1 + 1e-9)
     assert (phase == 3).any()

@@ -444,7 +444,9 @@ impl MainController {
                     );
                 }
                 let next = self.follower.target + 1;
-                if ready(&self.follower) && algorithm.follower_may_target(next, self.leader.reached)
+                let moving = self.follower.w_end > 0.0;
+                if ready(&self.follower)
+                    && algorithm.follower_may_target(next, self.leader.reached, last, moving)
                 {
                     let barrier = algorithm.follower_barrier(self.leader.reached, last);
                     start_segment(

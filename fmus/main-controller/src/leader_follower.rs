@@ -3,7 +3,11 @@
 //! - Conventional: the follower's progress never exceeds the leader's (it may only head for a
 //!   waypoint the leader has reached, and it plans to stop at the leader's last reached waypoint,
 //!   so it never has to brake harder than its bound); its speed and acceleration limits are at
-//!   most the leader's; each robot's error is its own position error.
+//!   most the leader's; each robot's error is its own position error. From rest inside a phase
+//!   the follower waits until the leader is one waypoint further than its target: it then runs
+//!   the leader's schedule one segment behind, and the barrier at the leader's reached waypoint
+//!   stays a segment ahead of it, instead of stopping and restarting at every waypoint (which
+//!   peaks the follower's acceleration above the leader's actual peak).
 //! - Leaderless: no constraint; each robot runs its own schedule with its own limits.
 //! - Perfect transformation: equal progress. Both robots run on one clock — the leader's path
 //!   length — switch waypoints together when both have reached them and get segments with the
@@ -51,10 +55,21 @@ impl Algorithm {
         self == Self::PerfectTransformation
     }
 
-    /// Whether the follower may head for waypoint `next` given the leader's reached waypoint.
-    pub fn follower_may_target(self, next: usize, leader_reached: usize) -> bool {
+    /// Whether the follower may head for waypoint `next` given the leader's reached waypoint,
+    /// the phase's last waypoint and whether the follower is moving (arrives with speed).
+    pub fn follower_may_target(
+        self,
+        next: usize,
+        leader_reached: usize,
+        last: usize,
+        moving: bool,
+    ) -> bool {
         match self {
-            Self::Conventional => next <= leader_reached,
+            // Starting from rest one waypoint behind would stop it again at `next` (the barrier).
+            Self::Conventional => {
+                next <= leader_reached
+                    && (moving || next < leader_reached || leader_reached >= last)
+            }
             _ => true,
         }
     }
@@ -105,7 +120,12 @@ mod tests {
     #[test]
     fn conventional_constraints() {
         let a = Algorithm::Conventional;
-        assert!(a.follower_may_target(3, 3) && !a.follower_may_target(4, 3));
+        // moving: up to the leader's reached waypoint
+        assert!(a.follower_may_target(3, 3, 10, true) && !a.follower_may_target(4, 3, 10, true));
+        // from rest: only with a waypoint of lead beyond the target, or the leader at the end
+        assert!(!a.follower_may_target(3, 3, 10, false));
+        assert!(a.follower_may_target(2, 3, 10, false));
+        assert!(a.follower_may_target(10, 10, 10, false));
         assert_eq!(a.follower_barrier(3, 10), 3);
         let l = a.follower_limits(
             MotionLimits {
@@ -121,6 +141,6 @@ mod tests {
                 acceleration_m_s2: 8.0
             }
         );
-        assert!(Algorithm::Leaderless.follower_may_target(9, 0));
+        assert!(Algorithm::Leaderless.follower_may_target(9, 0, 10, false));
     }
 }

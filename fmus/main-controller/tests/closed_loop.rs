@@ -273,6 +273,50 @@ fn conventional_follower_never_ahead_and_never_faster_than_the_leader_limit() {
     assert!(af <= A_MAX, "follower acceleration {af} ≤ leader's bound");
 }
 
+/// Issue 5, conventional rule on the actual reference signals (not only the limits): a follower
+/// allowed more than the leader follows the leader's schedule one segment behind, so its peak
+/// speed and acceleration stay within the leader's actual peaks (stop-and-go at every waypoint
+/// the leader had reached peaked it at the full bound, above the leader's peak).
+#[test]
+fn conventional_follower_speed_and_acceleration_never_above_the_leaders_actual_peaks() {
+    let fast = MotionLimits {
+        speed_m_s: 0.8,
+        acceleration_m_s2: 15.0,
+    };
+    let mut phases = xray_phases(Algorithm::Conventional);
+    for p in &mut phases {
+        p.algorithm = Algorithm::Conventional;
+        p.follower_limits = fast;
+    }
+    let mut mc = MainController::new(config(phases), 0.0).unwrap();
+    let s = run(&mut mc, H, 20.0, &mut *ideal(), &mut *ideal());
+    assert!(mc.outputs().done);
+    assert!(s.iter().all(|x| x.follower_progress <= x.leader_progress));
+    let peak_speed = |leader: bool| {
+        s.iter()
+            .map(|x| {
+                if leader {
+                    x.leader.v.norm()
+                } else {
+                    x.follower.v.norm()
+                }
+            })
+            .fold(0.0, f64::max)
+    };
+    let (vl, vf) = (peak_speed(true), peak_speed(false));
+    let (al, af) = (peak_acceleration(&s, true), peak_acceleration(&s, false));
+    // 1 %: the samples (1 ms) catch each robot's peak at a different phase of its segment.
+    let sampling = 1.01;
+    assert!(
+        vf <= vl * sampling,
+        "follower peak speed {vf} ≤ leader's {vl} m/s"
+    );
+    assert!(
+        af <= al * sampling,
+        "follower peak acceleration {af} ≤ leader's {al} m/s²"
+    );
+}
+
 #[test]
 fn leaderless_robots_follow_their_own_schedules() {
     let slow = MotionLimits {
