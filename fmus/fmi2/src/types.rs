@@ -69,6 +69,93 @@ pub struct fmi2CallbackFunctions {
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
 
+impl fmi2Status {
+    /// The status an FMU returned as a raw C `int`; `None` if out of range (a faulty FMU).
+    pub fn from_raw(raw: c_int) -> Option<Self> {
+        Some(match raw {
+            0 => Self::fmi2OK,
+            1 => Self::fmi2Warning,
+            2 => Self::fmi2Discard,
+            3 => Self::fmi2Error,
+            4 => Self::fmi2Fatal,
+            5 => Self::fmi2Pending,
+            _ => return None,
+        })
+    }
+
+    /// The name the standard gives this status (`"fmi2OK"`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::fmi2OK => "fmi2OK",
+            Self::fmi2Warning => "fmi2Warning",
+            Self::fmi2Discard => "fmi2Discard",
+            Self::fmi2Error => "fmi2Error",
+            Self::fmi2Fatal => "fmi2Fatal",
+            Self::fmi2Pending => "fmi2Pending",
+        }
+    }
+}
+
+pub mod import {
+    //! The types for the importing side (a master loading FMUs). Everything an FMU hands back,
+    //! return values and the logger's and stepFinished's status argument, is `fmi2Status` as
+    //! the raw C `int`: a Rust enum receiving an out-of-range value from a faulty FMU would be
+    //! undefined behaviour. All other types are the shared ones.
+    #![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
+
+    pub use super::{
+        fmi2Boolean, fmi2Byte, fmi2CallbackAllocateMemory, fmi2CallbackFreeMemory, fmi2Char,
+        fmi2CoSimulation, fmi2Component, fmi2ComponentEnvironment, fmi2DoStepStatus, fmi2FMUstate,
+        fmi2False, fmi2Integer, fmi2LastSuccessfulTime, fmi2ModelExchange, fmi2PendingStatus,
+        fmi2Real, fmi2StatusKind, fmi2String, fmi2Terminated, fmi2True, fmi2Type,
+        fmi2ValueReference, size_t,
+    };
+    use std::ffi::c_int;
+
+    /// `fmi2Status` as received from an FMU (see the module comment).
+    pub type fmi2Status = c_int;
+    pub const fmi2OK: fmi2Status = super::fmi2Status::fmi2OK as c_int;
+    pub const fmi2Warning: fmi2Status = super::fmi2Status::fmi2Warning as c_int;
+    pub const fmi2Discard: fmi2Status = super::fmi2Status::fmi2Discard as c_int;
+    pub const fmi2Error: fmi2Status = super::fmi2Status::fmi2Error as c_int;
+    pub const fmi2Fatal: fmi2Status = super::fmi2Status::fmi2Fatal as c_int;
+    pub const fmi2Pending: fmi2Status = super::fmi2Status::fmi2Pending as c_int;
+
+    /// Name of a raw status value, or `"invalid fmi2Status"`.
+    pub fn status_name(status: fmi2Status) -> &'static str {
+        super::fmi2Status::from_raw(status).map_or("invalid fmi2Status", super::fmi2Status::name)
+    }
+
+    /// Variadic in C (printf-style); a Rust callback receives the fixed arguments only.
+    pub type fmi2CallbackLogger = unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        ...
+    );
+    pub type fmi2StepFinished = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status);
+
+    /// Same layout as [`super::fmi2CallbackFunctions`], with the importer's callback types.
+    #[repr(C)]
+    #[derive(Clone, Copy)]
+    pub struct fmi2CallbackFunctions {
+        pub logger: Option<fmi2CallbackLogger>,
+        pub allocateMemory: Option<fmi2CallbackAllocateMemory>,
+        pub freeMemory: Option<fmi2CallbackFreeMemory>,
+        pub stepFinished: Option<fmi2StepFinished>,
+        pub componentEnvironment: fmi2ComponentEnvironment,
+    }
+
+    pub use super::import_signatures as signatures;
+
+    /// Names of every function an FMI 2.0 Co-Simulation FMU must export (common + CS).
+    pub fn function_names() -> impl ExactSizeIterator<Item = &'static str> {
+        super::C_PROTOTYPES.iter().map(|prototype| prototype.0)
+    }
+}
+
 /// Declares each FMI 2.0 Co-Simulation function once: a Rust alias `<name>TYPE` and one entry
 /// of [`C_PROTOTYPES`] (name, C return type, C parameter types) built from the same tokens.
 macro_rules! fmi2_signatures {
@@ -90,6 +177,14 @@ macro_rules! signature_aliases {
             //! named like the functions themselves.
             #![allow(non_camel_case_types, non_snake_case)]
             use super::*;
+            $( pub type $name = unsafe extern "C" fn($($arg),*) -> $ret; )*
+        }
+        pub mod import_signatures {
+            //! The same function types as seen by an importer: the tokens resolve against
+            //! [`super::import`], so every `fmi2Status` is the raw integer. Reached as
+            //! `import::signatures`.
+            #![allow(non_camel_case_types, non_snake_case)]
+            use super::import::*;
             $( pub type $name = unsafe extern "C" fn($($arg),*) -> $ret; )*
         }
     };
@@ -160,6 +255,40 @@ mod tests {
         assert_eq!(rust_type_to_c("*mut *mut fmi2Real"), "fmi2Real**");
         assert_eq!(rust_type_to_c("()"), "void");
         assert_eq!(rust_type_to_c("size_t"), "size_t");
+    }
+
+    #[test]
+    fn raw_status_round_trips_and_rejects_out_of_range() {
+        for status in [
+            fmi2Status::fmi2OK,
+            fmi2Status::fmi2Warning,
+            fmi2Status::fmi2Discard,
+            fmi2Status::fmi2Error,
+            fmi2Status::fmi2Fatal,
+            fmi2Status::fmi2Pending,
+        ] {
+            assert_eq!(fmi2Status::from_raw(status as c_int), Some(status));
+            assert_eq!(import::status_name(status as c_int), status.name());
+        }
+        assert_eq!(fmi2Status::from_raw(6), None);
+        assert_eq!(fmi2Status::from_raw(-1), None);
+        assert_eq!(import::status_name(6), "invalid fmi2Status");
+        assert_eq!(import::fmi2Discard, 2);
+    }
+
+    #[test]
+    fn import_callbacks_have_the_export_layout() {
+        use std::mem::{align_of, size_of};
+        assert_eq!(
+            size_of::<import::fmi2CallbackFunctions>(),
+            size_of::<fmi2CallbackFunctions>()
+        );
+        assert_eq!(
+            align_of::<import::fmi2CallbackFunctions>(),
+            align_of::<fmi2CallbackFunctions>()
+        );
+        assert_eq!(size_of::<fmi2Status>(), size_of::<import::fmi2Status>());
+        assert_eq!(import::function_names().len(), 34);
     }
 
     #[test]

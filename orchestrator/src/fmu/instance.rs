@@ -40,6 +40,7 @@ unsafe fn c_text(p: *const c_char) -> String {
 
 /// Receives the fixed arguments of the variadic fmi2CallbackLogger. printf arguments are not
 /// formatted (stable Rust cannot read a va_list); `%%` is shown as `%`.
+#[allow(non_upper_case_globals)] // the status constants keep the standard's C names
 unsafe extern "C" fn logger(
     environment: fmi2ComponentEnvironment,
     instance_name: fmi2String,
@@ -57,11 +58,11 @@ unsafe extern "C" fn logger(
             )
         };
         let level = match status {
-            FMI2_OK | FMI2_PENDING => log::Level::Info,
-            FMI2_WARNING => log::Level::Warning,
+            fmi2OK | fmi2Pending => log::Level::Info,
+            fmi2Warning => log::Level::Warning,
             _ => log::Level::Error,
         };
-        if status >= FMI2_DISCARD && !environment.is_null() {
+        if status >= fmi2Discard && !environment.is_null() {
             // SAFETY: environment is the LoggerEnvironment boxed by the instance, alive while it is.
             let env = unsafe { &*(environment as *const LoggerEnvironment) };
             if let Ok(mut last) = env.last_error.try_borrow_mut() {
@@ -113,10 +114,10 @@ impl FmuInstance {
         };
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(logger_fn),
-            allocate_memory: Some(allocate_memory),
-            free_memory: Some(free_memory),
-            step_finished: None,
-            component_environment: &*environment as *const LoggerEnvironment as *mut c_void,
+            allocateMemory: Some(allocate_memory),
+            freeMemory: Some(free_memory),
+            stepFinished: None,
+            componentEnvironment: &*environment as *const LoggerEnvironment as *mut c_void,
         });
         let c_name =
             CString::new(instance_name).map_err(|_| "instance name contains NUL".to_string())?;
@@ -128,12 +129,12 @@ impl FmuInstance {
         let component = unsafe {
             (library.instantiate)(
                 c_name.as_ptr(),
-                FMI2_CO_SIMULATION,
+                fmi2CoSimulation,
                 c_guid.as_ptr(),
                 c_resources.as_ptr(),
                 &*callbacks,
-                FMI2_FALSE,
-                if logging_on { FMI2_TRUE } else { FMI2_FALSE },
+                fmi2False,
+                if logging_on { fmi2True } else { fmi2False },
             )
         };
         if component.is_null() {
@@ -161,10 +162,11 @@ impl FmuInstance {
         &self.name
     }
 
+    #[allow(non_upper_case_globals)] // the status constants keep the standard's C names
     fn check(&self, function: &'static str, status: fmi2Status) -> CallResult {
         match status {
-            FMI2_OK => Ok(()),
-            FMI2_WARNING => {
+            fmi2OK => Ok(()),
+            fmi2Warning => {
                 log::warn(&format!("[{}] {function} returned fmi2Warning", self.name));
                 Ok(())
             }
@@ -183,13 +185,13 @@ impl Slave for FmuInstance {
         let status = unsafe {
             (self.library.setup_experiment)(
                 self.component,
-                FMI2_FALSE,
+                fmi2False,
                 0.0,
                 start_time,
                 if stop_time.is_some() {
-                    FMI2_TRUE
+                    fmi2True
                 } else {
-                    FMI2_FALSE
+                    fmi2False
                 },
                 stop_time.unwrap_or(0.0),
             )
@@ -279,7 +281,7 @@ impl Slave for FmuInstance {
     }
     fn do_step(&mut self, t: f64, h: f64) -> CallResult {
         // SAFETY: as above.
-        let status = unsafe { (self.library.do_step)(self.component, t, h, FMI2_TRUE) };
+        let status = unsafe { (self.library.do_step)(self.component, t, h, fmi2True) };
         self.check("fmi2DoStep", status)
     }
     fn terminate(&mut self) -> CallResult {

@@ -1,27 +1,28 @@
 //! Loading an FMU's shared library and resolving its FMI 2.0 functions.
 
+use super::fmi2::signatures as s;
 use super::fmi2::*;
 use libloading::Library;
 use std::path::Path;
 
 /// The FMI 2.0 functions the orchestrator calls, resolved from one loaded library.
 pub struct Fmi2Library {
-    pub get_version: fmi2GetVersionTYPE,
-    pub get_types_platform: fmi2GetTypesPlatformTYPE,
-    pub instantiate: fmi2InstantiateTYPE,
-    pub free_instance: fmi2FreeInstanceTYPE,
-    pub setup_experiment: fmi2SetupExperimentTYPE,
-    pub enter_initialization_mode: fmi2ComponentFunctionTYPE,
-    pub exit_initialization_mode: fmi2ComponentFunctionTYPE,
-    pub terminate: fmi2ComponentFunctionTYPE,
-    pub get_real: fmi2GetRealTYPE,
-    pub get_integer: fmi2GetIntegerTYPE,
-    pub get_boolean: fmi2GetIntegerTYPE,
-    pub set_real: fmi2SetRealTYPE,
-    pub set_integer: fmi2SetIntegerTYPE,
-    pub set_boolean: fmi2SetIntegerTYPE,
-    pub set_string: fmi2SetStringTYPE,
-    pub do_step: fmi2DoStepTYPE,
+    pub get_version: s::fmi2GetVersion,
+    pub get_types_platform: s::fmi2GetTypesPlatform,
+    pub instantiate: s::fmi2Instantiate,
+    pub free_instance: s::fmi2FreeInstance,
+    pub setup_experiment: s::fmi2SetupExperiment,
+    pub enter_initialization_mode: s::fmi2EnterInitializationMode,
+    pub exit_initialization_mode: s::fmi2ExitInitializationMode,
+    pub terminate: s::fmi2Terminate,
+    pub get_real: s::fmi2GetReal,
+    pub get_integer: s::fmi2GetInteger,
+    pub get_boolean: s::fmi2GetBoolean,
+    pub set_real: s::fmi2SetReal,
+    pub set_integer: s::fmi2SetInteger,
+    pub set_boolean: s::fmi2SetBoolean,
+    pub set_string: s::fmi2SetString,
+    pub do_step: s::fmi2DoStep,
     // Last: dropped after the function pointers above are no longer usable.
     _library: Library,
 }
@@ -32,12 +33,10 @@ impl Fmi2Library {
         // SAFETY: loading an FMU runs its initialisers; that is what importing an FMU means.
         let library = unsafe { Library::new(path) }
             .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
-        let missing: Vec<&str> = REQUIRED_SYMBOLS
-            .iter()
-            .copied()
+        let missing: Vec<&str> = function_names()
             .filter(|name| unsafe { library.get::<*const ()>(name.as_bytes()) }.is_err())
             .collect();
-        if missing.len() == REQUIRED_SYMBOLS.len() {
+        if missing.len() == function_names().len() {
             return Err(format!(
                 "{} exports none of the FMI 2.0 functions (not an FMI 2.0 binary, or built without its exports)",
                 path.display()
