@@ -12,7 +12,7 @@ want=$(sha256sum "$req" | cut -d' ' -f1)
 if [ ! -x "$venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     echo "== creating Python test venv in $venv"
     python3 -m venv "$venv"
-    "$venv/bin/pip" install --quiet --upgrade pip
+    "$venv/bin/pip" install --quiet pip==26.3.1
     "$venv/bin/pip" install --quiet -r "$req"
     echo "$want" > "$stamp"
 fi

@@ -1,10 +1,8 @@
-//! Checks every exported function's type against the official FMI 2.0 header that fmpy ships
-//! (`fmpy/c-code/fmi2Functions.h`): a C file includes the header and redeclares each function
-//! with the C types rendered from `types::C_PROTOTYPES` (the same tokens the export macro's
-//! compile-time checks use); gcc refuses any conflicting redeclaration.
-//!
-//! The header is found in `FMI2_HEADER_DIR` or in the repo's `.venv` (created by
-//! scripts/test.sh).
+//! Checks every exported function's type against the official FMI 2.0.1 header
+//! (`fmus/fmi2/include/fmi2Functions.h`, vendored unchanged with its BSD-2 licence): a C file
+//! includes the header and redeclares each function with the C types rendered from
+//! `types::C_PROTOTYPES` (the same tokens the export macro's compile-time checks use); gcc refuses
+//! any conflicting redeclaration. `FMI2_HEADER_DIR` points the check at another copy.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -15,20 +13,13 @@ fn header_dir() -> PathBuf {
     if let Some(dir) = std::env::var_os("FMI2_HEADER_DIR") {
         return PathBuf::from(dir);
     }
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let lib = repo.join(".venv/lib");
-    let found = std::fs::read_dir(&lib).ok().and_then(|entries| {
-        entries
-            .filter_map(Result::ok)
-            .map(|e| e.path().join("site-packages/fmpy/c-code"))
-            .find(|dir| dir.join("fmi2Functions.h").is_file())
-    });
-    found.unwrap_or_else(|| {
-        panic!(
-            "fmi2Functions.h not found under {} (run scripts/test.sh to create the venv with fmpy, or set FMI2_HEADER_DIR)",
-            lib.display()
-        )
-    })
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("include");
+    assert!(
+        dir.join("fmi2Functions.h").is_file(),
+        "vendored FMI 2.0 header missing: {}",
+        dir.join("fmi2Functions.h").display()
+    );
+    dir
 }
 
 fn c_source(prototypes: &[(String, String, Vec<String>)]) -> String {
