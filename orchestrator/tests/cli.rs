@@ -239,8 +239,11 @@ fn runs_a_feedback_loop_in_sorted_order() {
     let steps = header.iter().position(|h| h == "plant.steps").unwrap();
     assert_eq!(rows.len(), 101);
     assert_eq!(rows[0][x], 1.5, "x0 from plant.ssv");
+    // Times are t0 + n h and the blocks do one product per value: a few ulps of each value's
+    // magnitude (times <= 1 s, outputs <= 3), so 4 ulps of the time and 1e-12 of the outputs.
     for n in 0..rows.len() - 1 {
-        assert!((rows[n][0] - n as f64 * 0.01).abs() < 1e-15);
+        let t = n as f64 * 0.01;
+        assert!((rows[n][0] - t).abs() <= 4.0 * f64::EPSILON * t.max(1.0));
         // this step's plant output reaches the controller at the same communication point
         assert!((rows[n][u] + 2.0 * rows[n][x]).abs() < 1e-12);
         assert!((rows[n + 1][x] - rows[n][x] * (1.0 - 0.02)).abs() < 1e-12);

@@ -19,6 +19,8 @@ import threading
 import urllib.parse
 
 import pytest
+
+from tolerances import EPS
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
@@ -577,7 +579,8 @@ def test_outputs_follow_inputs_at_the_same_communication_point(test_block):
             inst.fmu.doStep(t, h)
             t += h
         # x = ∫u[1] dt with u[1] = 1, 2, 3 held over 0.1 s each
-        assert inst.fmu.getReal([vr["x"]])[0] == pytest.approx(0.6, abs=1e-15)
+        # three rounded products and sums of order 1: 64 ulps of the value
+        assert inst.fmu.getReal([vr["x"]])[0] == pytest.approx(0.6, rel=64 * EPS)
         assert inst.fmu.getInteger([vr["steps"]]) == [3]
         assert inst.fmu.getBoolean([vr["resource_found"]]) == [1]
     finally:

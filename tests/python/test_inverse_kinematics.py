@@ -6,6 +6,11 @@ row's reference (checked as such below). The velocity checks need the outputs of
 the same instant, as a direct-feedthrough master (our orchestrator, Simulink's sorted order)
 delivers them: `run_feedthrough` drives the FMU with fmpy's FMU2Slave in that order (set inputs
 at t, get outputs at t, doStep(t, h)).
+
+Tolerances: joint angles (rad) and tool positions (m) of an arm with ~1 m reach, so an absolute
+bound in rad or m is relative to that scale: 1e-9 is over 1e6 ulps of it (room for another
+Pinocchio or numpy build) and far below the solver's 1 µm contract; the residual at an exactly
+reachable start pose to 1e-12 m (the Newton iteration converges to rounding, ~1e-16 m).
 """
 import os
 import shutil

@@ -5,6 +5,10 @@ the controller's parameters applied the Pinocchio way). fmpy.simulate_fmu record
 at t_{k+1} before it sets the inputs of t_{k+1}, so for this direct-feedthrough block the row
 at t_{k+1} holds the response to the inputs at t_k (the first row: to the inputs at t_0).
 `pytest -s` prints the measured deviations.
+
+Tolerances: torques against Pinocchio to 1e-9 N m where the torques are at most ~350 N m, which is
+over 1e4 ulps of the largest torque (room for another numpy/Pinocchio build) and far below any
+modelling error (a wrong inertia or frame shows at 1e-3 N m and more); relative ones say so.
 """
 
 import math
@@ -14,6 +18,8 @@ import fmpy
 import pinocchio as pin
 import numpy as np
 import pytest
+
+from tolerances import assert_close
 from fmpy import read_model_description
 
 import jcplant_reference as ref_lib
@@ -170,7 +176,11 @@ def test_reference_csv_matches_pinocchio_and_the_fmu(jc_fmu):
     header, data = ref_lib.read_csv(ref_lib.JC_REF)
     reference, rows = ref_lib.jc_reference_rows()
     assert header == ["time", *JC_INPUTS, *TAU, *TAU_U, *SAT]
-    assert np.max(np.abs(np.array(rows) - data)) < 1e-9, "CSV is stale: rerun jcplant_reference.py"
+    # Stored against recomputed (numpy and Pinocchio arithmetic, whose last digits depend on the
+    # build and the CPU): each column to 1e-10 of its largest magnitude, at least 1 in its unit.
+    for j in range(data.shape[1]):
+        assert_close(np.array(rows)[:, j], data[:, j], 1e-10, floor=1.0,
+                     what=f"CSV column {header[j]} is stale: rerun jcplant_reference.py")
     inputs = [dict(zip(JC_INPUTS, r[1:1 + len(JC_INPUTS)])) for r in data]
     result = simulate(jc_fmu, reference, inputs)
     expected = data[:, 1 + len(JC_INPUTS):]

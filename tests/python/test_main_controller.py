@@ -7,6 +7,8 @@ import pathlib
 import numpy as np
 import pytest
 
+from tolerances import EXACT_PATH, assert_close
+
 fmpy = pytest.importorskip("fmpy")
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
@@ -84,11 +86,13 @@ def test_default_scenario_segments_advance_with_feedback(mc_fmu, tmp_path):
     assert all(a == b for a, b in progress), "perfect transformation: equal progress"
     assert progress[-1] == (1.0, 1.0)
     end_p = np.array(slave.getReal([vr[n] for n in _names("leader", "end_p", 3)]))
-    assert np.allclose(end_p, [0.4, 0.0, 0.5])
+    # Scenario values passed through, follower values by composing two rigid transforms: both
+    # rounding only, EXACT_PATH of the workspace scale (1 m).
+    assert_close(end_p, [0.4, 0.0, 0.5], EXACT_PATH, floor=1.0, what="leader end")
     # follower's end: 0.2 m below the leader's tool along its z (pointing down), in the follower base
     # (1 m along x, turned by pi): x_f = 1 - 0.4 = 0.6, z_f = 0.5 - 0.2 = 0.3
     f_end = np.array(slave.getReal([vr[n] for n in _names("follower", "end_p", 3)]))
-    assert np.allclose(f_end, [0.6, 0.0, 0.3], atol=1e-12)
+    assert_close(f_end, [0.6, 0.0, 0.3], EXACT_PATH, floor=1.0, what="follower end")
     slave.terminate()
     slave.freeInstance()
 

@@ -23,6 +23,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tolerances import EXACT_PATH, assert_close
+
 fmpy = pytest.importorskip("fmpy")
 xmlschema = pytest.importorskip("xmlschema")
 lxml_etree = pytest.importorskip("lxml.etree")
@@ -282,14 +284,15 @@ def test_block_ssds_validate_and_jacobi_matches_libcosim(block_fmus, orchestrato
     ))
     validate_ssd(ssd)
     _, ours = run_orchestrator(orchestrator_bin, folder, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*.y")
-    assert np.allclose(ours["gain.y"][1:], -2.0 * (4.0 * ours["clock.y"][:-1] - 0.25), atol=1e-12)
+    # C blocks and a linear transformation: a few roundings, EXACT_PATH of the signal's scale
+    assert_close(ours["gain.y"][1:], -2.0 * (4.0 * ours["clock.y"][:-1] - 0.25), EXACT_PATH, what="gain.y")
     outputs = component_outputs(folder / "SystemStructure.ssd", lambda s: folder / s)
     theirs = run_libcosim(folder, 1e-3, 1000, outputs)
     worst = max(np.abs(ours[name][1:] - theirs[name]).max() for name in theirs)
     print(f"largest difference orchestrator (jacobi) vs libcosim, C blocks: {worst:.3g}")
     assert worst <= 1e-9
     # the Jacobi delay is visible: ctrl.y(t_k) = -3 plant.y(t_{k-1})
-    assert np.allclose(ours["ctrl.y"][1:], -3.0 * ours["plant.y"][:-1], atol=1e-12)
+    assert_close(ours["ctrl.y"][1:], -3.0 * ours["plant.y"][:-1], EXACT_PATH, what="ctrl.y")
 
 
 def test_libcosim_ignores_the_unit_conversion_we_apply(block_fmus, orchestrator_bin, tmp_path):
@@ -311,8 +314,9 @@ def test_libcosim_ignores_the_unit_conversion_we_apply(block_fmus, orchestrator_
     validate_ssd(ssd)
     _, ours = run_orchestrator(orchestrator_bin, folder, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*.y")
     theirs = run_libcosim(folder, 1e-2, 5, component_outputs(ssd, lambda s: folder / s))
-    assert np.allclose(ours["g.y"][1:], 1e-3 * ours["clock.y"][:-1], atol=1e-15), "we convert mm to m"
-    assert np.allclose(theirs["g.y"], ours["clock.y"][:-1], atol=1e-12), "libcosim passes the number on"
+    # one product each: EXACT_PATH of the signal's scale
+    assert_close(ours["g.y"][1:], 1e-3 * ours["clock.y"][:-1], EXACT_PATH, what="we convert mm to m")
+    assert_close(theirs["g.y"], ours["clock.y"][:-1], EXACT_PATH, what="libcosim passes the number on")
 
 
 def test_jacobi_matches_fmpy_after_its_one_step_labelling(block_fmus, orchestrator_bin, tmp_path):
@@ -334,7 +338,7 @@ def test_sorted_chain_sees_this_steps_values(block_fmus, orchestrator_bin, tmp_p
     connections = [("clock", "y", "g1", "u"), ("g1", "y", "g2", "u")]
     folder = make_block_system(tmp_path / "sys", block_fmus, components, connections, stop=0.1, step=1e-2)
     _, ours = run_orchestrator(orchestrator_bin, folder, tmp_path / "out", "--signals", "*.y")
-    assert np.allclose(ours["g2.y"], 6.0 * ours["time"], atol=1e-12)
+    assert_close(ours["g2.y"], 6.0 * ours["time"], EXACT_PATH, what="g2.y")
     _, jac = run_orchestrator(orchestrator_bin, folder, tmp_path / "outj", "--algorithm", "jacobi", "--signals", "*.y")
     assert not np.allclose(jac["g2.y"], 6.0 * jac["time"], atol=1e-6), "Jacobi lags two steps behind"
 

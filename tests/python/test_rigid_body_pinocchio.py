@@ -32,7 +32,13 @@ BASES = {
 GRAVITY_WORLD = [0.0, 0.0, -9.81]
 PAYLOAD = dict(mass=0.7, com=[0.01, -0.02, 0.05], inertia=[2e-3, 1e-4, -2e-4, 3e-3, 3e-4, 1.5e-3])
 TOOL = ([0.02, -0.01, 0.1], [0.1, 0.2, 0.3])
+# Forward kinematics (m, and unit rotation entries) and Jacobian columns (m/rad, 1) of arms with
+# ~1 m reach: an absolute bound is relative to that unit scale. 1e-12 is ~4 500 ulps of it: our
+# Rust and Pinocchio's C++ differ only in evaluation order (measured ~1e-15), so a Pinocchio or
+# numpy build with other last digits still passes, while a wrong frame or axis shows at 1e-3.
 ABS_KINEMATICS = 1e-12
+# Dynamics relative to the largest entry of each result (torques from 1e-3 to 350 N m, so an
+# absolute bound would mean nothing); 1e-9 leaves room for the condition number of M(q) in ABA.
 REL_DYNAMICS = 1e-9
 
 
@@ -216,6 +222,8 @@ def compare_with_pinocchio(label, urdf: Path, base, tip, probe, states_per_optio
     worst = dict.fromkeys(ALGORITHMS, 0.0)
     for line, ref in zip(lines, expected):
         got = split_probe_line(line, n)
+        # Both from our probe: sqrt(m)^2 equals m to a few ulps of m itself (relative, since
+        # the manipulability spans many decades; atol only so that m = 0 compares equal).
         assert np.isclose(got["manipulability_sqrt"][0] ** 2, max(got["manipulability"][0], 0.0),
                           rtol=1e-12, atol=1e-300)
         for name in ALGORITHMS:

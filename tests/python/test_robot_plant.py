@@ -6,6 +6,11 @@ n = ceil(h / integration_step) equal classical RK4 substeps of q̈ = pin.aba(q, 
 fmpy.simulate_fmu sets the inputs of t_k before doStep(t_k, h), so the row at t_{k+1} holds the
 state after the step driven by τ(t_k); its ddq and tau_applied still answer τ(t_k).
 `pytest -s` prints the measured deviations.
+
+Tolerances: q (rad), q̇ (rad/s), q̈ (rad/s²) and poses (m) to 1e-9 in their unit, where the
+signals stay below ~100 in it: over 1e4 ulps of the largest value (room for another numpy or
+Pinocchio build, and for the growth of rounding differences over the integration) and far
+below a modelling or integration error (1e-6 and more); relative ones say so.
 """
 
 import math
@@ -14,6 +19,8 @@ import zipfile
 import fmpy
 import numpy as np
 import pytest
+
+from tolerances import assert_close
 from fmpy import read_model_description
 
 import jcplant_reference as ref_lib
@@ -144,7 +151,11 @@ def test_reference_csv_matches_pinocchio_and_the_fmu(rp_fmu):
     header, data = ref_lib.read_csv(ref_lib.RP_REF)
     reference, rows = ref_lib.rp_reference_rows()
     assert header == ["time", *joint_names("tau"), *ref_lib.RP_OUTPUTS]
-    assert np.max(np.abs(np.array(rows) - data)) < 1e-9, "CSV is stale: rerun jcplant_reference.py"
+    # Stored against recomputed (numpy and Pinocchio arithmetic, whose last digits depend on the
+    # build and the CPU): each column to 1e-10 of its largest magnitude, at least 1 in its unit.
+    for j in range(data.shape[1]):
+        assert_close(np.array(rows)[:, j], data[:, j], 1e-10, floor=1.0,
+                     what=f"CSV column {header[j]} is stale: rerun jcplant_reference.py")
     times, taus = data[:, 0], data[:, 1:8]
     result = simulate(rp_fmu, reference, times, taus, ref_lib.RP_STEP, outputs=ref_lib.RP_OUTPUTS)
     got = matrix(result, ref_lib.RP_OUTPUTS)

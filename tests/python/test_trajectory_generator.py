@@ -21,6 +21,8 @@ import zipfile
 import numpy as np
 import pytest
 
+from tolerances import EPS, EXACT_PATH, ROUNDING, assert_close, scale_of
+
 REPO = pathlib.Path(__file__).resolve().parents[2]
 REFERENCE_CSV = pathlib.Path(__file__).resolve().parent / "reference" / "TrajectoryGenerator_ref.csv"
 MODEL_IDENTIFIER = "TrajectoryGenerator"
@@ -363,8 +365,10 @@ def test_bare_fmu_moves_the_panda_flange_10_cm(tg_fmu):
     result = fmpy.simulate_fmu(tg_fmu, output=OUTPUT_NAMES)  # DefaultExperiment, start values
     assert result["time"][-1] == pytest.approx(1.5)
     p = vector(result, "ref_p", 3)
-    assert np.allclose(p[0], [0.3069, 0.0, 0.5903], atol=1e-12)
-    assert np.allclose(p[-1], [0.3069, 0.1, 0.5903], atol=1e-12)
+    # Start and end values are held exactly by the profile (s = 0 and s = 1): EXACT_PATH of the
+    # workspace scale (1 m).
+    assert_close(p[0], [0.3069, 0.0, 0.5903], EXACT_PATH, floor=1.0, what="start")
+    assert_close(p[-1], [0.3069, 0.1, 0.5903], EXACT_PATH, floor=1.0, what="end")
     assert result["seg_progress"][-1] == 1.0
 
 
@@ -373,6 +377,8 @@ def test_boundary_values_met_at_both_ends(tg_fmu, profile):
     inputs = lively_segment(t0=0.25, duration=0.5)
     result = simulate(tg_fmu, inputs, profile)
     model = ReferenceModel(inputs, profile)
+    # Boundary conditions are met by construction: 1e-9 in each quantity's unit, which at these
+    # magnitudes (|values| <= 10) is over 1e5 times the rounding and far below any real miss.
     worst = 0.0
     for side, t in (("start", 0.25), ("end", 0.75)):
         k = row_at(result, t)
@@ -389,8 +395,9 @@ def test_boundary_values_met_at_both_ends(tg_fmu, profile):
     print(f"{profile}: max boundary error {worst:.3g}")
     # Held outside the segment: start before t0, end pose (no extrapolation) after the end.
     before, after = row_at(result, 0.125), row_at(result, 1.0)
-    assert np.max(np.abs(vector(result, "ref_p", 3, before) - model.start["p"])) < 1e-12
-    assert np.max(np.abs(vector(result, "ref_p", 3, after) - model.end["p"])) < 1e-12
+    # Held values pass through unchanged: EXACT_PATH of the workspace scale (1 m).
+    assert_close(vector(result, "ref_p", 3, before), model.start["p"], EXACT_PATH, floor=1.0)
+    assert_close(vector(result, "ref_p", 3, after), model.end["p"], EXACT_PATH, floor=1.0)
     assert result["seg_progress"][before] == 0.0 and result["seg_progress"][after] == 1.0
 
 
@@ -473,14 +480,19 @@ def test_trapezoidal_is_a_straight_line_at_rest_at_both_ends(tg_fmu):
     start, end = np.array([inputs[f"start_p[{i}]"] for i in (1, 2, 3)]), np.array([inputs[f"end_p[{i}]"] for i in (1, 2, 3)])
     direction = (end - start) / np.linalg.norm(end - start)
     off_line = np.cross(p - start, direction)
-    assert np.max(np.abs(off_line)) < 1e-12
+    # A trapezoid moves along the straight line: the distance from it is rounding only, measured
+    # at EXACT_PATH of the workspace scale (1 m).
+    assert_close(off_line, np.zeros_like(off_line), EXACT_PATH, scale=1.0, what="off the line")
     v = vector(result, "ref_v", 3)
     k0, k1 = row_at(result, 0.25), row_at(result, 0.75)
-    assert np.max(np.abs(v[k0])) == 0.0 and np.max(np.abs(v[k1])) < 1e-12
     speed = np.linalg.norm(v, axis=1)
     cruise = np.linalg.norm(end - start) / (0.5 * (1 - 0.2))
-    assert speed.max() == pytest.approx(cruise, rel=1e-12)
-    assert np.max(np.abs(p[k1] - end)) < 1e-12
+    # At rest at both ends (exactly at the start; the end is a polynomial boundary, so rounding of
+    # the speed scale, at least 1 m/s), the cruise speed and the end point to EXACT_PATH of their scale.
+    assert np.max(np.abs(v[k0])) == 0.0
+    assert_close(v[k1], np.zeros(3), EXACT_PATH, scale=max(cruise, 1.0), what="speed at the end")
+    assert speed.max() == pytest.approx(cruise, rel=EXACT_PATH)
+    assert_close(p[k1], end, EXACT_PATH, floor=1.0, what="end point")
 
 
 def test_cubic_meets_position_and_velocity(tg_fmu):
@@ -593,9 +605,11 @@ def test_unnormalised_quaternion_is_normalised_with_a_warning(tg_fmu):
     rows, messages, error = run_with_log(tg_fmu, inputs)
     assert error is None
     q = np.array([[row[f"ref_quat[{i}]"] for i in range(1, 5)] for row in rows])
-    assert np.max(np.abs(np.linalg.norm(q, axis=1) - 1.0)) < 1e-14
+    # Unit quaternions: the normalisation and numpy's norm each round by a few ulps of 1, so 64
+    # ulps of the unit scale.
+    assert np.max(np.abs(np.linalg.norm(q, axis=1) - 1.0)) <= 64 * EPS
     normalised = np.array([inputs[f"start_quat[{i}]"] for i in range(1, 5)]) / 1.5
-    assert np.max(np.abs(q[0] - normalised)) < 1e-15
+    assert_close(q[0], normalised, 64 * EPS, scale=1.0, what="normalised start quaternion")
     assert any(status == WARNING and "start_quat" in text for status, _, text in messages), messages
 
 
@@ -658,14 +672,21 @@ def test_reference_csv_matches_the_python_model():
     stored = read_reference_csv()
     fresh = reference_rows()
     assert len(stored) == len(fresh)
-    for s, f in zip(stored, fresh):
-        assert s["case"] == f["case"]
-        for name in OUTPUT_NAMES:
-            assert float(s[name]) == pytest.approx(f[name], abs=1e-12), (s["case"], s["time"], name)
+    assert [s["case"] for s in stored] == [f["case"] for f in fresh]
+    # The model is numpy arithmetic, whose last digits depend on the numpy build and the CPU:
+    # compare each output column at ROUNDING (1e-11) of that column's largest magnitude, which
+    # any real change of the model (>= 1e-9 relative) exceeds.
+    for name in OUTPUT_NAMES:
+        assert_close([float(s[name]) for s in stored], [f[name] for f in fresh], ROUNDING,
+                     what=f"stored reference CSV column {name}")
 
 
 def test_fmu_matches_reference_csv(tg_fmu):
     rows = read_reference_csv()
+    # Our Rust profiles against the numpy model: the same formulas in another evaluation order,
+    # so rounding differences only; 1e-10 of each column's largest magnitude (floor 1 so that
+    # columns that stay near zero are held to 1e-10 in their unit).
+    bound = {name: 1e-10 * scale_of([float(r[name]) for r in rows], floor=1.0) for name in OUTPUT_NAMES}
     worst = 0.0
     for case in dict.fromkeys(r["case"] for r in rows):
         case_rows = [r for r in rows if r["case"] == case]
@@ -679,9 +700,9 @@ def test_fmu_matches_reference_csv(tg_fmu):
             assert result["time"][k] == float(row["time"])
             for name in OUTPUT_NAMES:
                 error = abs(result[name][k] - float(row[name]))
-                worst = max(worst, error)
-                assert error < 1e-9, f"{case} t={row['time']} {name}: {result[name][k]!r} vs {row[name]}"
-    print(f"max deviation from reference CSV: {worst:.3g}")
+                worst = max(worst, error / bound[name])
+                assert error <= bound[name], f"{case} t={row['time']} {name}: {result[name][k]!r} vs {row[name]}"
+    print(f"max deviation from reference CSV: {worst:.3g} of the bound")
 
 
 if __name__ == "__main__":

@@ -157,8 +157,12 @@ fn massless_frame_link_with_mass_attached_is_fine() {
     let dir = tempfile::tempdir().unwrap();
     let model = load(&write(dir.path(), "arm.urdf", &text), "base", "l2").unwrap();
     let body = model.body_inertias()[1];
-    assert!((body.mass_kg - 1.0).abs() < 1e-15);
-    assert!((body.com_m - rigid_body::nalgebra::Vector3::new(0.0, 0.0, 0.15)).norm() < 1e-15);
+    // One sum of masses and one mass-weighted mean of positions: a few ulps of 1 kg and 0.15 m.
+    assert!((body.mass_kg - 1.0).abs() <= 8.0 * f64::EPSILON);
+    assert!(
+        (body.com_m - rigid_body::nalgebra::Vector3::new(0.0, 0.0, 0.15)).norm()
+            <= 8.0 * f64::EPSILON
+    );
 }
 
 #[test]
