@@ -67,3 +67,39 @@ def fmi2_test_block_fmu(tmp_path_factory) -> pathlib.Path:
     if result.returncode != 0:
         pytest.fail(f"cargo xtask test-fmu failed:\n{result.stderr}")
     return out / "Fmi2TestBlock.fmu"
+
+
+@pytest.fixture(scope="session")
+def orchestrator_exe() -> pathlib.Path:
+    """The orchestrator binary, built here if needed (debug, the profile `cargo test` already
+    built; ORCHESTRATOR_PROFILE=release for timing), in the target dir cargo metadata reports."""
+    import json
+
+    cargo = os.environ.get("CARGO", "cargo")
+    profile = os.environ.get("ORCHESTRATOR_PROFILE", "debug")
+    meta = json.loads(
+        subprocess.check_output([cargo, "metadata", "--format-version", "1", "--no-deps"], cwd=REPO_ROOT)
+    )
+    flags = ["--release"] if profile == "release" else []
+    subprocess.check_call([cargo, "build", "-q", "-p", "orchestrator", "--bin", "orchestrator", *flags], cwd=REPO_ROOT)
+    return pathlib.Path(meta["target_directory"]) / profile / "orchestrator"
+
+
+@pytest.fixture(scope="session")
+def packed_ssps(fmu_dir, tmp_path_factory) -> pathlib.Path:
+    """Every example packed as <name>.ssp by `cargo xtask ssp` into a temporary directory, with
+    the FMUs of `fmu_dir` (skips when they are not built)."""
+    if not all((fmu_dir / f"{m}.fmu").is_file() for m in
+               ["TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant", "MainController"]):
+        pytest.skip(f"FMUs not built in {fmu_dir} (run cargo xtask fmus)")
+    out = tmp_path_factory.mktemp("ssp")
+    cargo = os.environ.get("CARGO", "cargo")
+    result = subprocess.run(
+        [cargo, "xtask", "ssp", "--fmu-dir", str(fmu_dir), "--out", str(out)],
+        cwd=REPO_ROOT,
+        capture_output=True,
+        text=True,
+    )
+    if result.returncode != 0:
+        pytest.fail(f"cargo xtask ssp failed:\n{result.stderr}")
+    return out

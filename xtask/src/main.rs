@@ -5,12 +5,18 @@
 //! - `cargo xtask run <example> [--out <dir>] [-- <orchestrator run options>]`: packs the FMUs
 //!   (a no-op rebuild when they are up to date), then runs `examples/<example>` with the
 //!   orchestrator (release) from the repository root, writing `results/<example>/` by default.
+//! - `cargo xtask ssp [<example>...] [--out <dir>] [--fmu-dir <dir>]...`: packs every example
+//!   (every `examples/*/SystemStructure.ssd`, or the named ones) as a self-contained
+//!   `<target-dir>/ssp/<example>.ssp`: the example folder's files and each FMU at its component's
+//!   `source` path. The FMUs come from `cargo xtask fmus` (built first, a no-op when up to date),
+//!   or from the given `--fmu-dir`s as they are.
 //! - `cargo xtask test-fmu --out <dir>`: builds and packs the export layer's test block
 //!   (`fmus/fmi2/tests/test-block`) into `<dir>` (for the conformance tests; never shipped).
 
 mod build;
 mod docs;
 mod pack;
+mod ssp;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -40,7 +46,7 @@ fn main() -> ExitCode {
 }
 
 fn usage() -> &'static str {
-    "usage: cargo xtask fmus [--only <ModelIdentifier>]... [--out <dir>]\n       cargo xtask run <example> [--out <dir>] [-- <orchestrator run options>]\n       cargo xtask test-fmu --out <dir>"
+    "usage: cargo xtask fmus [--only <ModelIdentifier>]... [--out <dir>]\n       cargo xtask run <example> [--out <dir>] [-- <orchestrator run options>]\n       cargo xtask ssp [<example>...] [--out <dir>] [--fmu-dir <dir>]...\n       cargo xtask test-fmu --out <dir>"
 }
 
 fn repo_root() -> PathBuf {
@@ -87,6 +93,7 @@ fn run(args: Vec<String>) -> Result<()> {
             fmus(&root, &options)
         }
         "run" => run_example(&root, rest),
+        "ssp" => pack_ssps(&root, rest),
         "test-fmu" => {
             let options = parse_options(rest)?;
             if !options.only.is_empty() {
@@ -218,6 +225,58 @@ fn run_example(root: &Path, args: &[String]) -> Result<()> {
         .context("cannot start cargo run -p orchestrator")?;
     if !status.success() {
         bail!("orchestrator run {example} failed ({status})");
+    }
+    Ok(())
+}
+
+/// `cargo xtask ssp`: one `.ssp` per example.
+fn pack_ssps(root: &Path, args: &[String]) -> Result<()> {
+    let mut names = Vec::new();
+    let mut out = None;
+    let mut fmu_dirs = Vec::new();
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--out" => out = Some(PathBuf::from(it.next().context("--out needs a directory")?)),
+            "--fmu-dir" => fmu_dirs.push(PathBuf::from(
+                it.next().context("--fmu-dir needs a directory")?,
+            )),
+            other if other.starts_with('-') => bail!("unknown argument '{other}'\n{}", usage()),
+            name => names.push(name.to_owned()),
+        }
+    }
+    let examples_dir = root.join("examples");
+    let known = ssp::example_names(&examples_dir)?;
+    if names.is_empty() {
+        names = known.clone();
+    }
+    for name in &names {
+        if !known.contains(name) {
+            bail!("no example '{name}' (known: {})", known.join(", "));
+        }
+    }
+    let target_dir = build::target_dir(root)?;
+    if fmu_dirs.is_empty() {
+        fmus(
+            root,
+            &Options {
+                only: Vec::new(),
+                out: None,
+            },
+        )?;
+        fmu_dirs.push(target_dir.join("fmus"));
+    }
+    let out = out.unwrap_or_else(|| target_dir.join("ssp"));
+    for name in &names {
+        let entries = ssp::plan(&examples_dir.join(name), &fmu_dirs)
+            .with_context(|| format!("example {name}"))?;
+        let archive = out.join(format!("{name}.ssp"));
+        ssp::write_ssp(&entries, &archive).with_context(|| format!("example {name}"))?;
+        eprintln!(
+            "xtask: wrote {} ({} entries)",
+            archive.display(),
+            entries.len()
+        );
     }
     Ok(())
 }
