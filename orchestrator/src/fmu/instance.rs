@@ -2,17 +2,11 @@
 
 use super::fmi2::*;
 use super::library::Fmi2Library;
+use super::logger::InstanceLogger;
 use crate::log;
 use crate::master::slave::{CallError, CallResult, Slave};
-use std::cell::RefCell;
-use std::ffi::{CStr, CString, c_char, c_void};
+use std::ffi::{CString, c_void};
 use std::rc::Rc;
-
-/// What the logger callback gets as its component environment.
-struct LoggerEnvironment {
-    /// The last message logged with status Discard/Error/Fatal, for the failure report.
-    last_error: RefCell<String>,
-}
 
 unsafe extern "C" {
     fn calloc(count: usize, size: usize) -> *mut c_void;
@@ -29,59 +23,12 @@ unsafe extern "C" fn free_memory(ptr: *mut c_void) {
     unsafe { free(ptr) }
 }
 
-unsafe fn c_text(p: *const c_char) -> String {
-    if p.is_null() {
-        String::new()
-    } else {
-        // SAFETY: FMI strings are NUL-terminated; the caller keeps them alive during the call.
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    }
-}
-
-/// Receives the fixed arguments of the variadic fmi2CallbackLogger. printf arguments are not
-/// formatted (stable Rust cannot read a va_list); `%%` is shown as `%`.
-#[allow(non_upper_case_globals)] // the status constants keep the standard's C names
-unsafe extern "C" fn logger(
-    environment: fmi2ComponentEnvironment,
-    instance_name: fmi2String,
-    status: fmi2Status,
-    category: fmi2String,
-    message: fmi2String,
-) {
-    let _ = std::panic::catch_unwind(|| {
-        // SAFETY: the strings are valid for the duration of the callback.
-        let (instance, category, message) = unsafe {
-            (
-                c_text(instance_name),
-                c_text(category),
-                c_text(message).replace("%%", "%"),
-            )
-        };
-        let level = match status {
-            fmi2OK | fmi2Pending => log::Level::Info,
-            fmi2Warning => log::Level::Warning,
-            _ => log::Level::Error,
-        };
-        if status >= fmi2Discard && !environment.is_null() {
-            // SAFETY: environment is the LoggerEnvironment boxed by the instance, alive while it is.
-            let env = unsafe { &*(environment as *const LoggerEnvironment) };
-            if let Ok(mut last) = env.last_error.try_borrow_mut() {
-                *last = message.clone();
-            }
-        }
-        log::emit(
-            level,
-            &format!("[{instance}] {} {category}: {message}", status_name(status)),
-        );
-    });
-}
-
 /// A live FMU instance. Not `Send`: FMI 2.0 instances belong to the thread that created them.
 pub struct FmuInstance {
     library: Rc<Fmi2Library>,
     component: fmi2Component,
     name: String,
-    environment: Box<LoggerEnvironment>,
+    logger: InstanceLogger,
     _callbacks: Box<fmi2CallbackFunctions>,
     string_buffer: Vec<u8>,
 }
@@ -95,29 +42,13 @@ impl FmuInstance {
         resource_location: &str,
         logging_on: bool,
     ) -> Result<Self, String> {
-        let environment = Box::new(LoggerEnvironment {
-            last_error: RefCell::new(String::new()),
-        });
-        // SAFETY: our logger has the fixed-argument prefix of the variadic C signature; on the
-        // C ABI of supported platforms a callee ignoring trailing variadic arguments is sound.
-        let logger_fn: fmi2CallbackLogger = unsafe {
-            std::mem::transmute::<
-                unsafe extern "C" fn(
-                    fmi2ComponentEnvironment,
-                    fmi2String,
-                    fmi2Status,
-                    fmi2String,
-                    fmi2String,
-                ),
-                fmi2CallbackLogger,
-            >(logger)
-        };
+        let logger = InstanceLogger::new();
         let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: Some(logger_fn),
+            logger: Some(logger.callback()),
             allocateMemory: Some(allocate_memory),
             freeMemory: Some(free_memory),
             stepFinished: None,
-            componentEnvironment: &*environment as *const LoggerEnvironment as *mut c_void,
+            componentEnvironment: logger.component_environment(),
         });
         let c_name =
             CString::new(instance_name).map_err(|_| "instance name contains NUL".to_string())?;
@@ -138,7 +69,7 @@ impl FmuInstance {
             )
         };
         if component.is_null() {
-            let last = environment.last_error.borrow().clone();
+            let last = logger.last_error();
             return Err(format!(
                 "fmi2Instantiate returned NULL{}",
                 if last.is_empty() {
@@ -152,7 +83,7 @@ impl FmuInstance {
             library,
             component,
             name: instance_name.to_string(),
-            environment,
+            logger,
             _callbacks: callbacks,
             string_buffer: Vec::new(),
         })
@@ -173,7 +104,7 @@ impl FmuInstance {
             _ => Err(CallError {
                 function,
                 status: status_name(status),
-                message: self.environment.last_error.borrow().clone(),
+                message: self.logger.last_error(),
             }),
         }
     }

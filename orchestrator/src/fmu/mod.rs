@@ -3,6 +3,7 @@
 pub mod fmi2;
 pub mod instance;
 pub mod library;
+pub mod logger;
 pub mod model_description;
 
 pub use instance::FmuInstance;
