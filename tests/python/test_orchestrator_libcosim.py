@@ -2,7 +2,7 @@
 
 - `orchestrator run --algorithm jacobi` reproduces libcosim's fixed-step algorithm (libcosimpy
   0.0.6, `CosimExecution.from_ssp_file`) to 1e-9 on every recorded signal, for small C-built FMUs
-  (always, when gcc exists) and for examples/single_panda_move (when its FMUs are in FMU_DIR).
+  (always, when gcc exists). The examples, packed as .ssp, are cross-run in test_ssp_portable.py.
 - fmpy.ssp.simulation.simulate_ssp runs the same systems. Its documented differences are accounted
   for: a row labelled t_k holds the values after the step from t_k (our row k+1), it ignores SSD
   parameter bindings (we pass them as its parameter_set) and it starts every connector at 0.0
@@ -368,47 +368,6 @@ def example_copy(tmp_path):
     for m in EXAMPLE_FMUS:
         shutil.copy(FMU_DIR / f"{m}.fmu", folder / "resources")
     return folder
-
-
-def test_example_jacobi_matches_libcosim(example_copy, orchestrator_bin, tmp_path):
-    stdout, ours = run_orchestrator(orchestrator_bin, example_copy, tmp_path / "out", "--algorithm", "jacobi")
-    outputs = component_outputs(example_copy / "SystemStructure.ssd", lambda s: example_copy / s)
-    steps = len(ours) - 1
-    theirs = run_libcosim(example_copy, 1e-3, steps, outputs)
-    diffs = {name: np.abs(ours[name][1:] - theirs[name]).max() for name in theirs}
-    worst = max(diffs, key=diffs.get)
-    print(f"single_panda_move: largest difference orchestrator (jacobi) vs libcosim: {diffs[worst]:.3g} ({worst}); {stdout.strip()}")
-    assert diffs[worst] <= 1e-9, f"{worst}: {diffs[worst]}"
-
-
-def test_example_fmpy_ssp_agrees_after_labelling(example_copy, orchestrator_bin, tmp_path):
-    _, ours = run_orchestrator(orchestrator_bin, example_copy, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*")
-    inputs, outputs = {}, set()
-    tree = lxml_etree.parse(str(example_copy / "SystemStructure.ssd"))
-    for comp in tree.iterfind(".//ssd:Component", NS):
-        for c in comp.iterfind("ssd:Connectors/ssd:Connector", NS):
-            key = f"{comp.get('name')}.{c.get('name')}"
-            if c.get("kind") == "input" and key in ours.dtype.names:
-                inputs[key] = ours[key][0]
-            if c.get("kind") == "output":
-                outputs.add(key)
-    theirs = run_fmpy(example_copy, 1.5, 1e-3, inputs)
-    n = min(len(theirs), len(ours) - 1)
-    worst, worst_name = 0.0, ""
-    compared = 0
-    for column in theirs.dtype.names[1:]:
-        # fmpy names columns by connector path (<component>.<connector>); its input columns hold
-        # the value transferred after the step (used in the next one), so compare outputs.
-        name = column
-        if name not in outputs:
-            continue
-        compared += 1
-        d = np.abs(theirs[column][:n].astype(float) - ours[name][1 : n + 1]).max()
-        if d > worst:
-            worst, worst_name = d, name
-    print(f"single_panda_move: largest difference orchestrator (jacobi) vs fmpy.ssp over {compared} signals: {worst:.3g} ({worst_name})")
-    assert compared >= 70
-    assert worst <= 1e-6, f"{worst_name}: {worst}"
 
 
 def test_example_tracks_within_1mm_with_torques_within_limits(example_copy, orchestrator_bin, tmp_path):

@@ -35,7 +35,7 @@ NS = {
 STEP = 1e-3  # every example's step (the SSD's dual-arm-xray.orchestrator annotation)
 # Simulated time per example for the cross-tool runs: long enough to cover the start from the
 # IK's initial solution and the first moves of every block, short enough for seconds per test.
-CROSS_STOP = {name: 0.3 for name in EXAMPLES}
+CROSS_STOP = {name: 0.3 for name in EXAMPLES} | {"single_panda_move": 1.5}
 # Relative tolerance on every Real output against the signal's range (the issue's bound; the
 # two masters compute the same Jacobi scheme, so only rounding noise may differ).
 REL_TOL = 1e-8
@@ -133,33 +133,56 @@ def run_libcosim(folder, steps, outputs):
     return series
 
 
-# Lower bounds of a signal's scale, by variable name: the IK converges to its `tolerance`
-# (1e-10 in every example), so its residuals are rounding noise of ~1e-15 whose own range is no
-# scale at all; their meaningful scale is that tolerance.
-SCALE_FLOOR = {"residual_position": 1e-10, "residual_orientation": 1e-10}
+# The IK's residuals are rounding noise (~1e-15) once it has converged (tolerance 1e-10): their
+# range is that noise, no scale to measure a difference against. They are checked absolutely:
+# both tools must see the same converged solve, to 1e-13 (m, rad), 1000 times below the
+# tolerance. (fmpy adds up its time, t += h, which at 1.5 s differs from t0 + n h by 5e-14 s:
+# enough to move such noise by ~1e-14.)
+NOISE_SIGNALS = {"residual_position", "residual_orientation"}
+NOISE_ABS_TOL = 1e-13
 
 
-def scale_of(name, signal):
-    """The scale a difference is measured against: the signal's range, or for a constant
-    signal its magnitude (1 for a constant 0), at least SCALE_FLOOR of its variable."""
-    span = float(np.ptp(signal))
-    if span == 0:
-        span = float(np.abs(signal).max()) or 1.0
-    return max(span, SCALE_FLOOR.get(name.split(".", 1)[1], 0.0))
+def group_of(name):
+    """A vector's components (`q[1]`..`q[7]`, a quaternion) form one signal."""
+    return name.split("[", 1)[0]
+
+
+def scales(columns):
+    """{column: the scale its differences are measured against}: the range of its signal (the
+    largest range among a vector's components, since a quaternion component that stays near 0
+    has no range of its own), for a constant signal its magnitude (1 for a constant 0)."""
+    span = {}
+    for name, values in columns.items():
+        s = float(np.ptp(values)) or float(np.abs(values).max()) or 1.0
+        g = group_of(name)
+        span[g] = max(span.get(g, 0.0), s)
+    return {name: span[group_of(name)] for name in columns}
 
 
 def compare(ours, theirs, rows):
-    """Largest difference relative to the signal's scale over the common columns: (value, name,
-    compared count). `rows` selects our rows matching theirs."""
-    worst, worst_name, compared = 0.0, "", 0
+    """Differences over the columns both record; `rows` selects our rows matching theirs.
+    Returns (largest difference relative to its signal's scale, its column, the largest absolute
+    difference of a NOISE_SIGNALS column, its column, number of columns compared)."""
+    missing = sorted(set(theirs) - set(ours))
+    assert not missing, f"recorded by the other tool but not by us: {missing}"
+    scale = scales({name: ours[name][rows] for name in theirs})
+    worst = [0.0, "", 0.0, ""]
     for name, values in theirs.items():
-        assert name in ours, f"{name} recorded by the other tool but not by us"
-        mine = ours[name][rows]
-        compared += 1
-        d = float(np.abs(mine - values).max()) / scale_of(name, mine)
-        if d > worst:
-            worst, worst_name = d, name
-    return worst, worst_name, compared
+        d = float(np.abs(ours[name][rows] - values).max())
+        k = 2 if name.split(".", 1)[-1] in NOISE_SIGNALS else 0
+        d = d if k == 2 else d / scale[name]
+        if d >= worst[k]:
+            worst[k], worst[k + 1] = d, name
+    return (*worst, len(theirs))
+
+
+def check_agreement(label, ours, theirs, rows):
+    rel, rel_name, noise, noise_name, compared = compare(ours, theirs, rows)
+    print(f"{label}, {compared} outputs: largest difference {rel:.3g} of the signal's range ({rel_name}); "
+          f"IK residuals within {noise:.3g} ({noise_name})")
+    assert compared >= 70
+    assert rel <= REL_TOL, f"{label}: {rel_name} differs by {rel:.3g} of its range"
+    assert noise <= NOISE_ABS_TOL, f"{label}: {noise_name} differs by {noise:.3g}"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -244,12 +267,129 @@ def test_ssp_in_libcosim_matches_orchestrator_jacobi(packed_ssps, orchestrator_e
     elsewhere.mkdir()
     monkeypatch.chdir(elsewhere)
     theirs = run_libcosim(folder, steps, fmu_outputs(folder))
-    worst, worst_name, compared = compare(ours, theirs, slice(1, None))
-    print(f"{name}: libcosim vs orchestrator --algorithm jacobi, {compared} outputs over {stop} s: "
-          f"largest difference {worst:.3g} of the signal's range ({worst_name})")
-    assert compared >= 70
-    assert worst <= REL_TOL, f"{name}: {worst_name} differs by {worst:.3g} of its range"
+    check_agreement(f"{name}: libcosim vs orchestrator --algorithm jacobi over {stop} s", ours, theirs, slice(1, None))
 
 
 # ---------------------------------------------------------------------------------------------
 # fmpy.ssp
+#
+# fmpy.ssp.simulation.simulate_ssp (0.3.32) is a naive Jacobi master with these limits, each met
+# by one of our examples:
+# - it reads no SSD parameter binding: the values must come as its `parameter_set` (here read
+#   from the archive's bindings, .ssv and inline);
+# - it cannot set a String (its set_value raises "Unsupported type: String"): the MainController's
+#   `scenario`, `algorithm`, `sender`, ... are Strings, so no MainController example can run
+#   there;
+# - it starts every connection at 0.0 and exchanges nothing during initialization, so the first
+#   step of single_panda_move gets the reference quaternion (0, 0, 0, 0), which the IK refuses;
+#   with the connectors started at the values an FMI master's initialization gives (ours, from
+#   the Jacobi run) it reproduces our run;
+# - it stops reading a system with an input connector that has no connection (UnboundLocalError),
+#   which is why single_panda_move binds its segment inputs without connectors;
+# - a row labelled t_k holds the values after the step from t_k (our row k + 1).
+
+MAIN_CONTROLLER_EXAMPLES = [
+    n for n in EXAMPLES
+    if any(s.endswith("MainController.fmu") for _, s in ssd_components(REPO / "examples" / n / "SystemStructure.ssd"))
+]
+FMPY_EXAMPLES = [n for n in EXAMPLES if n not in MAIN_CONTROLLER_EXAMPLES]
+
+
+def archive_parameters(folder):
+    """The SSD's bindings (system and component level, inline and .ssv) as fmpy parameter_set
+    entries `component.variable`, with their SSV type."""
+    tree = lxml_etree.parse(str(folder / "SystemStructure.ssd"))
+    params = []
+
+    def collect(prefix, parameter_set):
+        for p in parameter_set.iterfind("ssv:Parameters/ssv:Parameter", NS):
+            typed = next(iter(p))
+            kind = lxml_etree.QName(typed).localname
+            convert = {"Real": float, "Integer": int, "Boolean": lambda s: s in ("true", "1"), "String": str}[kind]
+            params.append(types.SimpleNamespace(name=prefix + p.get("name"), value=convert(typed.get("value")), kind=kind))
+
+    def bindings(element, prefix):
+        for binding in element.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+            if binding.get("source"):
+                collect(prefix, lxml_etree.parse(str(folder / binding.get("source"))).getroot())
+            for ps in binding.iterfind("ssd:ParameterValues/ssv:ParameterSet", NS):
+                collect(prefix, ps)
+
+    for system in tree.iterfind(".//ssd:System", NS):
+        bindings(system, "")
+    for comp in tree.iterfind(".//ssd:Component", NS):
+        bindings(comp, comp.get("name") + ".")
+    return params
+
+
+def run_fmpy(ssp, stop, parameters, initial_inputs=None):
+    """simulate_ssp on the archive; `initial_inputs` ({"comp.connector": value}) replace fmpy's
+    0.0 start of those input connectors."""
+    import fmpy.ssp.simulation as sim
+
+    original = sim.instantiate_fmu
+
+    def instantiate(component, *args, **kwargs):
+        original(component, *args, **kwargs)
+        for c in component.connectors:
+            key = f"{component.name}.{c.name}"
+            if initial_inputs and c.kind == "input" and key in initial_inputs:
+                c.value = initial_inputs[key]
+
+    sim.instantiate_fmu = instantiate
+    try:
+        return sim.simulate_ssp(str(ssp), stop_time=stop, step_size=STEP,
+                                parameter_set=types.SimpleNamespace(parameters=parameters))
+    finally:
+        sim.instantiate_fmu = original
+
+
+@pytest.mark.parametrize("name", FMPY_EXAMPLES)
+def test_fmpy_ssp_matches_orchestrator_jacobi_from_the_same_start(packed_ssps, orchestrator_exe, name, tmp_path, monkeypatch):
+    ssp = packed_ssps / f"{name}.ssp"
+    stop = CROSS_STOP[name]
+    proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi", "--stop", str(stop), "--signals", "*")
+    assert proc.returncode == 0, proc.stderr
+    ours = read_csv(tmp_path / "ours" / "results.csv")
+    folder = extract(ssp, tmp_path / "extracted")
+    # fmpy cannot set Strings: this example's String bindings equal the FMUs' start values
+    # (robot = panda, effort_limits = thesis), so leaving them out changes nothing.
+    params = archive_parameters(folder)
+    strings = [p for p in params if p.kind == "String"]
+    for p in strings:
+        md = fmpy.read_model_description(str(folder / dict(ssd_components(folder / "SystemStructure.ssd"))[p.name.split(".")[0]]))
+        start = next(v.start for v in md.modelVariables if v.name == p.name.split(".", 1)[1])
+        assert start == p.value, f"{p.name}: fmpy cannot set it and its start value differs"
+    params = [p for p in params if p.kind != "String"]
+    tree = lxml_etree.parse(str(folder / "SystemStructure.ssd"))
+    connectors = [(comp.get("name"), c) for comp in tree.iterfind(".//ssd:Component", NS)
+                  for c in comp.iterfind("ssd:Connectors/ssd:Connector", NS)]
+    initial = {f"{n}.{c.get('name')}": ours[f"{n}.{c.get('name')}"][0] for n, c in connectors if c.get("kind") == "input"}
+    outputs = {f"{n}.{c.get('name')}" for n, c in connectors if c.get("kind") == "output"}
+    elsewhere = outside_repo(tmp_path / "fmpy_cwd")
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+
+    # unchanged, fmpy's 0.0 start of every connection fails the first step
+    with pytest.raises(Exception, match="fmi2DoStep failed"):
+        run_fmpy(ssp, 0.01, params)
+
+    result = run_fmpy(ssp, stop, params, initial)
+    theirs = {name_: np.asarray(result[name_], dtype=float) for name_ in result.dtype.names[1:] if name_ in outputs}
+    steps = int(round(stop / STEP))
+    # fmpy steps while t < stop with t accumulated: 300 or 301 rows, depending on rounding
+    assert len(result) >= steps
+    theirs = {k: v[:steps] for k, v in theirs.items()}
+    check_agreement(f"{name}: fmpy.ssp vs orchestrator --algorithm jacobi over {stop} s", ours, theirs, slice(1, None))
+
+
+@pytest.mark.parametrize("name", MAIN_CONTROLLER_EXAMPLES[:1])
+def test_fmpy_ssp_cannot_set_the_main_controller_strings(packed_ssps, name, tmp_path, monkeypatch):
+    """A finding, kept as a test: the MainController examples need String parameters (the
+    scenario first of all), which fmpy.ssp 0.3.32 cannot set."""
+    ssp = packed_ssps / f"{name}.ssp"
+    params = archive_parameters(extract(ssp, tmp_path / "extracted"))
+    assert any(p.name == "main.scenario" and p.kind == "String" and p.value for p in params)
+    monkeypatch.chdir(outside_repo(tmp_path))
+    with pytest.raises(Exception, match="Unsupported type: String"):
+        run_fmpy(ssp, 0.01, params)
