@@ -76,13 +76,16 @@ def read_csv(path):
 
 
 def run_ours(binary, target, out, cwd, *args):
-    proc = subprocess.run(
+    """`orchestrator run` in `cwd`, with no FMU_DIR in its environment (an archive must need
+    none; a folder gets --fmu-dir in `args`)."""
+    env = {k: v for k, v in os.environ.items() if k != "FMU_DIR"}
+    return subprocess.run(
         [str(binary), "run", str(target), "--out", str(out), "--quiet", "--no-default-plots", *args],
         cwd=cwd,
+        env=env,
         capture_output=True,
         text=True,
     )
-    return proc
 
 
 def ssd_components(ssd_path):
