@@ -138,6 +138,14 @@
     <!-- 112 --><ScalarVariable name="tool_quat_world[2]" valueReference="112" causality="output" variability="continuous" initial="calculated" description="tool orientation in the world frame, unit quaternion (w, x, y, z) with w >= 0, entry 2"><Real unit="1"/></ScalarVariable>
     <!-- 113 --><ScalarVariable name="tool_quat_world[3]" valueReference="113" causality="output" variability="continuous" initial="calculated" description="tool orientation in the world frame, unit quaternion (w, x, y, z) with w >= 0, entry 3"><Real unit="1"/></ScalarVariable>
     <!-- 114 --><ScalarVariable name="tool_quat_world[4]" valueReference="114" causality="output" variability="continuous" initial="calculated" description="tool orientation in the world frame, unit quaternion (w, x, y, z) with w >= 0, entry 4"><Real unit="1"/></ScalarVariable>
+    <!-- 115 --><ScalarVariable name="q_init_from_input" valueReference="115" causality="parameter" variability="fixed" initial="exact" description="false (default): the initial joint positions are q0. true: they are the inputs q_init[i] (connect the InverseKinematics q_des there): read until the first doStep, so the values a master sets in initialization mode (or before the first step) are the initial state; q0 is then ignored"><Boolean start="false"/></ScalarVariable>
+    <!-- 116 --><ScalarVariable name="q_init[1]" valueReference="116" causality="input" variability="continuous" description="initial joint position, joint 1, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- 117 --><ScalarVariable name="q_init[2]" valueReference="117" causality="input" variability="continuous" description="initial joint position, joint 2, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="-0.7853981633974483"/></ScalarVariable>
+    <!-- 118 --><ScalarVariable name="q_init[3]" valueReference="118" causality="input" variability="continuous" description="initial joint position, joint 3, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- 119 --><ScalarVariable name="q_init[4]" valueReference="119" causality="input" variability="continuous" description="initial joint position, joint 4, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="-2.356194490192345"/></ScalarVariable>
+    <!-- 120 --><ScalarVariable name="q_init[5]" valueReference="120" causality="input" variability="continuous" description="initial joint position, joint 5, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- 121 --><ScalarVariable name="q_init[6]" valueReference="121" causality="input" variability="continuous" description="initial joint position, joint 6, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="1.5707963267948966"/></ScalarVariable>
+    <!-- 122 --><ScalarVariable name="q_init[7]" valueReference="122" causality="input" variability="continuous" description="initial joint position, joint 7, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="0.7853981633974483"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -199,13 +207,13 @@
       <Unknown index="114" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="59" dependencies="37"/>
-      <Unknown index="60" dependencies="38"/>
-      <Unknown index="61" dependencies="39"/>
-      <Unknown index="62" dependencies="40"/>
-      <Unknown index="63" dependencies="41"/>
-      <Unknown index="64" dependencies="42"/>
-      <Unknown index="65" dependencies="43"/>
+      <Unknown index="59" dependencies="37 115 116"/>
+      <Unknown index="60" dependencies="38 115 117"/>
+      <Unknown index="61" dependencies="39 115 118"/>
+      <Unknown index="62" dependencies="40 115 119"/>
+      <Unknown index="63" dependencies="41 115 120"/>
+      <Unknown index="64" dependencies="42 115 121"/>
+      <Unknown index="65" dependencies="43 115 122"/>
       <Unknown index="66" dependencies="44"/>
       <Unknown index="67" dependencies="45"/>
       <Unknown index="68" dependencies="46"/>
@@ -213,13 +221,13 @@
       <Unknown index="70" dependencies="48"/>
       <Unknown index="71" dependencies="49"/>
       <Unknown index="72" dependencies="50"/>
-      <Unknown index="73" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="74" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="76" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="77" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="78" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="79" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
+      <Unknown index="73" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="74" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="76" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="77" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="78" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="79" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
       <Unknown index="80" dependencies="1 2 3 4 28 52"/>
       <Unknown index="81" dependencies="1 2 3 4 28 53"/>
       <Unknown index="82" dependencies="1 2 3 4 28 54"/>
@@ -227,34 +235,34 @@
       <Unknown index="84" dependencies="1 2 3 4 28 56"/>
       <Unknown index="85" dependencies="1 2 3 4 28 57"/>
       <Unknown index="86" dependencies="1 2 3 4 28 58"/>
-      <Unknown index="87" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="88" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="89" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="90" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="91" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="92" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="93" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="94" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="95" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="96" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="97" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="98" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="99" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="100" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="101" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="102" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="103" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="104" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="105" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="106" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="107" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="108" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="109" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="110" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="111" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="112" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="113" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="114" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
+      <Unknown index="87" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="88" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="89" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="90" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="91" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="92" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="93" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="94" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="95" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="96" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="97" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="98" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="99" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="100" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="101" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="102" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="103" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="104" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="105" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="106" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="107" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="108" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="109" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="110" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="111" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="112" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="113" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="114" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

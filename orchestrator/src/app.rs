@@ -44,6 +44,35 @@ pub struct RunReport {
 }
 
 impl RunReport {
+    /// Why the run ended before the stop time, if a component asked it to.
+    pub fn end_line(&self) -> Option<String> {
+        let e = self.summary.ended_by.as_ref()?;
+        let what = match e.stopped {
+            Some(true) => "it stopped short of its task (output stopped = true)",
+            Some(false) => "it finished (output stopped = false)",
+            None => "it has no output 'stopped'",
+        };
+        let message = if e.message.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", e.message)
+        };
+        Some(format!(
+            "run ended at t = {} s: component '{}' asked to terminate (fmi2DoStep returned fmi2Discard, fmi2Terminated = true); {what}{message}",
+            rounded(e.time),
+            e.component
+        ))
+    }
+
+    /// The process exit code of a run that completed: exit_code::STOPPED when a component
+    /// ended it and says it stopped short, else success.
+    pub fn exit_code(&self) -> i32 {
+        match &self.summary.ended_by {
+            Some(e) if e.stopped == Some(true) => crate::exit_code::STOPPED,
+            _ => crate::exit_code::SUCCESS,
+        }
+    }
+
     pub fn summary_line(&self) -> String {
         let s = &self.summary;
         format!(

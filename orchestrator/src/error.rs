@@ -14,6 +14,10 @@ pub mod exit_code {
     /// The co-simulation started but an FMU failed (fmi2Discard/Error/Fatal) or results could not
     /// be written.
     pub const SIMULATION: i32 = 4;
+    /// The run ended early at a component's request (fmi2Discard + fmi2Terminated) and that
+    /// component's Boolean output `stopped` is true: it stopped short of its task (e.g. the
+    /// MainController's deviation policy). Results up to that time are written.
+    pub const STOPPED: i32 = 5;
 }
 
 /// A place in an input file: the file and, when known, the 1-based line.

@@ -7,9 +7,11 @@ use orchestrator::results::PlotSpec;
 use orchestrator::{Error, exit_code, log};
 use std::path::PathBuf;
 
-const EXIT_CODES: &str = "Exit codes: 0 success, 2 usage error, 3 input error (SSD, SSV or FMU \
-problems, algebraic loop), 4 simulation failure (an FMU returned fmi2Discard/Error/Fatal, or results \
-could not be written).";
+const EXIT_CODES: &str = "Exit codes: 0 success (also a run a component ended, fmi2Discard + \
+fmi2Terminated, with its output stopped false or absent), 2 usage error, 3 input error (SSD, SSV \
+or FMU problems, algebraic loop), 4 simulation failure (an FMU returned fmi2Error/Fatal, or \
+fmi2Discard without asking to terminate, or results could not be written), 5 stopped: a component \
+ended the run with its Boolean output stopped = true.";
 
 #[derive(Parser)]
 #[command(name = "orchestrator", version, about = "Runs SSP 1.0 systems of FMI 2.0 Co-Simulation FMUs in dependency (sorted) order", after_help = EXIT_CODES)]
@@ -117,6 +119,8 @@ fn main() {
         .into_iter()
         .filter(|d| !d.as_os_str().is_empty())
         .collect();
+    // A run that a component ended and that says it stopped short exits with STOPPED.
+    let mut stop_code = exit_code::SUCCESS;
     let result: Result<(), Error> = match cli.command {
         Command::Run {
             input,
@@ -144,10 +148,14 @@ fn main() {
                 default_plots: !no_default_plots,
             };
             app::run(&options).map(|report| {
+                if let Some(line) = report.end_line() {
+                    println!("{line}");
+                }
                 println!("{}", report.summary_line());
                 for p in &report.plots {
                     println!("plot: {}", p.display());
                 }
+                stop_code = report.exit_code();
             })
         }
         Command::Check { input } => app::check(&input, &fmu_dirs).map(|s| println!("{s}")),
@@ -162,4 +170,5 @@ fn main() {
         }
         std::process::exit(e.exit_code());
     }
+    std::process::exit(stop_code);
 }

@@ -135,6 +135,10 @@ pub struct Mock {
     pub time: f64,
     /// doStep fails (fmi2Error) when started at or after this time (s).
     pub fail_at: Option<f64>,
+    /// doStep from this time (s) on completes and asks to end the run (fmi2Discard +
+    /// fmi2Terminated); inputs are refused afterwards, as FMI 2.0 says.
+    pub end_at: Option<f64>,
+    pub end_requested: bool,
     /// Between enter and exit initialization mode: setting the Integrator's x0 re-initialises
     /// its state (as the fmi2-export layer re-runs initialize on the next get).
     pub initializing: bool,
@@ -156,6 +160,8 @@ impl Mock {
             values,
             time: 0.0,
             fail_at: None,
+            end_at: None,
+            end_requested: false,
             initializing: false,
         }
     }
@@ -186,6 +192,13 @@ impl Slave for Mock {
         Ok(())
     }
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        if self.end_requested && !vrs.is_empty() {
+            return Err(CallError {
+                function: "fmi2SetReal",
+                status: "fmi2Error",
+                message: "set after the end request".into(),
+            });
+        }
         for (vr, v) in vrs.iter().zip(values) {
             self.values.insert(*vr, *v);
             if self.initializing && *vr == 2 && matches!(self.behaviour, Behaviour::Integrator) {
@@ -215,6 +228,20 @@ impl Slave for Mock {
     fn set_string(&mut self, _: u32, _: &str) -> CallResult {
         Ok(())
     }
+    fn get_string(&mut self, _: u32, value: &mut String) -> CallResult {
+        value.clear();
+        Ok(())
+    }
+    fn terminate_requested(&mut self) -> Result<bool, CallError> {
+        Ok(self.end_requested)
+    }
+    fn last_message(&self) -> String {
+        if self.end_requested {
+            "mock end".into()
+        } else {
+            String::new()
+        }
+    }
     fn do_step(&mut self, t: f64, h: f64) -> CallResult {
         if self.fail_at.is_some_and(|f| t >= f - 1e-12) {
             return Err(CallError {
@@ -228,6 +255,14 @@ impl Slave for Mock {
             self.values.insert(1, x);
         }
         self.time = t + h;
+        if self.end_at.is_some_and(|e| t >= e - 1e-12) {
+            self.end_requested = true;
+            return Err(CallError {
+                function: "fmi2DoStep",
+                status: "fmi2Discard",
+                message: "mock end".into(),
+            });
+        }
         Ok(())
     }
     fn terminate(&mut self) -> CallResult {

@@ -29,6 +29,15 @@ from conftest import default_fmu_dir
 TEST_BLOCK = "Fmi2TestBlock"
 FMI2_OK, FMI2_WARNING, FMI2_DISCARD, FMI2_ERROR = 0, 1, 2, 3
 STEPS = 5
+# Parameters an FMU requires by design (its start value is refused at initialization), with a
+# value that works: the MainController has no default scenario (empty is an fmi2Error naming
+# the parameter), so the generic checks run the scenario shipped in its resources/; with these
+# checks' arbitrary inputs it stops at once, so it is told not to end the run (terminate_at_end).
+REQUIRED_PARAMETERS = {"MainController": {"scenario": "default_line.toml", "terminate_at_end": False}}
+
+
+def required_parameters(md):
+    return REQUIRED_PARAMETERS.get(md.coSimulation.modelIdentifier, {})
 
 
 def fmu_ids():
@@ -93,9 +102,19 @@ class Instance:
     def errors(self):
         return [text for status, _, text in self.messages if status >= FMI2_ERROR]
 
+    def set_required(self):
+        """Sets the FMU's required parameters (REQUIRED_PARAMETERS)."""
+        for name, value in required_parameters(self.md).items():
+            vr = next(v.valueReference for v in self.md.modelVariables if v.name == name)
+            if isinstance(value, bool):
+                self.fmu.setBoolean([vr], [value])
+            else:
+                self.fmu.setString([vr], [value])
+
     def start(self, t0=0.0):
         self.fmu.setupExperiment(startTime=t0)
         self.fmu.enterInitializationMode()
+        self.set_required()
         self.fmu.exitInitializationMode()
 
     def free(self):
@@ -211,7 +230,12 @@ def test_simulates_with_its_defaults_in_fmpy(fmu_path, unpacked):
     h = step_size(md)
     start = float(md.defaultExperiment.startTime or 0.0) if md.defaultExperiment else 0.0
     result = simulate_fmu(
-        str(fmu_path), start_time=start, stop_time=start + 20 * h, step_size=h, output_interval=h
+        str(fmu_path),
+        start_time=start,
+        stop_time=start + 20 * h,
+        step_size=h,
+        output_interval=h,
+        start_values=required_parameters(md),
     )
     assert len(result) == 21
     names = [v.name for v in variables(md, "output", ("Real",))]
@@ -340,6 +364,7 @@ def test_outputs_are_readable_in_initialization_mode(unpacked):
     try:
         inst.fmu.setupExperiment(startTime=0.0)
         inst.fmu.enterInitializationMode()
+        inst.set_required()
         during = outputs(inst)
         inst.fmu.exitInitializationMode()
         assert outputs(inst) == during
@@ -440,6 +465,9 @@ def test_reset_returns_to_the_start_values(unpacked):
         inst.fmu.reset()
         inst.fmu.setupExperiment(startTime=0.0)
         inst.fmu.enterInitializationMode()
+        # Reading initializes the FMU: required parameters are set first and not compared.
+        inst.set_required()
+        knowns = [v for v in knowns if v.name not in required_parameters(md)]
         for v, x in zip(knowns, read(inst, knowns)):
             start = v.start
             if v.type == "Real":

@@ -1,4 +1,5 @@
-"""MainController FMU: a bare fmpy run with its default trajectory (a 10 cm line for the leader,
+"""MainController FMU: a bare fmpy run with the scenario shipped in its resources/ (default_line.toml:
+a 10 cm line for the leader,
 the follower by eq. 4.2) where each robot's measured tool pose and reference are fed back from
 the segment it was commanded, so segments advance, plus the deviation stop through FMI."""
 
@@ -26,7 +27,26 @@ def test_validates(mc_fmu):
     assert validate_fmu(str(mc_fmu)) == []
 
 
-def _open(fmu_path, tmp_path, params=None):
+DEFAULT_LINE = {"scenario": "default_line.toml"}
+FMI2_DISCARD, FMI2_TERMINATED, FMI2_LAST_SUCCESSFUL_TIME = 2, 3, 2
+
+
+def _step(slave, t, h):
+    """One doStep; True when the FMU completed it and asks to terminate (FMI 2.0 4.2.3: fmi2Discard,
+    fmi2GetBooleanStatus(fmi2Terminated) true, fmi2LastSuccessfulTime the end of the step)."""
+    from fmpy.fmi1 import FMICallException
+
+    try:
+        slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        return False
+    except FMICallException as e:
+        assert e.status == FMI2_DISCARD, e
+        assert slave.getBooleanStatus(FMI2_TERMINATED)
+        assert abs(slave.getRealStatus(FMI2_LAST_SUCCESSFUL_TIME) - (t + h)) < 1e-12
+        return True
+
+
+def _open(fmu_path, tmp_path, params=DEFAULT_LINE):
     md = read_model_description(str(fmu_path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     unzip = extract(str(fmu_path), unzipdir=str(tmp_path / "mc"))
@@ -71,14 +91,16 @@ def test_default_scenario_segments_advance_with_feedback(mc_fmu, tmp_path):
     for _ in range(2000):
         _feed_back(slave, vr, "leader")
         _feed_back(slave, vr, "follower")
-        slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        terminated = _step(slave, t, h)
         t += h
         seg_t0.append(slave.getReal([vr["leader_seg_t0"]])[0])
         lp, fp = slave.getReal([vr["leader_progress"], vr["follower_progress"]])
         progress.append((lp, fp))
-        if slave.getBoolean([vr["done"]])[0]:
+        done = slave.getBoolean([vr["done"]])[0]
+        assert terminated == done, "terminate_at_end: the step that finishes asks to terminate"
+        if done:
             break
-    assert slave.getBoolean([vr["done"]])[0], "the default line finishes"
+    assert slave.getBoolean([vr["done"]])[0], "default_line.toml finishes"
     assert not slave.getBoolean([vr["stopped"]])[0]
     assert len(set(seg_t0)) >= 4, "a new segment per waypoint (4 segments of 25 mm)"
     assert all(a == b for a, b in progress), "perfect transformation: equal progress"
@@ -97,7 +119,7 @@ def test_deviation_stop_names_robot_and_waypoint(mc_fmu, tmp_path):
     slave, vr = _open(mc_fmu, tmp_path)
     _feed_back(slave, vr, "leader", "start")
     _feed_back(slave, vr, "follower", "start", extra={"residual_position": 2e-3})
-    slave.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    assert _step(slave, 0.0, 1e-3), "stopped: asks to terminate (terminate_at_end, the default)"
     assert slave.getBoolean([vr["stopped"]])[0]
     assert slave.getInteger([vr["stop_code"]])[0] == 2
     reason = slave.getString([vr["stop_reason"]])[0].decode()
@@ -125,4 +147,80 @@ def test_bad_parameter_is_an_error_naming_it(mc_fmu, tmp_path):
     slave.setString([vr["algorithm"]], ["boss"])
     with pytest.raises(Exception):
         slave.exitInitializationMode()
+    slave.freeInstance()
+
+
+def _exit_init_error(mc_fmu, tmp_path, params):
+    """The error message logged when fmi2ExitInitializationMode fails with `params` set."""
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+    md = read_model_description(str(mc_fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzip = extract(str(mc_fmu), unzipdir=str(tmp_path / "init"))
+    messages = []
+
+    def log(_env, _name, status, _category, message):
+        messages.append((status, message.decode()))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(log)
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier="MainController", instanceName="mc")
+    slave.instantiate(callbacks=callbacks)
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    for name, value in params.items():
+        slave.setString([vr[name]], [value])
+    with pytest.raises(Exception):
+        slave.exitInitializationMode()
+    slave.freeInstance()
+    errors = [m for status, m in messages if status >= 3]  # fmi2Error
+    assert errors, messages
+    # the layer prefixes "fmi2ExitInitializationMode: initialization failed: "
+    return errors[-1].split("initialization failed: ", 1)[-1]
+
+
+@pytest.mark.parametrize("value", ["", "   "])
+def test_empty_scenario_is_an_error_naming_the_parameter(mc_fmu, tmp_path, value):
+    """No silent default: a master that drops String parameters fails at initialization."""
+    assert _exit_init_error(mc_fmu, tmp_path, {"scenario": value}).startswith("parameter scenario is empty")
+
+
+def test_relative_scenario_path_is_not_resolved_against_the_working_directory(mc_fmu, tmp_path, monkeypatch):
+    (tmp_path / "scan.toml").write_text((pathlib.Path(__file__).parents[2] / "examples/single_panda/scan.toml").read_text())
+    monkeypatch.chdir(tmp_path)
+    message = _exit_init_error(mc_fmu, tmp_path, {"scenario": "scan.toml"})
+    assert "parameter scenario = 'scan.toml'" in message and "working directory" in message, message
+
+
+def test_scenario_as_text_and_as_file_uri_agree(mc_fmu, tmp_path):
+    text = (pathlib.Path(__file__).parents[2] / "examples/single_panda/scan.toml").read_text()
+    path = tmp_path / "scan.toml"
+    path.write_text(text)
+    ends = []
+    for value in (text, path.as_uri(), str(path)):
+        slave, vr = _open(mc_fmu, tmp_path / str(len(ends)), {"scenario": value})
+        ends.append(slave.getReal([vr[n] for n in _names("leader", "end_p", 3)]))
+        slave.terminate()
+        slave.freeInstance()
+    assert ends[0] == ends[1] == ends[2]
+
+
+def test_without_terminate_at_end_a_finished_scenario_keeps_stepping(mc_fmu, tmp_path):
+    """terminate_at_end = false, for masters that treat fmi2Discard as a failure: done, holding."""
+    slave, vr = _open(mc_fmu, tmp_path, {**DEFAULT_LINE, "terminate_at_end": False})
+    t, h = 0.0, 1e-3
+    for _ in range(2000):
+        _feed_back(slave, vr, "leader")
+        _feed_back(slave, vr, "follower")
+        assert not _step(slave, t, h)
+        t += h
+        if slave.getBoolean([vr["done"]])[0]:
+            break
+    assert slave.getBoolean([vr["done"]])[0]
+    end = slave.getReal([vr[n] for n in _names("leader", "end_p", 3)])
+    for _ in range(10):
+        assert not _step(slave, t, h)
+        t += h
+    assert slave.getReal([vr[n] for n in _names("leader", "end_p", 3)]) == end, "holds"
+    slave.terminate()
     slave.freeInstance()

@@ -59,7 +59,8 @@ def test_validates_and_ships_the_repo_urdfs(rp_fmu, repo_root):
 def test_model_structure_feedthrough_only_for_ddq_and_tau_applied(rp_fmu):
     md = read_model_description(rp_fmu)
     taus = joint_names("tau")
-    assert {v.name for v in md.modelVariables if v.causality == "input"} == set(taus)
+    inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+    assert inputs == set(taus) | set(joint_names("q_init")), "q_init only matters before the first step"
     deps = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs}
     assert set(deps) == set(Q + DQ + DDQ + TAU_APPLIED + POSE_OUTPUTS)
     for name, d in deps.items():
@@ -241,3 +242,54 @@ def test_kinova_gen3_clamps_at_the_chosen_effort_limits(rp_fmu, effort_limits, l
     ddq = reference.aba(KINOVA_Q0, np.zeros(7), applied)
     assert np.max(np.abs(matrix(result, DDQ)[0] - ddq) / (1 + np.abs(ddq))) < 1e-9
     print(f"\nkinova_gen3 {effort_limits}: tau_applied {applied}")
+
+
+def _plant_slave(rp_fmu, tmp_path, params):
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(rp_fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(rp_fmu, unzipdir=str(tmp_path / "rp")),
+                      modelIdentifier=MODEL_IDENTIFIER, instanceName="plant")
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    for name, value in params.items():
+        if isinstance(value, bool):
+            slave.setBoolean([vr[name]], [value])
+        else:
+            slave.setReal([vr[name]], [value])
+    return slave, vr
+
+
+def test_q_init_from_input_is_the_initial_state_until_the_first_step(rp_fmu, tmp_path):
+    """The initial configuration without a connection to a parameter: q_init (an input, set by
+    any FMI 2.0 master in initialization mode and before each step) is the joint state until the
+    first doStep, which starts from it; later values are ignored."""
+    wanted = np.array([0.1, -0.5, 0.2, -2.0, 0.3, 1.8, 0.4])
+    slave, vr = _plant_slave(rp_fmu, tmp_path, {"q_init_from_input": True})
+    q_vr, q_init_vr = [vr[n] for n in Q], [vr[n] for n in joint_names("q_init")]
+    slave.setReal(q_init_vr, list(wanted - 0.1))
+    assert np.allclose(slave.getReal(q_vr), wanted - 0.1, atol=0, rtol=0), "followed in initialization mode"
+    slave.setReal(q_init_vr, list(wanted))
+    slave.exitInitializationMode()
+    assert slave.getReal(q_vr) == list(wanted), "the value set last in initialization mode"
+    slave.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    q1 = np.array(slave.getReal(q_vr))
+    # One 1 ms step under gravity from rest moves a joint by at most g/M h^2/2 ~ 1e-4 rad.
+    assert np.max(np.abs(q1 - wanted)) < 1e-3, "the first step starts from q_init"
+    slave.setReal(q_init_vr, [0.0] * 7)
+    slave.doStep(currentCommunicationPoint=1e-3, communicationStepSize=1e-3)
+    assert np.max(np.abs(np.array(slave.getReal(q_vr)) - q1)) < 1e-3, "q_init ignored after the first step"
+    slave.terminate()
+    slave.freeInstance()
+
+
+def test_without_q_init_from_input_q0_is_the_initial_state(rp_fmu, tmp_path):
+    slave, vr = _plant_slave(rp_fmu, tmp_path, {"q0[1]": 0.25})
+    slave.setReal([vr["q_init[1]"]], [1.0])
+    slave.exitInitializationMode()
+    assert slave.getReal([vr["q[1]"]]) == [0.25]
+    slave.terminate()
+    slave.freeInstance()

@@ -9,10 +9,12 @@ orchestrator, each claim measured on its CSV output:
 - time scaling (4.2.7) with unmodelled joint friction: the error settles within 10 % of 0.8 mm,
   the speed rises from 0.5 m/s, the acceleration bound holds.
 
-Variants are written to temporary folders: the committed SSD with a regenerated parameters.ssv and
-scan.toml (examples/scenarios.py builds both). Needs the FMUs in FMU_DIR (`cargo xtask fmus`).
+Variants are written to temporary folders: the committed SSD with regenerated <component>.ssv files
+(examples/scenarios.py builds them, the scenario as TOML text in main.ssv's `scenario`) and scan.toml (its
+readable copy), run with the working directory in another temporary folder. Needs the FMUs in FMU_DIR (`cargo xtask fmus`).
 """
 
+import csv
 import importlib.util
 import json
 import os
@@ -53,13 +55,26 @@ def scenario(name):
     return next(s for s in S.scenarios() if s.name == name)
 
 
+def read_results(path):
+    """results.csv as {column: values}: numbers as float arrays, String outputs (RFC 4180 quoted
+    text fields, e.g. main.stop_reason) as lists of str."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    columns = {}
+    for name, values in zip(rows[0], zip(*rows[1:])):
+        try:
+            columns[name] = np.array(values, dtype=float)
+        except ValueError:
+            columns[name] = list(values)
+    return columns
+
+
 class Run:
     """One orchestrator run: its CSV as columns, stdout and stderr."""
 
     def __init__(self, folder, out, stdout, stderr, returncode):
         self.folder, self.out, self.stdout, self.stderr, self.returncode = folder, out, stdout, stderr, returncode
-        data = np.genfromtxt(out / "results.csv", delimiter=",", names=True, deletechars="")
-        self.d = {k: data[k] for k in data.dtype.names}
+        self.d = read_results(out / "results.csv")
         self.t = self.d["time"]
 
     def __getitem__(self, k):
@@ -89,15 +104,19 @@ def run(orchestrator, tmp_path, name, params=None, phases=None, edit_ssd=None, c
         ssd = edit_ssd(ssd)
     (folder / "SystemStructure.ssd").write_text(ssd)
     values = dict(S.parameters(s))
-    values["main.scenario"] = str(folder / "scan.toml")
+    values["main.scenario"] = S.toml_text(s, phases)
     values.update(params or {})
-    (folder / "parameters.ssv").write_text(S.ssv_text(s, list(values.items())))
+    for file_name, text in S.ssv_files(s, list(values.items())).items():
+        (folder / file_name).write_text(text)
     (folder / "scan.toml").write_text(S.toml_text(s, phases))
     out = tmp_path / f"{name}-out"
     args = [str(orchestrator), "run", str(folder), "--fmu-dir", str(FMU_DIR), "--out", str(out), "--no-default-plots", "--quiet"]
     if stop:
         args += ["--stop", str(stop)]
-    proc = subprocess.run(args, capture_output=True, text=True, cwd=REPO)
+    # From a folder outside the repository: nothing may depend on the working directory.
+    cwd = tmp_path / "elsewhere"
+    cwd.mkdir(exist_ok=True)
+    proc = subprocess.run(args, capture_output=True, text=True, cwd=cwd)
     if check:
         assert proc.returncode == 0, proc.stdout + proc.stderr
     print(proc.stdout.strip())
@@ -178,9 +197,9 @@ def test_dual_panda_xray_scan_within_1mm_torques_unsaturated(orchestrator, tmp_p
 
 
 def test_robots_start_on_their_paths(orchestrator, tmp_path):
-    """Thesis 4.1.4: ik.q_des -> plant.q0 (applied in initialization mode) puts each plant at the
-    IK's initial solution; without those connections the plant starts at its default pose and
-    the torques saturate at once (thesis Fig. 4.5)."""
+    """Thesis 4.1.4: ik.q_des -> plant.q_init (plain inputs; the plant takes them as its state
+    until its first step) puts each plant at the IK's initial solution; without those connections
+    the plant starts at its default pose and the torques saturate at once (thesis Fig. 4.5)."""
     r = run(orchestrator, tmp_path, "dual_panda_xray", stop=0.05)
     for robot in ("leader", "follower"):
         for i in range(1, 8):
@@ -191,7 +210,7 @@ def test_robots_start_on_their_paths(orchestrator, tmp_path):
         orchestrator,
         tmp_path / "cut",
         "dual_panda_xray",
-        edit_ssd=lambda t: re.sub(r'\s*<ssd:Connection [^>]*endConnector="q0\[\d\]"/>', "", t),
+        edit_ssd=lambda t: re.sub(r'\s*<ssd:Connection [^>]*endConnector="q_init\[\d\]"/>', "", t),
         stop=0.05,
     )
     assert cut.saturated("leader"), "starting away from the path saturates the torques"
@@ -214,7 +233,6 @@ def test_conventional_follower_never_ahead_nor_faster(orchestrator, tmp_path):
         "dual_panda_xray",
         params={"main.follower_speed": 0.8, "main.follower_acceleration": 15.0},
         phases=all_phases("dual_panda_xray", "conventional"),
-        stop=2.5,
     )
     lp, fp = r["main.leader_progress"], r["main.follower_progress"]
     phase = r["main.phase"]
@@ -254,7 +272,6 @@ def test_leaderless_each_robot_on_its_own_schedule(orchestrator, tmp_path):
         "dual_panda_xray",
         params={"main.follower_speed": 0.25, "main.follower_acceleration": 5.0},
         phases=all_phases("dual_panda_xray", "leaderless"),
-        stop=3.0,
     )
     lp, fp = r["main.leader_progress"], r["main.follower_progress"]
     vl, vf = r.norm("leader_tg.ref_v[{}]"), r.norm("follower_tg.ref_v[{}]")
@@ -270,7 +287,7 @@ def test_leaving_the_workspace_stops_naming_robot_and_waypoint(orchestrator, tmp
     start = s.phases[0]["start_p"]
     phases = [
         {
-            "name": "up past reach",
+            "name": "up, past reach",  # a comma: stop_reason needs CSV quoting
             "algorithm": "leaderless",
             "shape": "line",
             "start_p": start,
@@ -278,19 +295,52 @@ def test_leaving_the_workspace_stops_naming_robot_and_waypoint(orchestrator, tmp
             "end_p": [start[0], start[1], start[2] + 1.0],
         }
     ]
-    r = run(orchestrator, tmp_path, "single_panda", params={"main.deviation_policy": "stop"}, phases=phases, stop=3.0)
+    r = run(orchestrator, tmp_path, "single_panda", params={"main.deviation_policy": "stop"}, phases=phases, check=False)
+    # The MainController asks to terminate (terminate_at_end): the run ends at the stop with the
+    # orchestrator's exit code 5 (stopped short), every row up to it kept.
+    assert r.returncode == 5, r.stdout + r.stderr
+    assert "component 'main' asked to terminate" in r.stdout and "stopped = true" in r.stdout, r.stdout
     stopped = r["main.stopped"] > 0
     assert stopped.any(), "the run stopped"
     k = np.argmax(stopped)
+    assert k == len(r.t) - 1, "the stop row is the last one"
+    assert r.t[0] == 0 and np.allclose(np.diff(r.t), 1e-3, rtol=1e-9), "every row before it kept"
     assert r["main.stop_code"][k] == 1, "stop code 1: leader deviation"
+    # The String output stop_reason is in the CSV (an RFC 4180 quoted field: it holds commas).
+    reason = r["main.stop_reason"]
+    assert reason[0] == "" and reason[k].startswith("leader: reference deviation"), reason[k]
+    assert "phase 'up, past reach'" in reason[k] and "waypoint" in reason[k], reason[k]
     m = r["leader_ik.manipulability"]
     print(f"workspace: stopped at t = {r.t[k]:.3f} s, manipulability {m[0]:.2e} at the start, {m[k]:.2e} at the stop")
     assert m[k] < 0.2 * m[0], "the manipulability drop is in the output"
     message = [line for line in (r.stderr + r.stdout).splitlines() if "leader" in line and "waypoint" in line]
     assert message, f"no message naming the robot and the waypoint in:\n{r.stderr}"
     print(message[0])
-    # it holds still after the stop
-    assert np.ptp(r["leader_tg.ref_p[3]"][k + 50 :]) < 1e-9
+    # With terminate_at_end = false (for masters that treat fmi2Discard as a failure) the run goes
+    # on to the stop time, exit 0, and both robots hold still after the stop.
+    held = run(
+        orchestrator,
+        tmp_path / "hold",
+        "single_panda",
+        params={"main.deviation_policy": "stop", "main.terminate_at_end": False},
+        phases=phases,
+        stop=r.t[-1] + 0.2,
+    )
+    assert held["main.stopped"][k] == 1 and held.t[-1] > r.t[k] + 0.19
+    assert np.ptp(held["leader_tg.ref_p[3]"][k + 50 :]) < 1e-9
+
+
+def test_a_slower_scan_ends_by_itself(orchestrator, tmp_path):
+    """0.3 m/s instead of 0.5: no --stop, the SSD's stop time (10 s) is only an upper bound; the
+    run ends when the MainController is done (fmi2Discard + fmi2Terminated), exit code 0."""
+    speeds = {f"main.{r}_speed": 0.3 for r in ("leader", "follower")}
+    r = run(orchestrator, tmp_path, "dual_panda_xray", params=speeds)
+    assert "component 'main' asked to terminate" in r.stdout and "stopped = false" in r.stdout, r.stdout
+    done = r["main.done"] > 0
+    assert done[-1] and done.sum() == 1, "the run ends at the first row where the scan is done"
+    assert r["main.stopped"].max() == 0 and r["main.stop_reason"][-1] == ""
+    print(f"0.3 m/s scan: done at {r.t[-1]:.3f} s (the 0.5 m/s scan at 1.442 s)")
+    assert 1.6 < r.t[-1] < 10.0
 
 
 @pytest.mark.parametrize("name", ["panda_kinova_xray", "panda_ur10_xray"])

@@ -358,16 +358,21 @@ impl<B: Block> Instance<B> {
                 match outcome {
                     StepOutcome::Continue => fmi2Status::fmi2OK,
                     StepOutcome::Terminate => {
+                        // The step itself succeeded: the outputs at t + h (the last successful
+                        // time) are what fmi2Get* returns from now on (FMI 2.0 §4.2.3), so
+                        // compute them before entering StepFailed, where they are frozen.
+                        let status = self.refresh_outputs(func);
+                        if status != fmi2Status::fmi2OK {
+                            return status;
+                        }
                         self.core.terminate_requested = true;
                         self.core.state = ModelState::StepFailed;
-                        self.log.log(
-                            fmi2Status::fmi2Discard,
-                            crate::logger::CATEGORY_STATUS_WARNING,
-                            format_args!(
-                                "{func}: the block requests termination at t = {} s",
-                                self.core.time_s
-                            ),
-                        );
+                        // A normal end, not a problem: a life-cycle event (the status the
+                        // master acts on is the return value).
+                        self.log.event(format_args!(
+                            "{func}: the block requests termination at t = {} s",
+                            self.core.time_s
+                        ));
                         fmi2Status::fmi2Discard
                     }
                 }

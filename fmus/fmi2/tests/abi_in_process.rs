@@ -94,7 +94,8 @@ const K: RealRef = RealRef(0);
 const U: RealRef = RealRef(1);
 const X: RealRef = RealRef(2);
 
-/// x' = k·u, integrated exactly over each step.
+/// x' = k·u, integrated exactly over each step; u < 0 after the step asks to terminate (the
+/// termination test's trigger; the other tests keep u >= 0).
 #[derive(Clone)]
 struct Integrator {
     x: f64,
@@ -124,6 +125,9 @@ impl Block for Integrator {
         _ctx: &Context<'_>,
     ) -> BlockResult<StepOutcome> {
         self.x += vars.real(K) * vars.real(U) * h;
+        if vars.real(U) < 0.0 {
+            return Ok(StepOutcome::Terminate);
+        }
         Ok(StepOutcome::Continue)
     }
     fn save_state(&self, out: &mut StateWriter<'_>) {
@@ -268,6 +272,52 @@ fn instances_are_independent_and_illegal_calls_are_refused() {
         fmi2Status::fmi2Error
     );
     assert_eq!(b.get(X.0).1, 5.0);
+}
+
+#[test]
+fn a_terminate_request_is_discard_with_terminated_true_and_outputs_at_the_last_successful_time() {
+    let inst = Handle::new("end");
+    inst.init();
+    let terminated = |inst: &Handle| {
+        let mut value = fmi2False;
+        let status = unsafe {
+            abi::get_boolean_status::<Integrator>(
+                inst.0,
+                fmi2_export::types::fmi2Terminated,
+                &mut value,
+            )
+        };
+        (status, value)
+    };
+    assert_eq!(inst.set(U.0, 1.0), fmi2Status::fmi2OK);
+    assert_eq!(inst.step(0.0, 0.5), fmi2Status::fmi2OK);
+    assert_eq!(terminated(&inst), (fmi2Status::fmi2OK, fmi2False));
+    assert_eq!(inst.set(U.0, -1.0), fmi2Status::fmi2OK);
+    // FMI 2.0 §4.2.3: fmi2DoStep returns fmi2Discard, fmi2GetBooleanStatus(fmi2Terminated) is
+    // fmi2True, fmi2GetRealStatus(fmi2LastSuccessfulTime) is the end of the step.
+    assert_eq!(inst.step(0.5, 0.25), fmi2Status::fmi2Discard);
+    assert_eq!(terminated(&inst), (fmi2Status::fmi2OK, fmi2True));
+    let mut last = f64::NAN;
+    let status = unsafe {
+        abi::get_real_status::<Integrator>(
+            inst.0,
+            fmi2_export::types::fmi2LastSuccessfulTime,
+            &mut last,
+        )
+    };
+    assert_eq!((status, last), (fmi2Status::fmi2OK, 0.75));
+    // The outputs are those after the step (x = 2·1·0.5 + 2·(-1)·0.25 = 0.5), readable.
+    assert_eq!(inst.get(X.0), (fmi2Status::fmi2OK, 0.5));
+    // Inputs are frozen (FMI 2.0: no set in slaveStepFailed); fmi2Terminate is allowed.
+    assert_eq!(inst.set(U.0, 1.0), fmi2Status::fmi2Error);
+    let inst = Handle::new("end2");
+    inst.init();
+    assert_eq!(inst.set(U.0, -1.0), fmi2Status::fmi2OK);
+    assert_eq!(inst.step(0.0, 0.25), fmi2Status::fmi2Discard);
+    assert_eq!(
+        unsafe { abi::terminate::<Integrator>(inst.0) },
+        fmi2Status::fmi2OK
+    );
 }
 
 #[test]

@@ -7,10 +7,8 @@ use crate::deviation::{DeviationLimits, DeviationPolicy};
 use crate::errors::Sender;
 use crate::follower::FollowerRelation;
 use crate::leader_follower::Algorithm;
-use crate::path::PathShape;
-use crate::phases::Phase;
 use crate::pose::{Pose, pose_from_p_quat, pose_from_p_rpy, quat_wxyz};
-use crate::scenario::{ScenarioDefaults, read_scenario};
+use crate::scenario::{ScenarioDefaults, parse_scenario, read_scenario};
 use crate::schedule::{MotionLimits, Profile};
 use crate::time_scaling::TimeScalingConfig;
 use fmi2_export::{
@@ -131,6 +129,8 @@ pub struct MainControllerFmu {
     controller: Option<Arc<MainController>>,
     /// Length of the stop reason last written to the output (written only when it changes).
     published_reason: usize,
+    /// Parameter terminate_at_end: ask the master to end the run when done or stopped.
+    terminate_at_end: bool,
 }
 
 impl Block for MainControllerFmu {
@@ -138,6 +138,7 @@ impl Block for MainControllerFmu {
         Ok(Self {
             controller: None,
             published_reason: usize::MAX,
+            terminate_at_end: false,
         })
     }
 
@@ -154,6 +155,7 @@ impl Block for MainControllerFmu {
         ));
         self.controller = Some(Arc::new(mc));
         self.published_reason = usize::MAX;
+        self.terminate_at_end = vars.boolean(vr::TERMINATE_AT_END);
         Ok(())
     }
 
@@ -215,6 +217,23 @@ impl Block for MainControllerFmu {
                 p.name,
                 p.algorithm.name()
             ));
+        }
+        let o = mc.outputs();
+        if self.terminate_at_end && (o.done || o.stopped) {
+            let t_end = time_s + step_s;
+            if o.stopped {
+                ctx.log.warning(format_args!(
+                    "t = {t_end} s: stopped by the deviation policy (stop_code {}): {}; asking \
+                     the master to terminate (terminate_at_end)",
+                    o.stop_code, o.stop_reason
+                ));
+            } else {
+                ctx.log.event(format_args!(
+                    "t = {t_end} s: scenario done; asking the master to terminate \
+                     (terminate_at_end)"
+                ));
+            }
+            return Ok(StepOutcome::Terminate);
         }
         Ok(StepOutcome::Continue)
     }
@@ -360,44 +379,22 @@ fn config_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<ControllerCon
             vars.reals(&vr::EE_RELATION_RPY),
         ),
     );
-    let scenario = vars.string(vr::SCENARIO).trim();
-    let phases = if scenario.is_empty() {
-        let start = pose_from_p_rpy(
-            vars.reals(&vr::DEFAULT_START_P),
-            vars.reals(&vr::DEFAULT_START_RPY),
-        );
-        let end_p = vars.reals(&vr::DEFAULT_END_P);
-        let end = Pose::from_parts(
-            nalgebra::Translation3::new(end_p[0], end_p[1], end_p[2]),
-            start.rotation,
-        );
-        let leader_waypoints = PathShape::Line { start, end }
-            .resample(spacing_m)
-            .map_err(|e| {
-                BlockError::new(format!(
-                    "default trajectory (default_start_p → default_end_p): {e}"
-                ))
-            })?;
-        vec![Phase {
-            name: "default line".into(),
-            algorithm,
-            leader_limits: leader,
-            follower_limits: follower,
-            leader_waypoints,
-        }]
-    } else {
-        let path = locate(scenario, ctx.resources_dir).ok_or_else(|| BlockError::new(format!("parameter scenario = '{scenario}': no such file (as a path, nor in the FMU resources {:?})", ctx.resources_dir)))?;
-        read_scenario(
-            &path,
-            &ScenarioDefaults {
-                spacing_m,
-                algorithm,
-                leader,
-                follower,
-            },
-        )
-        .map_err(BlockError::new)?
+    let defaults = ScenarioDefaults {
+        spacing_m,
+        algorithm,
+        leader,
+        follower,
     };
+    let phases = match scenario_source(vars.string(vr::SCENARIO), ctx.resources_dir)? {
+        ScenarioSource::Text(text) => parse_scenario(
+            text,
+            "parameter scenario (TOML text)",
+            ctx.resources_dir,
+            &defaults,
+        ),
+        ScenarioSource::File(path) => read_scenario(&path, &defaults),
+    }
+    .map_err(BlockError::new)?;
     let time_scaling = if vars.boolean(vr::TIME_SCALING) {
         let desired = positive(vars, vr::DESIRED_ERROR, "desired_error")?;
         let max_speed = positive(vars, vr::TIME_SCALING_MAX_SPEED, "time_scaling_max_speed")?;
@@ -431,14 +428,140 @@ fn config_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<ControllerCon
     })
 }
 
-/// A scenario given as a path (absolute or relative to the working directory) or as a file name
-/// in the FMU's resources/.
-fn locate(name: &str, resources: Option<&Path>) -> Option<PathBuf> {
-    let direct = PathBuf::from(name);
-    if direct.is_file() {
-        return Some(direct);
+/// Where the scenario comes from.
+#[derive(Debug, PartialEq)]
+enum ScenarioSource<'a> {
+    /// The parameter holds the TOML text itself.
+    Text(&'a str),
+    /// A file: from a `file:` URI, an absolute path, or a name inside the FMU's resources/.
+    File(PathBuf),
+}
+
+/// Interprets the `scenario` parameter without the working directory: text with a line break
+/// is the TOML scenario itself; `file:...` is a file URI; an absolute path is that file; any
+/// other value is a file inside the FMU's resources/ (no `..`). Empty is an error.
+fn scenario_source<'a>(
+    value: &'a str,
+    resources: Option<&Path>,
+) -> BlockResult<ScenarioSource<'a>> {
+    const FORMS: &str = "the TOML scenario text itself (line breaks written as &#10; in an \
+                         .ssv), a file: URI, an absolute path, or a file name in the FMU's \
+                         resources/";
+    let trimmed = value.trim();
+    if trimmed.is_empty() {
+        return Err(BlockError::new(format!(
+            "parameter scenario is empty: give {FORMS}"
+        )));
     }
-    resources.map(|r| r.join(name)).filter(|p| p.is_file())
+    if trimmed.contains('\n') {
+        return Ok(ScenarioSource::Text(value));
+    }
+    if trimmed.contains("[[phase]]") {
+        return Err(BlockError::new(format!(
+            "parameter scenario looks like TOML text without line breaks (did a tool turn them \
+             into spaces?): give {FORMS}"
+        )));
+    }
+    if trimmed.starts_with("file:") {
+        let path = fmi2_export::uri::resource_dir_from_uri(trimmed)
+            .map_err(|e| BlockError::new(format!("parameter scenario = '{trimmed}': {e}")))?;
+        return existing(path, trimmed);
+    }
+    let path = Path::new(trimmed);
+    if path.is_absolute() {
+        return existing(path.to_path_buf(), trimmed);
+    }
+    if path
+        .components()
+        .any(|c| !matches!(c, std::path::Component::Normal(_)))
+    {
+        return Err(BlockError::new(format!(
+            "parameter scenario = '{trimmed}': a relative path is not resolved against the \
+             working directory, and a name in the FMU's resources/ may not contain '..' or \
+             '.': give {FORMS}"
+        )));
+    }
+    let Some(dir) = resources else {
+        return Err(BlockError::new(format!(
+            "parameter scenario = '{trimmed}': a relative name is looked up in the FMU's \
+             resources/, and the importer gave no fmuResourceLocation; give {FORMS}"
+        )));
+    };
+    let in_resources = dir.join(path);
+    if in_resources.is_file() {
+        Ok(ScenarioSource::File(in_resources))
+    } else {
+        Err(BlockError::new(format!(
+            "parameter scenario = '{trimmed}': no such file in the FMU's resources/ ({}); a \
+             relative path is not resolved against the working directory: give {FORMS}",
+            dir.display()
+        )))
+    }
+}
+
+fn existing(path: PathBuf, given: &str) -> BlockResult<ScenarioSource<'static>> {
+    if path.is_file() {
+        Ok(ScenarioSource::File(path))
+    } else {
+        Err(BlockError::new(format!(
+            "parameter scenario = '{given}': no such file ({})",
+            path.display()
+        )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scenario_forms_never_use_the_working_directory() {
+        let dir = std::env::temp_dir().join(format!("mc-scenario-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("scan.toml");
+        std::fs::write(&file, "[[phase]]\n").unwrap();
+        let text = "[[phase]]\nshape = \"line\"\n";
+        assert_eq!(
+            scenario_source(text, None).unwrap(),
+            ScenarioSource::Text(text)
+        );
+        let abs = file.to_str().unwrap();
+        assert_eq!(
+            scenario_source(abs, None).unwrap(),
+            ScenarioSource::File(file.clone())
+        );
+        let uri = format!("file://{abs}");
+        assert_eq!(
+            scenario_source(&uri, None).unwrap(),
+            ScenarioSource::File(file.clone())
+        );
+        assert_eq!(
+            scenario_source("scan.toml", Some(&dir)).unwrap(),
+            ScenarioSource::File(file.clone())
+        );
+        // A relative path that exists from the working directory is still refused.
+        std::fs::write("mc-scenario-cwd-probe.toml", "[[phase]]\n").unwrap();
+        let e = scenario_source("mc-scenario-cwd-probe.toml", Some(&dir)).unwrap_err();
+        std::fs::remove_file("mc-scenario-cwd-probe.toml").unwrap();
+        assert!(
+            e.0.contains("parameter scenario = 'mc-scenario-cwd-probe.toml'"),
+            "{e}"
+        );
+        assert!(e.0.contains("working directory"), "{e}");
+        for bad in ["../scan.toml", "./scan.toml"] {
+            let e = scenario_source(bad, Some(&dir)).unwrap_err();
+            assert!(e.0.contains("'..' or '.'"), "{bad}: {e}");
+        }
+        for empty in ["", "  \t "] {
+            let e = scenario_source(empty, Some(&dir)).unwrap_err();
+            assert!(e.0.starts_with("parameter scenario is empty"), "{e}");
+        }
+        let e = scenario_source("[[phase]] shape = \"line\"", Some(&dir)).unwrap_err();
+        assert!(e.0.contains("without line breaks"), "{e}");
+        let e = scenario_source("scan.toml", None).unwrap_err();
+        assert!(e.0.contains("no fmuResourceLocation"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
 
 export_fmi2!(MainControllerFmu, model::MODEL);

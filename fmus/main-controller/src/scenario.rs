@@ -75,19 +75,16 @@ pub struct ScenarioDefaults {
 pub fn read_scenario(path: &Path, defaults: &ScenarioDefaults) -> Result<Vec<Phase>, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read scenario {}: {e}", path.display()))?;
-    parse_scenario(
-        &text,
-        &path.display().to_string(),
-        path.parent().unwrap_or(Path::new(".")),
-        defaults,
-    )
+    parse_scenario(&text, &path.display().to_string(), path.parent(), defaults)
 }
 
-/// Parses a scenario; `source` names it in errors, `base_dir` resolves waypoint files.
+/// Parses a scenario; `source` names it in errors, `base_dir` resolves relative waypoint files
+/// (None: only absolute waypoint paths are accepted; nothing is resolved against the working
+/// directory).
 pub fn parse_scenario(
     text: &str,
     source: &str,
-    base_dir: &Path,
+    base_dir: Option<&Path>,
     defaults: &ScenarioDefaults,
 ) -> Result<Vec<Phase>, String> {
     let file: ScenarioFile = toml::from_str(text).map_err(|e| format!("{source}: {e}"))?;
@@ -153,7 +150,7 @@ pub fn parse_scenario(
 fn shape_of(
     e: &PhaseEntry,
     previous_end: Option<Pose>,
-    base_dir: &Path,
+    base_dir: Option<&Path>,
 ) -> Result<PathShape, String> {
     let start = match (e.start_p, previous_end) {
         (Some(p), _) => pose_from_p_rpy(p, e.start_rpy.unwrap_or([0.0; 3])),
@@ -201,8 +198,21 @@ fn shape_of(
         }
         "waypoints" => {
             let file = e.file.as_ref().ok_or("shape 'waypoints' needs file")?;
-            let mut vertices =
-                read_waypoint_csv(&base_dir.join(file)).map_err(|x| x.to_string())?;
+            let given = Path::new(file);
+            let path = if given.is_absolute() {
+                given.to_path_buf()
+            } else {
+                base_dir
+                    .ok_or_else(|| {
+                        format!(
+                            "waypoint file '{file}' is relative and this scenario has no folder \
+                             to resolve it in (scenario text and no FMU resources/): give an \
+                             absolute path"
+                        )
+                    })?
+                    .join(given)
+            };
+            let mut vertices = read_waypoint_csv(&path).map_err(|x| x.to_string())?;
             if let Some(prev) = previous_end
                 && (vertices[0].translation.vector - prev.translation.vector).norm() > 1e-9
             {
@@ -257,7 +267,7 @@ name = "away"
 shape = "waypoints"
 file = "away.csv"
 "#;
-        let phases = parse_scenario(text, "scan.toml", dir.path(), &defaults()).unwrap();
+        let phases = parse_scenario(text, "scan.toml", Some(dir.path()), &defaults()).unwrap();
         assert_eq!(phases.len(), 3);
         assert_eq!(phases[0].algorithm, Algorithm::Leaderless);
         assert_eq!(phases[1].algorithm, Algorithm::PerfectTransformation);
@@ -275,7 +285,7 @@ file = "away.csv"
         let e = parse_scenario(
             "[[phase]]\nshape = \"spiral\"\nstart_p=[0,0,0]\n",
             "s.toml",
-            Path::new("."),
+            Some(Path::new(".")),
             &defaults(),
         )
         .unwrap_err();
@@ -286,7 +296,7 @@ file = "away.csv"
         let e = parse_scenario(
             "[[phase]]\nshape = \"line\"\nend_p=[0,0,1]\n",
             "s.toml",
-            Path::new("."),
+            Some(Path::new(".")),
             &defaults(),
         )
         .unwrap_err();
@@ -294,7 +304,7 @@ file = "away.csv"
         let e = parse_scenario(
             "[[phase]]\nshap = 1\n",
             "s.toml",
-            Path::new("."),
+            Some(Path::new(".")),
             &defaults(),
         )
         .unwrap_err();

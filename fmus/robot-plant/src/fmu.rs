@@ -1,6 +1,9 @@
 //! The FMI 2.0 Co-Simulation face of the block. State: the joint positions and velocities,
-//! advanced by `do_step` with the torque input held; outputs q, q̇ and the poses depend on the
-//! state only, q̈ and tau_applied also on this step's torque input (see the ModelStructure).
+//! advanced by `do_step` with the torque input held; with `q_init_from_input` the joint
+//! positions follow the q_init inputs until the first `do_step` (the initial configuration
+//! from the IK, set the same way by every FMI 2.0 master, in or after initialization mode);
+//! outputs q, q̇ and the poses depend on the state only, q̈ and tau_applied also on this step's
+//! torque input (see the ModelStructure).
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -30,6 +33,8 @@ pub struct RobotPlant {
     position_limit_tolerance_rad: f64,
     /// Joints whose leaving the position limits has been reported.
     limit_reported: [bool; MAX_JOINTS],
+    /// `q_init_from_input` and no doStep yet: the joint positions follow the q_init inputs.
+    q_init_pending: bool,
 }
 
 /// The per-robot parameters as set on the instance.
@@ -62,6 +67,25 @@ fn write_pose(vars: &mut Variables, p: &[RealRef; 3], quat: &[RealRef; 4], pose:
 }
 
 impl RobotPlant {
+    /// While `q_init_pending`, the joint positions (rad) are the q_init inputs; non-finite
+    /// entries are refused naming the input.
+    fn take_q_init(&mut self, vars: &Variables) -> BlockResult<()> {
+        if !self.q_init_pending {
+            return Ok(());
+        }
+        let q_init = vars.reals(&vr::Q_INIT);
+        let dof = self.dynamics()?.model().dof();
+        if let Some(i) = q_init[..dof].iter().position(|v| !v.is_finite()) {
+            return Err(BlockError::new(format!(
+                "input q_init[{}] = {} rad is not finite",
+                i + 1,
+                q_init[i]
+            )));
+        }
+        self.state.q_rad[..dof].copy_from_slice(&q_init[..dof]);
+        Ok(())
+    }
+
     fn dynamics(&mut self) -> BlockResult<&mut PlantDynamics> {
         self.dynamics
             .as_mut()
@@ -118,6 +142,7 @@ impl Block for RobotPlant {
             state: JointState::default(),
             position_limit_tolerance_rad: 0.0,
             limit_reported: [false; MAX_JOINTS],
+            q_init_pending: false,
         })
     }
 
@@ -163,7 +188,12 @@ impl Block for RobotPlant {
         self.state = state;
         self.position_limit_tolerance_rad = tolerance;
         self.limit_reported = [false; MAX_JOINTS];
-        self.check_position_limits(ctx.start_time_s, ctx);
+        self.q_init_pending = vars.boolean(vr::Q_INIT_FROM_INPUT);
+        if self.q_init_pending {
+            self.take_q_init(vars)?;
+        } else {
+            self.check_position_limits(ctx.start_time_s, ctx);
+        }
         Ok(())
     }
 
@@ -173,6 +203,7 @@ impl Block for RobotPlant {
         _time_s: f64,
         _ctx: &Context<'_>,
     ) -> BlockResult<()> {
+        self.take_q_init(vars)?;
         let tau_applied = self.applied_torque(vars)?;
         let state = self.state;
         let dynamics = self.dynamics()?;
@@ -206,6 +237,11 @@ impl Block for RobotPlant {
         step_s: f64,
         ctx: &Context<'_>,
     ) -> BlockResult<StepOutcome> {
+        if self.q_init_pending {
+            self.take_q_init(vars)?;
+            self.q_init_pending = false;
+            self.check_position_limits(time_s, ctx);
+        }
         let tau_applied = self.applied_torque(vars)?;
         let mut state = self.state;
         let dynamics = self.dynamics()?;
@@ -235,6 +271,7 @@ impl Block for RobotPlant {
         for &reported in &self.limit_reported {
             out.bool(reported);
         }
+        out.bool(self.q_init_pending);
     }
 
     fn load_state(&mut self, input: &mut StateReader<'_>) -> BlockResult<()> {
@@ -243,6 +280,7 @@ impl Block for RobotPlant {
         for reported in &mut self.limit_reported {
             *reported = input.bool()?;
         }
+        self.q_init_pending = input.bool()?;
         Ok(())
     }
 }

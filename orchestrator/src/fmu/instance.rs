@@ -279,6 +279,36 @@ impl Slave for FmuInstance {
         let status = unsafe { (self.library.set_string)(self.component, &vr, 1, &ptr) };
         self.check("fmi2SetString", status)
     }
+    fn get_string(&mut self, vr: u32, value: &mut String) -> CallResult {
+        let mut ptr: fmi2String = std::ptr::null();
+        // SAFETY: one value reference, one pointer out; the FMU keeps the string alive until
+        // its next call, and it is copied at once.
+        let status = unsafe { (self.library.get_string)(self.component, &vr, 1, &mut ptr) };
+        self.check("fmi2GetString", status)?;
+        value.clear();
+        if !ptr.is_null() {
+            // SAFETY: FMI strings are NUL-terminated.
+            value.push_str(&unsafe { CStr::from_ptr(ptr) }.to_string_lossy());
+        }
+        Ok(())
+    }
+    fn last_message(&self) -> String {
+        self.environment.last_error.borrow().clone()
+    }
+    #[allow(non_upper_case_globals)] // the status constants keep the standard's C names
+    fn terminate_requested(&mut self) -> Result<bool, CallError> {
+        let mut value: fmi2Boolean = fmi2False;
+        // SAFETY: as above; one fmi2Boolean out.
+        let status = unsafe {
+            (self.library.get_boolean_status)(self.component, fmi2Terminated, &mut value)
+        };
+        match status {
+            fmi2OK => Ok(value != fmi2False),
+            // fmi2Discard: the FMU does not report this status kind.
+            fmi2Discard => Ok(false),
+            _ => self.check("fmi2GetBooleanStatus", status).map(|()| false),
+        }
+    }
     fn do_step(&mut self, t: f64, h: f64) -> CallResult {
         // SAFETY: as above.
         let status = unsafe { (self.library.do_step)(self.component, t, h, fmi2True) };

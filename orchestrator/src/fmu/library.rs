@@ -22,7 +22,9 @@ pub struct Fmi2Library {
     pub set_integer: s::fmi2SetInteger,
     pub set_boolean: s::fmi2SetBoolean,
     pub set_string: s::fmi2SetString,
+    pub get_string: s::fmi2GetString,
     pub do_step: s::fmi2DoStep,
+    pub get_boolean_status: s::fmi2GetBooleanStatus,
     // Last: dropped after the function pointers above are no longer usable.
     _library: Library,
 }
@@ -75,7 +77,9 @@ impl Fmi2Library {
                 set_integer: sym!("fmi2SetInteger"),
                 set_boolean: sym!("fmi2SetBoolean"),
                 set_string: sym!("fmi2SetString"),
+                get_string: sym!("fmi2GetString"),
                 do_step: sym!("fmi2DoStep"),
+                get_boolean_status: sym!("fmi2GetBooleanStatus"),
                 _library: library,
             })
         }

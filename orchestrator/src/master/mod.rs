@@ -7,7 +7,7 @@ pub mod slave;
 
 pub use graph::{AlgebraicLoop, Node, sorted_order};
 pub use plan::{Algorithm, Buffers, Column, Plan, build};
-pub use run::{Observer, Settings, Summary, simulate};
+pub use run::{EndRequest, Observer, Settings, Summary, simulate};
 pub use slave::{CallError, CallResult, Slave};
 
 #[cfg(test)]

@@ -34,6 +34,8 @@ pub struct Op {
     pub real: Range<usize>,
     pub integer: Range<usize>,
     pub boolean: Range<usize>,
+    /// String outputs (Get ops only: String connections are refused), read for recording.
+    pub string: Range<usize>,
 }
 
 /// Connected inputs of one type: target value references, source slots in the output buffer.
@@ -69,12 +71,16 @@ pub struct Plan {
     pub real_out_vr: Vec<u32>,
     pub integer_out_vr: Vec<u32>,
     pub boolean_out_vr: Vec<u32>,
+    pub string_out_vr: Vec<u32>,
     pub real_in: InputArrays,
     pub integer_in: InputArrays,
     pub boolean_in: InputArrays,
     pub columns: Vec<Column>,
     /// (component, value reference, value) set before initialization.
     pub bindings: Vec<(usize, u32, Value)>,
+    /// Per component: the value reference of its Boolean output `stopped`, if it has one (read
+    /// when the component asks to end the run: true = it stopped short of its task).
+    pub stopped_flags: Vec<Option<u32>>,
     /// The initialization pass when connections end at parameters: its own order (those
     /// connections included), ops and arrays, used with buffers of its own in initialization
     /// mode only. `None`: the initialization pass uses this plan's ops.
@@ -87,6 +93,9 @@ pub struct Buffers {
     pub real_out: Vec<f64>,
     pub integer_out: Vec<i32>,
     pub boolean_out: Vec<i32>,
+    /// String outputs; each keeps its capacity from step to step (no allocation once the
+    /// longest value has been seen).
+    pub string_out: Vec<String>,
     pub real_in: Vec<f64>,
     pub integer_in: Vec<i32>,
     pub boolean_in: Vec<i32>,
@@ -98,6 +107,7 @@ impl Plan {
             real_out: vec![0.0; self.real_out_vr.len()],
             integer_out: vec![0; self.integer_out_vr.len()],
             boolean_out: vec![0; self.boolean_out_vr.len()],
+            string_out: vec![String::with_capacity(256); self.string_out_vr.len()],
             real_in: vec![0.0; self.real_in.vr.len()],
             integer_in: vec![0; self.integer_in.vr.len()],
             boolean_in: vec![0; self.boolean_in.vr.len()],
@@ -110,6 +120,7 @@ struct Builder {
     real_out_vr: Vec<u32>,
     integer_out_vr: Vec<u32>,
     boolean_out_vr: Vec<u32>,
+    string_out_vr: Vec<u32>,
     real_in: InputArrays,
     integer_in: InputArrays,
     boolean_in: InputArrays,
@@ -179,22 +190,30 @@ impl Builder {
             real_out_vr: self.real_out_vr,
             integer_out_vr: self.integer_out_vr,
             boolean_out_vr: self.boolean_out_vr,
+            string_out_vr: self.string_out_vr,
             real_in: self.real_in,
             integer_in: self.integer_in,
             boolean_in: self.boolean_in,
             columns: Vec::new(),
             bindings: Vec::new(),
+            stopped_flags: Vec::new(),
             init: None,
         }
     }
 
     fn get_op(&mut self, system: &ResolvedSystem, component: usize, ports: &[Port]) -> Op {
-        let (r0, i0, b0) = (
+        let (r0, i0, b0, s0) = (
             self.real_out_vr.len(),
             self.integer_out_vr.len(),
             self.boolean_out_vr.len(),
+            self.string_out_vr.len(),
         );
-        for ty in [ScalarType::Real, ScalarType::Integer, ScalarType::Boolean] {
+        for ty in [
+            ScalarType::Real,
+            ScalarType::Integer,
+            ScalarType::Boolean,
+            ScalarType::String,
+        ] {
             for p in ports
                 .iter()
                 .filter(|p| class(system.variable(**p).ty) == ty)
@@ -206,6 +225,7 @@ impl Builder {
                 let list = match ty {
                     ScalarType::Real => &mut self.real_out_vr,
                     ScalarType::Integer => &mut self.integer_out_vr,
+                    ScalarType::String => &mut self.string_out_vr,
                     _ => &mut self.boolean_out_vr,
                 };
                 self.slots.insert(*p, (ty, list.len()));
@@ -218,6 +238,7 @@ impl Builder {
             real: r0..self.real_out_vr.len(),
             integer: i0..self.integer_out_vr.len(),
             boolean: b0..self.boolean_out_vr.len(),
+            string: s0..self.string_out_vr.len(),
         }
     }
 
@@ -250,6 +271,7 @@ impl Builder {
             real: r0..self.real_in.vr.len(),
             integer: i0..self.integer_in.vr.len(),
             boolean: b0..self.boolean_in.vr.len(),
+            string: 0..0,
         }
     }
 }
@@ -340,6 +362,15 @@ pub fn build(
     plan.record_ops = record_ops;
     plan.columns = columns;
     plan.bindings = bindings;
+    plan.stopped_flags = (0..system.components.len())
+        .map(|c| {
+            system
+                .model_description(c)
+                .variable("stopped")
+                .filter(|(_, v)| v.causality == Causality::Output && v.ty == ScalarType::Boolean)
+                .map(|(_, v)| v.value_reference)
+        })
+        .collect();
     plan.init = init;
     Ok(plan)
 }

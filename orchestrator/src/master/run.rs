@@ -10,6 +10,12 @@
 //! in the first pass), get outputs" followed by a transfer of all outputs to the inputs; exit
 //! initialization mode, get outputs, transfer; then per step: set inputs, doStep, get outputs for
 //! every component, then transfer. Every connection thus delays by one step.
+//!
+//! End requests (both algorithms): a doStep that returns fmi2Discard while
+//! fmi2GetBooleanStatus(fmi2Terminated) is true (FMI 2.0 §4.2.3) asks the master to end the
+//! run at the end of that step. The other components finish the same step, the outputs at
+//! t + h are read (the requesting component's inputs are left alone: FMI 2.0 forbids setting
+//! them after the request), that row is recorded, and the run ends there without error.
 
 use super::plan::{Algorithm, Buffers, Op, OpKind, Plan};
 use super::slave::{CallError, Slave};
@@ -56,12 +62,27 @@ pub trait Observer {
     fn finish(&mut self) -> Result<(), String>;
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Summary {
     pub steps: u64,
     /// s of simulated time
     pub simulated_time: f64,
     pub wall_time: Duration,
+    /// Set when a component asked to end the run before the stop time.
+    pub ended_by: Option<EndRequest>,
+}
+
+/// A component's request to end the run (fmi2Discard + fmi2Terminated).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EndRequest {
+    pub component: String,
+    /// End of the step that made the request (s): the last recorded row.
+    pub time: f64,
+    /// The component's Boolean output `stopped` at that time, if it has one: true means the
+    /// component stopped its task short (the orchestrator's exit code 5), false that it finished.
+    pub stopped: Option<bool>,
+    /// The message the component logged with the request, if any.
+    pub message: String,
 }
 
 impl Summary {
@@ -96,7 +117,7 @@ pub fn simulate(
     assert_eq!(slaves.len(), plan.component_names.len());
     let started = Instant::now();
     let mut buffers = plan.buffers();
-    let mut steps_done = 0;
+    let mut state = RunState::default();
     let result = match plan.algorithm {
         Algorithm::Sorted => run_sorted(
             plan,
@@ -105,7 +126,7 @@ pub fn simulate(
             &mut buffers,
             observer,
             progress,
-            &mut steps_done,
+            &mut state,
         ),
         Algorithm::Jacobi => run_jacobi(
             plan,
@@ -114,7 +135,7 @@ pub fn simulate(
             &mut buffers,
             observer,
             progress,
-            &mut steps_done,
+            &mut state,
         ),
     };
     let finished = observer.finish();
@@ -130,6 +151,33 @@ pub fn simulate(
         }
         Ok(()) => {
             finished.map_err(|m| Error::Simulation(format!("cannot write the results: {m}")))?;
+            let steps_done = state.steps;
+            let ended_by = match state.ended.take() {
+                Some(e) => {
+                    let stopped = match plan.stopped_flags[e.component] {
+                        Some(vr) => {
+                            let mut v = [0];
+                            slaves[e.component]
+                                .get_boolean(&[vr], &mut v)
+                                .map_err(|err| {
+                                    Error::Simulation(format!(
+                                        "component '{}': reading its output 'stopped' after its end request: {err}",
+                                        plan.component_names[e.component]
+                                    ))
+                                })?;
+                            Some(v[0] != 0)
+                        }
+                        None => None,
+                    };
+                    Some(EndRequest {
+                        component: plan.component_names[e.component].clone(),
+                        time: e.time,
+                        stopped,
+                        message: e.message,
+                    })
+                }
+                None => None,
+            };
             for (k, slave) in slaves.iter_mut().enumerate() {
                 slave.terminate().map_err(|e| {
                     Error::Simulation(format!("component '{}': {e}", plan.component_names[k]))
@@ -139,6 +187,7 @@ pub fn simulate(
                 steps: steps_done,
                 simulated_time: settings.time(steps_done) - settings.start_time,
                 wall_time: started.elapsed(),
+                ended_by,
             })
         }
     }
@@ -147,6 +196,45 @@ pub fn simulate(
 enum RunError {
     Call(Failure),
     Observer(String),
+}
+
+/// What the step loop reports back: steps completed and the first end request.
+#[derive(Default)]
+struct RunState {
+    steps: u64,
+    ended: Option<Ended>,
+}
+
+/// The first end request of a run, as the loop saw it.
+struct Ended {
+    component: usize,
+    /// s
+    time: f64,
+    message: String,
+}
+
+/// One component's doStep: Ok(true) when it completed the step and asks to end the run.
+fn step_one(slave: &mut dyn Slave, k: usize, t: f64, h: f64) -> Result<bool, Failure> {
+    match slave.do_step(t, h) {
+        Ok(()) => Ok(false),
+        Err(e) if e.status == "fmi2Discard" => match slave.terminate_requested() {
+            Ok(true) => Ok(true),
+            Ok(false) => Err(at(k, t)(e)),
+            Err(status_error) => Err(at(k, t)(status_error)),
+        },
+        Err(e) => Err(at(k, t)(e)),
+    }
+}
+
+/// Notes the first end request of a step (`k` asked at the end of the step, `t_end`).
+fn note_end(ended: &mut Option<Ended>, slave: &dyn Slave, k: usize, t_end: f64) {
+    if ended.is_none() {
+        *ended = Some(Ended {
+            component: k,
+            time: t_end,
+            message: slave.last_message(),
+        });
+    }
 }
 
 impl From<Failure> for RunError {
@@ -232,19 +320,26 @@ fn get_outputs(
     slave.get_boolean(
         &plan.boolean_out_vr[op.boolean.clone()],
         &mut b.boolean_out[op.boolean.clone()],
-    )
+    )?;
+    for i in op.string.clone() {
+        slave.get_string(plan.string_out_vr[i], &mut b.string_out[i])?;
+    }
+    Ok(())
 }
 
-/// Pass (a) of the sorted algorithm.
+/// Pass (a) of the sorted algorithm. `frozen`: a component that asked to end the run, whose
+/// inputs may no longer be set (its outputs are still read).
 fn evaluate_sorted(
     plan: &Plan,
     slaves: &mut [Box<dyn Slave + '_>],
     b: &mut Buffers,
     t: f64,
+    frozen: Option<usize>,
 ) -> Result<(), Failure> {
     for op in &plan.ops {
         let slave = slaves[op.component].as_mut();
         match op.kind {
+            OpKind::Set if frozen == Some(op.component) => {}
             OpKind::Set => {
                 transfer(plan, op, b);
                 set_inputs(plan, op, slave, b).map_err(at(op.component, t))?;
@@ -275,32 +370,39 @@ fn run_sorted(
     b: &mut Buffers,
     observer: &mut dyn Observer,
     progress: &mut dyn FnMut(u64, u64),
-    steps_done: &mut u64,
+    state: &mut RunState,
 ) -> Result<(), RunError> {
     let t0 = settings.start_time;
     initialize_common(plan, slaves, settings)?;
     match &plan.init {
         // Connections to parameters: the initialization pass has its own order and buffers.
-        Some(init) => evaluate_sorted(init, slaves, &mut init.buffers(), t0)?,
-        None => evaluate_sorted(plan, slaves, b, t0)?,
+        Some(init) => evaluate_sorted(init, slaves, &mut init.buffers(), t0, None)?,
+        None => evaluate_sorted(plan, slaves, b, t0, None)?,
     }
     for (k, s) in slaves.iter_mut().enumerate() {
         s.exit_initialization_mode().map_err(at(k, t0))?;
     }
-    evaluate_sorted(plan, slaves, b, t0)?;
+    evaluate_sorted(plan, slaves, b, t0, None)?;
     record(plan, slaves, b, t0, observer)?;
     let total = settings.step_count();
     let h = settings.step_size;
     for n in 0..total {
         let t = settings.time(n);
-        for (k, s) in slaves.iter_mut().enumerate() {
-            s.do_step(t, h).map_err(at(k, t))?;
-        }
-        *steps_done = n + 1;
         let t_next = settings.time(n + 1);
-        evaluate_sorted(plan, slaves, b, t_next)?;
-        if (n + 1) % settings.record_every == 0 {
+        for (k, s) in slaves.iter_mut().enumerate() {
+            if step_one(s.as_mut(), k, t, h)? {
+                note_end(&mut state.ended, s.as_ref(), k, t_next);
+            }
+        }
+        state.steps = n + 1;
+        let frozen = state.ended.as_ref().map(|e| e.component);
+        evaluate_sorted(plan, slaves, b, t_next, frozen)?;
+        if frozen.is_some() || (n + 1) % settings.record_every == 0 {
             record(plan, slaves, b, t_next, observer)?;
+        }
+        if frozen.is_some() {
+            progress(n + 1, n + 1);
+            return Ok(());
         }
         if n % 64 == 0 {
             progress(n + 1, total);
@@ -317,7 +419,7 @@ fn run_jacobi(
     b: &mut Buffers,
     observer: &mut dyn Observer,
     progress: &mut dyn FnMut(u64, u64),
-    steps_done: &mut u64,
+    state: &mut RunState,
 ) -> Result<(), RunError> {
     let t0 = settings.start_time;
     let jacobi = JacobiOps::new(plan);
@@ -348,16 +450,22 @@ fn run_jacobi(
     let h = settings.step_size;
     for n in 0..total {
         let t = settings.time(n);
+        let t_next = settings.time(n + 1);
         for (k, s) in slaves.iter_mut().enumerate() {
             jacobi.set_component(k, s.as_mut(), b).map_err(at(k, t))?;
-            s.do_step(t, h).map_err(at(k, t))?;
+            if step_one(s.as_mut(), k, t, h)? {
+                note_end(&mut state.ended, s.as_ref(), k, t_next);
+            }
             jacobi.get_component(k, s.as_mut(), b).map_err(at(k, t))?;
         }
         jacobi.transfer_all(b);
-        *steps_done = n + 1;
-        let t_next = settings.time(n + 1);
-        if (n + 1) % settings.record_every == 0 {
+        state.steps = n + 1;
+        if state.ended.is_some() || (n + 1) % settings.record_every == 0 {
             record(plan, slaves, b, t_next, observer)?;
+        }
+        if state.ended.is_some() {
+            progress(n + 1, n + 1);
+            return Ok(());
         }
         if n % 64 == 0 {
             progress(n + 1, total);

@@ -38,6 +38,15 @@ pub trait Slave {
     fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> CallResult;
     fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult;
     fn set_string(&mut self, vr: u32, value: &str) -> CallResult;
+    /// Reads one String variable into `value` (cleared first; reuses its capacity).
+    fn get_string(&mut self, vr: u32, value: &mut String) -> CallResult;
+    /// After a doStep returned fmi2Discard: fmi2GetBooleanStatus(fmi2Terminated), i.e. whether
+    /// the slave completed the step and asks the master to end the run (FMI 2.0 §4.2.3).
+    fn terminate_requested(&mut self) -> Result<bool, CallError>;
+    /// The last message the slave logged with status Discard or worse (empty if none).
+    fn last_message(&self) -> String {
+        String::new()
+    }
     /// Advances from `t` (s) by `h` (s).
     fn do_step(&mut self, t: f64, h: f64) -> CallResult;
     fn terminate(&mut self) -> CallResult;

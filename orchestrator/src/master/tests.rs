@@ -357,6 +357,43 @@ fn failure_names_component_time_and_function_and_keeps_rows() {
 }
 
 #[test]
+fn an_end_request_stops_the_run_there_keeping_every_row_and_no_error() {
+    for algorithm in [Algorithm::Sorted, Algorithm::Jacobi] {
+        let system = chain();
+        let mut slaves = mocks(&system);
+        let g1 = system.component_index("g1").unwrap();
+        let mut ending = Mock::new(Behaviour::Gain);
+        // The step from t = 0.4 completes and asks to end: the run ends at 0.5 (5 steps).
+        ending.end_at = Some(0.4);
+        slaves[g1] = Box::new(ending);
+        let s = Settings {
+            record_every: 3,
+            ..settings(0.0, 10.0)
+        };
+        let (plan, obs, result) = run(&system, algorithm, &mut slaves, s);
+        let summary = result.unwrap_or_else(|e| panic!("{algorithm:?}: {e}"));
+        assert_eq!(summary.steps, 5, "{algorithm:?}");
+        assert!(
+            (summary.simulated_time - 0.5).abs() < 1e-12,
+            "{algorithm:?}"
+        );
+        let end = summary.ended_by.expect("ended by g1");
+        assert_eq!(end.component, "g1");
+        assert!((end.time - 0.5).abs() < 1e-12);
+        assert_eq!(end.stopped, None, "the mock has no output 'stopped'");
+        assert_eq!(end.message, "mock end");
+        // Rows at 0 and 0.3 (every 3 steps) and the end row at 0.5, written however the
+        // output interval falls; the clock (not frozen) is read at the end time.
+        let times: Vec<f64> = obs.rows.iter().map(|(t, _)| *t).collect();
+        assert_eq!(times.len(), 3, "{algorithm:?}: {times:?}");
+        assert!((times[2] - 0.5).abs() < 1e-12, "{algorithm:?}: {times:?}");
+        let clock = column(&plan, &obs, "clock.y");
+        assert!((clock[2] - 0.5).abs() < 1e-12, "{algorithm:?}: {clock:?}");
+        assert!(obs.finished);
+    }
+}
+
+#[test]
 fn output_interval_and_step_count() {
     let s = Settings {
         start_time: 0.0,

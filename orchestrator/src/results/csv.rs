@@ -1,5 +1,7 @@
 //! CSV results: `time` plus one column per recorded signal, named `component.variable`; the
-//! header of units is kept in memory for the plots.
+//! header of units is kept in memory for the plots. Numbers as round-trippable decimals,
+//! Booleans as 0/1, Strings as RFC 4180 text fields (quoted when they hold `,`, `"` or a line
+//! break, quotes doubled).
 
 use crate::master::{Buffers, Column, Observer};
 use crate::value::ScalarType;
@@ -55,11 +57,27 @@ impl ResultsWriter {
 }
 
 fn quote(name: &str) -> String {
-    if name.contains([',', '"', '\n']) {
-        format!("\"{}\"", name.replace('"', "\"\""))
-    } else {
-        name.to_string()
+    let mut out = Vec::new();
+    write_text(&mut out, name).expect("writing to memory");
+    String::from_utf8(out).expect("UTF-8 in, UTF-8 out")
+}
+
+/// Writes a text field as RFC 4180 says: as it is, or, when it holds a comma, a double quote or
+/// a line break, between double quotes with each double quote doubled. No allocation.
+fn write_text(w: &mut impl Write, text: &str) -> std::io::Result<()> {
+    if !text.contains([',', '"', '\n', '\r']) {
+        return w.write_all(text.as_bytes());
     }
+    w.write_all(b"\"")?;
+    let mut pieces = text.split('"');
+    if let Some(first) = pieces.next() {
+        w.write_all(first.as_bytes())?;
+    }
+    for piece in pieces {
+        w.write_all(b"\"\"")?;
+        w.write_all(piece.as_bytes())?;
+    }
+    w.write_all(b"\"")
 }
 
 /// Writes a float round-trippably; scientific notation for very small or large magnitudes.
@@ -76,6 +94,7 @@ fn value_of(c: &Column, b: &Buffers) -> f64 {
     match c.ty {
         ScalarType::Real => b.real_out[c.slot],
         ScalarType::Boolean => b.boolean_out[c.slot] as f64,
+        ScalarType::String => f64::NAN, // not plotted
         _ => b.integer_out[c.slot] as f64,
     }
 }
@@ -92,6 +111,10 @@ impl Observer for ResultsWriter {
                     write_real(w, b.real_out[c.slot]).map_err(io)?;
                 }
                 ScalarType::Boolean => write!(w, ",{}", b.boolean_out[c.slot]).map_err(io)?,
+                ScalarType::String => {
+                    w.write_all(b",").map_err(io)?;
+                    write_text(w, &b.string_out[c.slot]).map_err(io)?;
+                }
                 _ => write!(w, ",{}", b.integer_out[c.slot]).map_err(io)?,
             }
         }
@@ -105,5 +128,27 @@ impl Observer for ResultsWriter {
 
     fn finish(&mut self) -> Result<(), String> {
         self.writer.flush().map_err(|e| e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field(text: &str) -> String {
+        let mut out = Vec::new();
+        write_text(&mut out, text).unwrap();
+        String::from_utf8(out).unwrap()
+    }
+
+    #[test]
+    fn text_fields_are_quoted_as_rfc_4180_says() {
+        assert_eq!(field(""), "");
+        assert_eq!(field("plain text"), "plain text");
+        assert_eq!(field("a, b"), "\"a, b\"");
+        assert_eq!(field("say \"hi\""), r#""say ""hi""""#);
+        assert_eq!(field("two\nlines"), "\"two\nlines\"");
+        assert_eq!(field("cr\r"), "\"cr\r\"");
+        assert_eq!(quote("main.q[1]"), "main.q[1]");
     }
 }

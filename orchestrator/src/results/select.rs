@@ -37,8 +37,8 @@ pub fn glob_match(pattern: &str, name: &str) -> bool {
 
 /// The signals to record: every variable matching one of `patterns` (in pattern order, then
 /// component and variable order), or all outputs of all components when `patterns` is empty.
-/// A pattern that matches nothing is an error. String variables are never recorded (the CSV holds
-/// numbers).
+/// A pattern that matches nothing is an error. String outputs are recorded too (quoted CSV
+/// fields); String parameters are not (a scenario text per row would swamp the file).
 pub fn select_signals(system: &ResolvedSystem, patterns: &[String]) -> Result<Vec<Port>> {
     let all_ports = || {
         (0..system.components.len())
@@ -48,7 +48,10 @@ pub fn select_signals(system: &ResolvedSystem, patterns: &[String]) -> Result<Ve
                     variable: v,
                 })
             })
-            .filter(|p| system.variable(*p).ty != ScalarType::String)
+            .filter(|p| {
+                let v = system.variable(*p);
+                v.ty != ScalarType::String || v.causality == Causality::Output
+            })
     };
     if patterns.is_empty() {
         return Ok(all_ports()
