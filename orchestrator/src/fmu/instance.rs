@@ -5,7 +5,7 @@ use super::library::Fmi2Library;
 use super::logger::InstanceLogger;
 use crate::log;
 use crate::master::slave::{CallError, CallResult, Slave};
-use std::ffi::{CString, c_void};
+use std::ffi::{CStr, CString, c_void};
 use std::rc::Rc;
 
 unsafe extern "C" {
@@ -224,7 +224,7 @@ impl Slave for FmuInstance {
         Ok(())
     }
     fn last_message(&self) -> String {
-        self.environment.last_error.borrow().clone()
+        self.logger.last_error()
     }
     #[allow(non_upper_case_globals)] // the status constants keep the standard's C names
     fn terminate_requested(&mut self) -> Result<bool, CallError> {
