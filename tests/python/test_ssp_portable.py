@@ -136,13 +136,14 @@ def run_libcosim(folder, steps, outputs):
     return series
 
 
-# The IK's residuals are rounding noise (~1e-15) once it has converged (tolerance 1e-10): their
-# range is that noise, no scale to measure a difference against. They are checked absolutely:
-# both tools must see the same converged solve, to 1e-13 (m, rad), 1000 times below the
-# tolerance. (fmpy adds up its time, t += h, which at 1.5 s differs from t0 + n h by 5e-14 s:
-# enough to move such noise by ~1e-14.)
-NOISE_SIGNALS = {"residual_position", "residual_orientation"}
-NOISE_ABS_TOL = 1e-13
+# Signals that are rounding noise of a quantity that is exactly 0 in exact arithmetic: the IK's
+# residuals once it has converged (tolerance 1e-10; ~1e-15 left), the projection error of the
+# ideal follower in the one-robot examples (~1e-19), the angular acceleration of a straight
+# segment (~1e-13). Their range is that noise, no scale to measure a difference against, so a
+# signal whose largest magnitude in our run is below NOISE_PEAK is checked absolutely: the other
+# tool must keep it within NOISE_PEAK of ours, i.e. noise too. Every physical signal here is far
+# above NOISE_PEAK (the smallest, the tracking errors, are ~1e-6 m).
+NOISE_PEAK = 1e-12
 
 
 def group_of(name):
@@ -165,14 +166,15 @@ def scales(columns):
 def compare(ours, theirs, rows):
     """Differences over the columns both record; `rows` selects our rows matching theirs.
     Returns (largest difference relative to its signal's scale, its column, the largest absolute
-    difference of a NOISE_SIGNALS column, its column, number of columns compared)."""
+    difference of a noise signal (peak below NOISE_PEAK), its column, number of columns
+    compared)."""
     missing = sorted(set(theirs) - set(ours))
     assert not missing, f"recorded by the other tool but not by us: {missing}"
     scale = scales({name: ours[name][rows] for name in theirs})
     worst = [0.0, "", 0.0, ""]
     for name, values in theirs.items():
         d = float(np.abs(ours[name][rows] - values).max())
-        k = 2 if name.split(".", 1)[-1] in NOISE_SIGNALS else 0
+        k = 2 if float(np.abs(ours[name][rows]).max()) < NOISE_PEAK else 0
         d = d if k == 2 else d / scale[name]
         if d >= worst[k]:
             worst[k], worst[k + 1] = d, name
@@ -182,10 +184,10 @@ def compare(ours, theirs, rows):
 def check_agreement(label, ours, theirs, rows):
     rel, rel_name, noise, noise_name, compared = compare(ours, theirs, rows)
     print(f"{label}, {compared} outputs: largest difference {rel:.3g} of the signal's range ({rel_name}); "
-          f"IK residuals within {noise:.3g} ({noise_name})")
+          f"noise signals within {noise:.3g} ({noise_name})")
     assert compared >= 70
     assert rel <= REL_TOL, f"{label}: {rel_name} differs by {rel:.3g} of its range"
-    assert noise <= NOISE_ABS_TOL, f"{label}: {noise_name} differs by {noise:.3g}"
+    assert noise <= NOISE_PEAK, f"{label}: {noise_name} differs by {noise:.3g}"
 
 
 # ---------------------------------------------------------------------------------------------
