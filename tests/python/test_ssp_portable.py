@@ -33,9 +33,8 @@ NS = {
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
 }
 STEP = 1e-3  # every example's step (the SSD's dual-arm-xray.orchestrator annotation)
-# Simulated time per example for the cross-tool runs: long enough to cover the start from the
-# IK's initial solution and the first moves of every block, short enough for seconds per test.
-CROSS_STOP = {name: 0.3 for name in EXAMPLES} | {"single_panda_move": 1.5}
+# Every run goes to the example's end: the MainController's (done, the run ends there) or the
+# SSD's stop time (single_panda_move); each takes about a second of wall time in either tool.
 # Relative tolerance on every Real output against the signal's range (the issue's bound; the
 # two masters compute the same Jacobi scheme, so only rounding noise may differ).
 REL_TOL = 1e-8
@@ -94,6 +93,18 @@ def ssd_components(ssd_path):
     return [(c.get("name"), c.get("source")) for c in tree.iterfind(".//ssd:Component", NS)]
 
 
+MAIN_CONTROLLER_EXAMPLES = [
+    n for n in EXAMPLES
+    if any(s.endswith("MainController.fmu") for _, s in ssd_components(REPO / "examples" / n / "SystemStructure.ssd"))
+]
+FMPY_EXAMPLES = [n for n in EXAMPLES if n not in MAIN_CONTROLLER_EXAMPLES]
+
+
+def ssd_stop_time(folder):
+    tree = lxml_etree.parse(str(folder / "SystemStructure.ssd"))
+    return float(tree.find(".//ssd:DefaultExperiment", NS).get("stopTime"))
+
+
 def fmu_outputs(folder):
     """{component: {"Real"|"Integer"|"Boolean": [(name, value reference)]}} of every output
     variable of every component's FMU (what our orchestrator records by default)."""
@@ -108,8 +119,9 @@ def fmu_outputs(folder):
     return out
 
 
-def run_libcosim(folder, steps, outputs):
-    """Values of `outputs` after each of `steps` libcosim steps of STEP: {"comp.var": array}."""
+def run_libcosim(folder, steps, outputs, boolean_initial_values=None):
+    """Values of `outputs` after each of `steps` libcosim steps of STEP: {"comp.var": array}.
+    `boolean_initial_values`: {(component, value reference): value} set before the run."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
@@ -118,6 +130,8 @@ def run_libcosim(folder, steps, outputs):
     ex = CosimExecution.from_ssp_file(ssp_path=str(folder), step_size=int(round(STEP * 1e9)))
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)
+    for (comp, vr), value in (boolean_initial_values or {}).items():
+        assert ex.boolean_initial_value(ex.slave_index_from_instance_name(comp), vr, value)
     readers = {"Real": obs.last_real_values, "Integer": obs.last_integer_values, "Boolean": obs.last_boolean_values}
     plan = []
     series = {}
@@ -144,6 +158,13 @@ def run_libcosim(folder, steps, outputs):
 # tool must keep it within NOISE_PEAK of ours, i.e. noise too. Every physical signal here is far
 # above NOISE_PEAK (the smallest, the tracking errors, are ~1e-6 m).
 NOISE_PEAK = 1e-12
+# The IK's `iterations` counts Newton steps until the residual is below its 1e-10 tolerance: a
+# residual within rounding of that threshold flips the count by one, with no visible effect on
+# the solution (q_des agrees to ~1e-10 of its range all the same). Measured against libcosim: at
+# most 2 rows of 1440 (panda_ur10_xray). Such counts must agree but on at most 1 row in 500, by
+# one step.
+DECISION_COUNTS = {"iterations"}
+DECISION_MAX_ROW_FRACTION = 1 / 500
 
 
 def group_of(name):
@@ -173,6 +194,13 @@ def compare(ours, theirs, rows):
     scale = scales({name: ours[name][rows] for name in theirs})
     worst = [0.0, "", 0.0, ""]
     for name, values in theirs.items():
+        if name.split(".", 1)[-1] in DECISION_COUNTS:
+            differ = ours[name][rows] != values
+            assert np.abs(ours[name][rows] - values).max() <= 1, f"{name}: counts differ by more than one"
+            assert differ.mean() <= DECISION_MAX_ROW_FRACTION, f"{name}: counts differ on {differ.sum()} rows"
+            if differ.any():
+                print(f"  {name}: the count differs by one on {differ.sum()} of {len(values)} rows")
+            continue
         d = float(np.abs(ours[name][rows] - values).max())
         k = 2 if float(np.abs(ours[name][rows]).max()) < NOISE_PEAK else 0
         d = d if k == 2 else d / scale[name]
@@ -237,42 +265,72 @@ def test_packed_ssd_and_ssv_validate_against_the_ssp_xsd(packed_ssps, name, tmp_
 def test_ssp_from_a_foreign_cwd_records_what_the_folder_records(packed_ssps, orchestrator_exe, fmu_dir, name, tmp_path):
     elsewhere = outside_repo(tmp_path / "elsewhere")
     elsewhere.mkdir()
-    stop = str(CROSS_STOP[name])
-    from_ssp = run_ours(orchestrator_exe, packed_ssps / f"{name}.ssp", "out_ssp", elsewhere, "--stop", stop)
+    from_ssp = run_ours(orchestrator_exe, packed_ssps / f"{name}.ssp", "out_ssp", elsewhere)
     assert from_ssp.returncode == 0, f"{name}.ssp from {elsewhere}: exit {from_ssp.returncode}\n{from_ssp.stderr}"
-    from_folder = run_ours(
-        orchestrator_exe, REPO / "examples" / name, "out_folder", elsewhere, "--stop", stop, "--fmu-dir", str(fmu_dir)
-    )
+    from_folder = run_ours(orchestrator_exe, REPO / "examples" / name, "out_folder", elsewhere, "--fmu-dir", str(fmu_dir))
     assert from_folder.returncode == 0, f"examples/{name} from {elsewhere}: exit {from_folder.returncode}\n{from_folder.stderr}"
     a = (elsewhere / "out_ssp" / "results.csv").read_text()
     b = (elsewhere / "out_folder" / "results.csv").read_text()
-    assert a.count("\n") == int(round(float(stop) / STEP)) + 2, "header + one row per communication point"
     assert a == b, f"{name}: the .ssp and the folder record different values"
+    r = read_csv(elsewhere / "out_ssp" / "results.csv")
+    if name in MAIN_CONTROLLER_EXAMPLES:
+        # ends where the scan is done, well before the SSD's upper bound
+        assert r["main.done"][-1] == 1 and r["main.done"][:-1].max() == 0, f"{name}: the run ends when done"
+        assert "asked to terminate" in from_ssp.stdout + from_ssp.stderr
+        assert r["time"][-1] < ssd_stop_time(REPO / "examples" / name) - 1.0
+    else:
+        assert r["time"][-1] == pytest.approx(ssd_stop_time(REPO / "examples" / name), abs=STEP / 2)
 
 
 # ---------------------------------------------------------------------------------------------
 # libcosim
 
 
+def main_controller_vr(folder, variable):
+    md = fmpy.read_model_description(str(folder / "resources" / "MainController.fmu"))
+    return next(v.valueReference for v in md.modelVariables if v.name == variable)
+
+
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_ssp_in_libcosim_matches_orchestrator_jacobi(packed_ssps, orchestrator_exe, name, tmp_path, monkeypatch):
     pytest.importorskip("libcosimpy")
     ssp = packed_ssps / f"{name}.ssp"
-    stop = CROSS_STOP[name]
-    steps = int(round(stop / STEP))
-    proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi", "--stop", str(stop))
+    proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi")
     assert proc.returncode == 0, proc.stderr
     ours = read_csv(tmp_path / "ours" / "results.csv")
-    assert len(ours["time"]) == steps + 1
+    steps = len(ours["time"]) - 1
 
     # libcosim needs a folder holding SystemStructure.ssd: the extracted archive, unchanged, run
-    # from a working directory outside the repository.
+    # from a working directory outside the repository. It treats the MainController's end request
+    # (fmi2Discard) as a failure, so the MainController runs there with terminate_at_end = false
+    # (test_libcosim_fails_the_step_that_ends_the_scenario) and libcosim takes the steps ours took.
     folder = extract(ssp, tmp_path / "extracted")
     elsewhere = outside_repo(tmp_path / "libcosim_cwd")
     elsewhere.mkdir()
     monkeypatch.chdir(elsewhere)
-    theirs = run_libcosim(folder, steps, fmu_outputs(folder))
-    check_agreement(f"{name}: libcosim vs orchestrator --algorithm jacobi over {stop} s", ours, theirs, slice(1, None))
+    booleans = {}
+    if name in MAIN_CONTROLLER_EXAMPLES:
+        booleans[("main", main_controller_vr(folder, "terminate_at_end"))] = False
+    theirs = run_libcosim(folder, steps, fmu_outputs(folder), booleans)
+    check_agreement(f"{name}: libcosim vs orchestrator --algorithm jacobi over {ours['time'][-1]:.3f} s", ours, theirs, slice(1, None))
+    if name in MAIN_CONTROLLER_EXAMPLES:
+        assert theirs["main.done"][-1] == 1 and theirs["main.done"][:-1].max() == 0, "done at the same step"
+
+
+@pytest.mark.parametrize("name", MAIN_CONTROLLER_EXAMPLES[-1:])
+def test_libcosim_fails_the_step_that_ends_the_scenario(packed_ssps, orchestrator_exe, name, tmp_path, monkeypatch):
+    """A finding, kept as a test: with the MainController's default terminate_at_end = true,
+    libcosimpy 0.0.6 reports the step that ends the scenario (fmi2Discard, fmi2Terminated) as a
+    failed step; every step before it succeeds."""
+    pytest.importorskip("libcosimpy")
+    ssp = packed_ssps / f"{name}.ssp"
+    proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi", "--signals", "main.done")
+    assert proc.returncode == 0, proc.stderr
+    steps = len(read_csv(tmp_path / "ours" / "results.csv")["time"]) - 1
+    folder = extract(ssp, tmp_path / "extracted")
+    monkeypatch.chdir(outside_repo(tmp_path))
+    with pytest.raises(AssertionError, match=f"libcosim step {steps} failed"):
+        run_libcosim(folder, steps, {"main": {"Real": [], "Integer": [], "Boolean": []}})
 
 
 # ---------------------------------------------------------------------------------------------
@@ -293,11 +351,6 @@ def test_ssp_in_libcosim_matches_orchestrator_jacobi(packed_ssps, orchestrator_e
 #   which is why single_panda_move binds its segment inputs without connectors;
 # - a row labelled t_k holds the values after the step from t_k (our row k + 1).
 
-MAIN_CONTROLLER_EXAMPLES = [
-    n for n in EXAMPLES
-    if any(s.endswith("MainController.fmu") for _, s in ssd_components(REPO / "examples" / n / "SystemStructure.ssd"))
-]
-FMPY_EXAMPLES = [n for n in EXAMPLES if n not in MAIN_CONTROLLER_EXAMPLES]
 
 
 def archive_parameters(folder):
@@ -352,10 +405,11 @@ def run_fmpy(ssp, stop, parameters, initial_inputs=None):
 @pytest.mark.parametrize("name", FMPY_EXAMPLES)
 def test_fmpy_ssp_matches_orchestrator_jacobi_from_the_same_start(packed_ssps, orchestrator_exe, name, tmp_path, monkeypatch):
     ssp = packed_ssps / f"{name}.ssp"
-    stop = CROSS_STOP[name]
-    proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi", "--stop", str(stop), "--signals", "*")
+    proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi", "--signals", "*")
     assert proc.returncode == 0, proc.stderr
     ours = read_csv(tmp_path / "ours" / "results.csv")
+    steps = len(ours["time"]) - 1
+    stop = steps * STEP
     folder = extract(ssp, tmp_path / "extracted")
     # fmpy cannot set Strings: this example's String bindings equal the FMUs' start values
     # (robot = panda, effort_limits = thesis), so leaving them out changes nothing.
@@ -381,11 +435,10 @@ def test_fmpy_ssp_matches_orchestrator_jacobi_from_the_same_start(packed_ssps, o
 
     result = run_fmpy(ssp, stop, params, initial)
     theirs = {name_: np.asarray(result[name_], dtype=float) for name_ in result.dtype.names[1:] if name_ in outputs}
-    steps = int(round(stop / STEP))
-    # fmpy steps while t < stop with t accumulated: 300 or 301 rows, depending on rounding
+    # fmpy steps while t < stop with t accumulated: `steps` or one more rows, by rounding
     assert len(result) >= steps
     theirs = {k: v[:steps] for k, v in theirs.items()}
-    check_agreement(f"{name}: fmpy.ssp vs orchestrator --algorithm jacobi over {stop} s", ours, theirs, slice(1, None))
+    check_agreement(f"{name}: fmpy.ssp vs orchestrator --algorithm jacobi over {stop:.3f} s", ours, theirs, slice(1, None))
 
 
 @pytest.mark.parametrize("name", MAIN_CONTROLLER_EXAMPLES[:1])
