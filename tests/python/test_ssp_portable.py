@@ -442,7 +442,7 @@ def test_fmpy_ssp_matches_orchestrator_jacobi_from_the_same_start(packed_ssps, o
 
 
 @pytest.mark.parametrize("name", MAIN_CONTROLLER_EXAMPLES[:1])
-def test_fmpy_ssp_cannot_set_the_main_controller_strings(packed_ssps, name, tmp_path, monkeypatch):
+def test_fmpy_ssp_cannot_set_the_main_controller_strings(packed_ssps, name, tmp_path, monkeypatch, capfd):
     """A finding, kept as a test: the MainController examples need String parameters (the
     scenario first of all), which fmpy.ssp 0.3.32 cannot set."""
     ssp = packed_ssps / f"{name}.ssp"
@@ -451,3 +451,7 @@ def test_fmpy_ssp_cannot_set_the_main_controller_strings(packed_ssps, name, tmp_
     monkeypatch.chdir(outside_repo(tmp_path))
     with pytest.raises(Exception, match="Unsupported type: String"):
         run_fmpy(ssp, 0.01, params)
+    # without them the MainController refuses to leave initialization (empty scenario)
+    with pytest.raises(Exception, match="fmi2ExitInitializationMode failed"):
+        run_fmpy(ssp, 0.01, [p for p in params if p.kind != "String"])
+    assert "parameter scenario is empty" in capfd.readouterr().out
