@@ -1,0 +1,457 @@
+"""Every example as a self-contained .ssp (`cargo xtask ssp`), run unchanged by other tools.
+
+- The archive holds SystemStructure.ssd, its .ssv files, every file of the example folder and
+  each FMU at the path its component's `source` names; every SSD and SSV in it validates against
+  the SSP 1.0 XSDs shipped with fmpy.
+- `orchestrator run <name>.ssp`, with no --fmu-dir and from a temporary working directory outside
+  the repository, records exactly what the example folder records with --fmu-dir.
+- libcosim (libcosimpy 0.0.6) runs the extracted archive from another temporary directory; its
+  values of every output (Real within 1e-8 of the signal's range, Integer and Boolean equal)
+  agree with `orchestrator run --algorithm jacobi`, libcosim's own fixed-step scheme.
+- fmpy.ssp (0.3.32) runs the archives it can read: see test_fmpy_ssp_* for which and why.
+"""
+
+import csv
+import os
+import subprocess
+import types
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+fmpy = pytest.importorskip("fmpy")
+xmlschema = pytest.importorskip("xmlschema")
+lxml_etree = pytest.importorskip("lxml.etree")
+
+REPO = Path(__file__).resolve().parents[2]
+EXAMPLES = sorted(p.parent.name for p in (REPO / "examples").glob("*/SystemStructure.ssd"))
+SCHEMA_DIR = Path(fmpy.__file__).parent / "ssp" / "schema"
+NS = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+}
+STEP = 1e-3  # every example's step (the SSD's dual-arm-xray.orchestrator annotation)
+# Every run goes to the example's end: the MainController's (done, the run ends there) or the
+# SSD's stop time (single_panda_move); each takes about a second of wall time in either tool.
+# Relative tolerance on every Real output against the signal's range (the issue's bound; the
+# two masters compute the same Jacobi scheme, so only rounding noise may differ).
+REL_TOL = 1e-8
+
+
+# ---------------------------------------------------------------------------------------------
+# helpers
+
+
+def outside_repo(path):
+    path = Path(path).resolve()
+    assert REPO not in path.parents and path != REPO, f"{path} is inside the repository"
+    return path
+
+
+def extract(ssp, dest):
+    with zipfile.ZipFile(ssp) as z:
+        z.extractall(dest)
+    return dest
+
+
+def read_csv(path):
+    """{column: float array} of the numeric columns of our results.csv (Booleans as 0/1)."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    columns = {}
+    for j, name in enumerate(header):
+        values = []
+        for row in body:
+            v = row[j]
+            values.append({"true": 1.0, "false": 0.0}.get(v, None) if v in ("true", "false") else v)
+        try:
+            columns[name] = np.array(values, dtype=float)
+        except ValueError:
+            continue  # a String column
+    return columns
+
+
+def run_ours(binary, target, out, cwd, *args):
+    """`orchestrator run` in `cwd`, with no FMU_DIR in its environment (an archive must need
+    none; a folder gets --fmu-dir in `args`)."""
+    env = {k: v for k, v in os.environ.items() if k != "FMU_DIR"}
+    return subprocess.run(
+        [str(binary), "run", str(target), "--out", str(out), "--quiet", "--no-default-plots", *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+
+
+def ssd_components(ssd_path):
+    """[(component name, source)] of the SSD."""
+    tree = lxml_etree.parse(str(ssd_path))
+    return [(c.get("name"), c.get("source")) for c in tree.iterfind(".//ssd:Component", NS)]
+
+
+MAIN_CONTROLLER_EXAMPLES = [
+    n for n in EXAMPLES
+    if any(s.endswith("MainController.fmu") for _, s in ssd_components(REPO / "examples" / n / "SystemStructure.ssd"))
+]
+FMPY_EXAMPLES = [n for n in EXAMPLES if n not in MAIN_CONTROLLER_EXAMPLES]
+
+
+def ssd_stop_time(folder):
+    tree = lxml_etree.parse(str(folder / "SystemStructure.ssd"))
+    return float(tree.find(".//ssd:DefaultExperiment", NS).get("stopTime"))
+
+
+def fmu_outputs(folder):
+    """{component: {"Real"|"Integer"|"Boolean": [(name, value reference)]}} of every output
+    variable of every component's FMU (what our orchestrator records by default)."""
+    out = {}
+    for name, source in ssd_components(folder / "SystemStructure.ssd"):
+        md = fmpy.read_model_description(str(folder / source))
+        by_type = {"Real": [], "Integer": [], "Boolean": []}
+        for v in md.modelVariables:
+            if v.causality == "output" and v.type in by_type:
+                by_type[v.type].append((v.name, v.valueReference))
+        out[name] = by_type
+    return out
+
+
+def run_libcosim(folder, steps, outputs, boolean_initial_values=None):
+    """Values of `outputs` after each of `steps` libcosim steps of STEP: {"comp.var": array}.
+    `boolean_initial_values`: {(component, value reference): value} set before the run."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_ssp_file(ssp_path=str(folder), step_size=int(round(STEP * 1e9)))
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    for (comp, vr), value in (boolean_initial_values or {}).items():
+        assert ex.boolean_initial_value(ex.slave_index_from_instance_name(comp), vr, value)
+    readers = {"Real": obs.last_real_values, "Integer": obs.last_integer_values, "Boolean": obs.last_boolean_values}
+    plan = []
+    series = {}
+    for comp, by_type in outputs.items():
+        index = ex.slave_index_from_instance_name(comp)
+        for ty, variables in by_type.items():
+            if variables:
+                plan.append((readers[ty], index, [vr for _, vr in variables], [f"{comp}.{n}" for n, _ in variables]))
+                for n, _ in variables:
+                    series[f"{comp}.{n}"] = np.empty(steps)
+    for k in range(steps):
+        assert ex.step(1), f"libcosim step {k + 1} failed"
+        for read, index, vrs, names in plan:
+            for name, v in zip(names, read(index, vrs)):
+                series[name][k] = float(v)
+    return series
+
+
+# Signals that are rounding noise of a quantity that is exactly 0 in exact arithmetic: the IK's
+# residuals once it has converged (tolerance 1e-10; ~1e-15 left), the projection error of the
+# ideal follower in the one-robot examples (~1e-19), the angular acceleration of a straight
+# segment (~1e-13). Their range is that noise, no scale to measure a difference against, so a
+# signal whose largest magnitude in our run is below NOISE_PEAK is checked absolutely: the other
+# tool must keep it within NOISE_PEAK of ours, i.e. noise too. Every physical signal here is far
+# above NOISE_PEAK (the smallest, the tracking errors, are ~1e-6 m).
+NOISE_PEAK = 1e-12
+# The IK's `iterations` counts Newton steps until the residual is below its 1e-10 tolerance: a
+# residual within rounding of that threshold flips the count by one, with no visible effect on
+# the solution (q_des agrees to ~1e-10 of its range all the same). Measured against libcosim: at
+# most 2 rows of 1440 (panda_ur10_xray). Such counts must agree but on at most 1 row in 500, by
+# one step.
+DECISION_COUNTS = {"iterations"}
+DECISION_MAX_ROW_FRACTION = 1 / 500
+
+
+def group_of(name):
+    """A vector's components (`q[1]`..`q[7]`, a quaternion) form one signal."""
+    return name.split("[", 1)[0]
+
+
+def scales(columns):
+    """{column: the scale its differences are measured against}: the range of its signal (the
+    largest range among a vector's components, since a quaternion component that stays near 0
+    has no range of its own), for a constant signal its magnitude (1 for a constant 0)."""
+    span = {}
+    for name, values in columns.items():
+        s = float(np.ptp(values)) or float(np.abs(values).max()) or 1.0
+        g = group_of(name)
+        span[g] = max(span.get(g, 0.0), s)
+    return {name: span[group_of(name)] for name in columns}
+
+
+def compare(ours, theirs, rows):
+    """Differences over the columns both record; `rows` selects our rows matching theirs.
+    Returns (largest difference relative to its signal's scale, its column, the largest absolute
+    difference of a noise signal (peak below NOISE_PEAK), its column, number of columns
+    compared)."""
+    missing = sorted(set(theirs) - set(ours))
+    assert not missing, f"recorded by the other tool but not by us: {missing}"
+    scale = scales({name: ours[name][rows] for name in theirs})
+    worst = [0.0, "", 0.0, ""]
+    for name, values in theirs.items():
+        if name.split(".", 1)[-1] in DECISION_COUNTS:
+            differ = ours[name][rows] != values
+            assert np.abs(ours[name][rows] - values).max() <= 1, f"{name}: counts differ by more than one"
+            assert differ.mean() <= DECISION_MAX_ROW_FRACTION, f"{name}: counts differ on {differ.sum()} rows"
+            if differ.any():
+                print(f"  {name}: the count differs by one on {differ.sum()} of {len(values)} rows")
+            continue
+        d = float(np.abs(ours[name][rows] - values).max())
+        k = 2 if float(np.abs(ours[name][rows]).max()) < NOISE_PEAK else 0
+        d = d if k == 2 else d / scale[name]
+        if d >= worst[k]:
+            worst[k], worst[k + 1] = d, name
+    return (*worst, len(theirs))
+
+
+def check_agreement(label, ours, theirs, rows):
+    rel, rel_name, noise, noise_name, compared = compare(ours, theirs, rows)
+    print(f"{label}, {compared} outputs: largest difference {rel:.3g} of the signal's range ({rel_name}); "
+          f"noise signals within {noise:.3g} ({noise_name})")
+    assert compared >= 70
+    assert rel <= REL_TOL, f"{label}: {rel_name} differs by {rel:.3g} of its range"
+    assert noise <= NOISE_PEAK, f"{label}: {noise_name} differs by {noise:.3g}"
+
+
+# ---------------------------------------------------------------------------------------------
+# the archives
+
+
+def test_every_example_is_packed_with_its_sources(packed_ssps, fmu_dir):
+    assert sorted(p.stem for p in packed_ssps.glob("*.ssp")) == EXAMPLES
+    for name in EXAMPLES:
+        folder = REPO / "examples" / name
+        with zipfile.ZipFile(packed_ssps / f"{name}.ssp") as z:
+            entries = set(z.namelist())
+            # every file of the example folder, byte for byte
+            for f in folder.rglob("*"):
+                if f.is_file() and not f.name.startswith("."):
+                    rel = f.relative_to(folder).as_posix()
+                    assert z.read(rel) == f.read_bytes(), f"{name}.ssp: {rel} differs from the example"
+            tree = lxml_etree.parse(str(folder / "SystemStructure.ssd"))
+            sources = [e.get("source") for e in tree.iter() if e.get("source") is not None]
+            assert sources, name
+            for source in sources:
+                rel = source.removeprefix("./")
+                assert rel in entries, f"{name}.ssp lacks {source}"
+            for _, source in ssd_components(folder / "SystemStructure.ssd"):
+                rel = source.removeprefix("./")
+                assert z.read(rel) == (fmu_dir / Path(rel).name).read_bytes(), f"{name}.ssp: {rel} is not the built FMU"
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_packed_ssd_and_ssv_validate_against_the_ssp_xsd(packed_ssps, name, tmp_path):
+    folder = extract(packed_ssps / f"{name}.ssp", tmp_path / name)
+    ssd_schema = xmlschema.XMLSchema(str(SCHEMA_DIR / "SystemStructureDescription.xsd"))
+    ssv_schema = xmlschema.XMLSchema(str(SCHEMA_DIR / "SystemStructureParameterValues.xsd"))
+    checked = 0
+    for path, schema in [(folder / "SystemStructure.ssd", ssd_schema)] + [(p, ssv_schema) for p in folder.rglob("*.ssv")]:
+        errors = list(schema.iter_errors(str(path)))
+        assert not errors, f"{name}.ssp: {path.relative_to(folder)}: {errors[0]}"
+        checked += 1
+    assert checked >= 2, f"{name}.ssp: an SSD and at least one SSV"
+
+
+# ---------------------------------------------------------------------------------------------
+# our orchestrator: the .ssp from a foreign working directory
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_ssp_from_a_foreign_cwd_records_what_the_folder_records(packed_ssps, orchestrator_exe, fmu_dir, name, tmp_path):
+    elsewhere = outside_repo(tmp_path / "elsewhere")
+    elsewhere.mkdir()
+    from_ssp = run_ours(orchestrator_exe, packed_ssps / f"{name}.ssp", "out_ssp", elsewhere)
+    assert from_ssp.returncode == 0, f"{name}.ssp from {elsewhere}: exit {from_ssp.returncode}\n{from_ssp.stderr}"
+    from_folder = run_ours(orchestrator_exe, REPO / "examples" / name, "out_folder", elsewhere, "--fmu-dir", str(fmu_dir))
+    assert from_folder.returncode == 0, f"examples/{name} from {elsewhere}: exit {from_folder.returncode}\n{from_folder.stderr}"
+    a = (elsewhere / "out_ssp" / "results.csv").read_text()
+    b = (elsewhere / "out_folder" / "results.csv").read_text()
+    assert a == b, f"{name}: the .ssp and the folder record different values"
+    r = read_csv(elsewhere / "out_ssp" / "results.csv")
+    if name in MAIN_CONTROLLER_EXAMPLES:
+        # ends where the scan is done, well before the SSD's upper bound
+        assert r["main.done"][-1] == 1 and r["main.done"][:-1].max() == 0, f"{name}: the run ends when done"
+        assert "asked to terminate" in from_ssp.stdout + from_ssp.stderr
+        assert r["time"][-1] < ssd_stop_time(REPO / "examples" / name) - 1.0
+    else:
+        assert r["time"][-1] == pytest.approx(ssd_stop_time(REPO / "examples" / name), abs=STEP / 2)
+
+
+# ---------------------------------------------------------------------------------------------
+# libcosim
+
+
+def main_controller_vr(folder, variable):
+    md = fmpy.read_model_description(str(folder / "resources" / "MainController.fmu"))
+    return next(v.valueReference for v in md.modelVariables if v.name == variable)
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_ssp_in_libcosim_matches_orchestrator_jacobi(packed_ssps, orchestrator_exe, name, tmp_path, monkeypatch):
+    pytest.importorskip("libcosimpy")
+    ssp = packed_ssps / f"{name}.ssp"
+    proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi")
+    assert proc.returncode == 0, proc.stderr
+    ours = read_csv(tmp_path / "ours" / "results.csv")
+    steps = len(ours["time"]) - 1
+
+    # libcosim needs a folder holding SystemStructure.ssd: the extracted archive, unchanged, run
+    # from a working directory outside the repository. It treats the MainController's end request
+    # (fmi2Discard) as a failure, so the MainController runs there with terminate_at_end = false
+    # (test_libcosim_fails_the_step_that_ends_the_scenario) and libcosim takes the steps ours took.
+    folder = extract(ssp, tmp_path / "extracted")
+    elsewhere = outside_repo(tmp_path / "libcosim_cwd")
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    booleans = {}
+    if name in MAIN_CONTROLLER_EXAMPLES:
+        booleans[("main", main_controller_vr(folder, "terminate_at_end"))] = False
+    theirs = run_libcosim(folder, steps, fmu_outputs(folder), booleans)
+    check_agreement(f"{name}: libcosim vs orchestrator --algorithm jacobi over {ours['time'][-1]:.3f} s", ours, theirs, slice(1, None))
+    if name in MAIN_CONTROLLER_EXAMPLES:
+        assert theirs["main.done"][-1] == 1 and theirs["main.done"][:-1].max() == 0, "done at the same step"
+
+
+@pytest.mark.parametrize("name", MAIN_CONTROLLER_EXAMPLES[-1:])
+def test_libcosim_fails_the_step_that_ends_the_scenario(packed_ssps, orchestrator_exe, name, tmp_path, monkeypatch):
+    """A finding, kept as a test: with the MainController's default terminate_at_end = true,
+    libcosimpy 0.0.6 reports the step that ends the scenario (fmi2Discard, fmi2Terminated) as a
+    failed step; every step before it succeeds."""
+    pytest.importorskip("libcosimpy")
+    ssp = packed_ssps / f"{name}.ssp"
+    proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi", "--signals", "main.done")
+    assert proc.returncode == 0, proc.stderr
+    steps = len(read_csv(tmp_path / "ours" / "results.csv")["time"]) - 1
+    folder = extract(ssp, tmp_path / "extracted")
+    monkeypatch.chdir(outside_repo(tmp_path))
+    with pytest.raises(AssertionError, match=f"libcosim step {steps} failed"):
+        run_libcosim(folder, steps, {"main": {"Real": [], "Integer": [], "Boolean": []}})
+
+
+# ---------------------------------------------------------------------------------------------
+# fmpy.ssp
+#
+# fmpy.ssp.simulation.simulate_ssp (0.3.32) is a naive Jacobi master with these limits, each met
+# by one of our examples:
+# - it reads no SSD parameter binding: the values must come as its `parameter_set` (here read
+#   from the archive's bindings, .ssv and inline);
+# - it cannot set a String (its set_value raises "Unsupported type: String"): the MainController's
+#   `scenario`, `algorithm`, `sender`, ... are Strings, so no MainController example can run
+#   there;
+# - it starts every connection at 0.0 and exchanges nothing during initialization, so the first
+#   step of single_panda_move gets the reference quaternion (0, 0, 0, 0), which the IK refuses;
+#   with the connectors started at the values an FMI master's initialization gives (ours, from
+#   the Jacobi run) it reproduces our run;
+# - it stops reading a system with an input connector that has no connection (UnboundLocalError),
+#   which is why single_panda_move binds its segment inputs without connectors;
+# - a row labelled t_k holds the values after the step from t_k (our row k + 1).
+
+
+
+def archive_parameters(folder):
+    """The SSD's bindings (system and component level, inline and .ssv) as fmpy parameter_set
+    entries `component.variable`, with their SSV type."""
+    tree = lxml_etree.parse(str(folder / "SystemStructure.ssd"))
+    params = []
+
+    def collect(prefix, parameter_set):
+        for p in parameter_set.iterfind("ssv:Parameters/ssv:Parameter", NS):
+            typed = next(iter(p))
+            kind = lxml_etree.QName(typed).localname
+            convert = {"Real": float, "Integer": int, "Boolean": lambda s: s in ("true", "1"), "String": str}[kind]
+            params.append(types.SimpleNamespace(name=prefix + p.get("name"), value=convert(typed.get("value")), kind=kind))
+
+    def bindings(element, prefix):
+        for binding in element.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+            if binding.get("source"):
+                collect(prefix, lxml_etree.parse(str(folder / binding.get("source"))).getroot())
+            for ps in binding.iterfind("ssd:ParameterValues/ssv:ParameterSet", NS):
+                collect(prefix, ps)
+
+    for system in tree.iterfind(".//ssd:System", NS):
+        bindings(system, "")
+    for comp in tree.iterfind(".//ssd:Component", NS):
+        bindings(comp, comp.get("name") + ".")
+    return params
+
+
+def run_fmpy(ssp, stop, parameters, initial_inputs=None):
+    """simulate_ssp on the archive; `initial_inputs` ({"comp.connector": value}) replace fmpy's
+    0.0 start of those input connectors."""
+    import fmpy.ssp.simulation as sim
+
+    original = sim.instantiate_fmu
+
+    def instantiate(component, *args, **kwargs):
+        original(component, *args, **kwargs)
+        for c in component.connectors:
+            key = f"{component.name}.{c.name}"
+            if initial_inputs and c.kind == "input" and key in initial_inputs:
+                c.value = initial_inputs[key]
+
+    sim.instantiate_fmu = instantiate
+    try:
+        return sim.simulate_ssp(str(ssp), stop_time=stop, step_size=STEP,
+                                parameter_set=types.SimpleNamespace(parameters=parameters))
+    finally:
+        sim.instantiate_fmu = original
+
+
+@pytest.mark.parametrize("name", FMPY_EXAMPLES)
+def test_fmpy_ssp_matches_orchestrator_jacobi_from_the_same_start(packed_ssps, orchestrator_exe, name, tmp_path, monkeypatch):
+    ssp = packed_ssps / f"{name}.ssp"
+    proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi", "--signals", "*")
+    assert proc.returncode == 0, proc.stderr
+    ours = read_csv(tmp_path / "ours" / "results.csv")
+    steps = len(ours["time"]) - 1
+    stop = steps * STEP
+    folder = extract(ssp, tmp_path / "extracted")
+    # fmpy cannot set Strings: this example's String bindings equal the FMUs' start values
+    # (robot = panda, effort_limits = thesis), so leaving them out changes nothing.
+    params = archive_parameters(folder)
+    strings = [p for p in params if p.kind == "String"]
+    for p in strings:
+        md = fmpy.read_model_description(str(folder / dict(ssd_components(folder / "SystemStructure.ssd"))[p.name.split(".")[0]]))
+        start = next(v.start for v in md.modelVariables if v.name == p.name.split(".", 1)[1])
+        assert start == p.value, f"{p.name}: fmpy cannot set it and its start value differs"
+    params = [p for p in params if p.kind != "String"]
+    tree = lxml_etree.parse(str(folder / "SystemStructure.ssd"))
+    connectors = [(comp.get("name"), c) for comp in tree.iterfind(".//ssd:Component", NS)
+                  for c in comp.iterfind("ssd:Connectors/ssd:Connector", NS)]
+    initial = {f"{n}.{c.get('name')}": ours[f"{n}.{c.get('name')}"][0] for n, c in connectors if c.get("kind") == "input"}
+    outputs = {f"{n}.{c.get('name')}" for n, c in connectors if c.get("kind") == "output"}
+    elsewhere = outside_repo(tmp_path / "fmpy_cwd")
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+
+    # unchanged, fmpy's 0.0 start of every connection fails the first step
+    with pytest.raises(Exception, match="fmi2DoStep failed"):
+        run_fmpy(ssp, 0.01, params)
+
+    result = run_fmpy(ssp, stop, params, initial)
+    theirs = {name_: np.asarray(result[name_], dtype=float) for name_ in result.dtype.names[1:] if name_ in outputs}
+    # fmpy steps while t < stop with t accumulated: `steps` or one more rows, by rounding
+    assert len(result) >= steps
+    theirs = {k: v[:steps] for k, v in theirs.items()}
+    check_agreement(f"{name}: fmpy.ssp vs orchestrator --algorithm jacobi over {stop:.3f} s", ours, theirs, slice(1, None))
+
+
+@pytest.mark.parametrize("name", MAIN_CONTROLLER_EXAMPLES[:1])
+def test_fmpy_ssp_cannot_set_the_main_controller_strings(packed_ssps, name, tmp_path, monkeypatch, capfd):
+    """A finding, kept as a test: the MainController examples need String parameters (the
+    scenario first of all), which fmpy.ssp 0.3.32 cannot set."""
+    ssp = packed_ssps / f"{name}.ssp"
+    params = archive_parameters(extract(ssp, tmp_path / "extracted"))
+    assert any(p.name == "main.scenario" and p.kind == "String" and p.value for p in params)
+    monkeypatch.chdir(outside_repo(tmp_path))
+    with pytest.raises(Exception, match="Unsupported type: String"):
+        run_fmpy(ssp, 0.01, params)
+    # without them the MainController refuses to leave initialization (empty scenario)
+    with pytest.raises(Exception, match="fmi2ExitInitializationMode failed"):
+        run_fmpy(ssp, 0.01, [p for p in params if p.kind != "String"])
+    assert "parameter scenario is empty" in capfd.readouterr().out
