@@ -144,6 +144,12 @@ impl<'a> StateWriter<'a> {
     }
 }
 
+/// Most values (f64, i32, bool or bytes) one length prefix of a serialised FMU state may
+/// announce. A length is also checked against the bytes left before anything is allocated,
+/// so a corrupted length is refused instead of sizing an allocation; 2^24 is far above any
+/// block's state (the largest, InverseKinematics, holds a few hundred numbers).
+pub const MAX_STATE_ITEMS: usize = 1 << 24;
+
 /// Reader matching [`StateWriter`]; every read checks the remaining length.
 pub struct StateReader<'a> {
     bytes: &'a [u8],
@@ -174,7 +180,7 @@ impl<'a> StateReader<'a> {
     }
     /// Reads a slice written by [`StateWriter::f64s`] into `out`, which must have its length.
     pub fn f64s_into(&mut self, out: &mut [f64]) -> BlockResult<()> {
-        let n = self.u32()? as usize;
+        let n = self.length(8, "f64 values")?;
         if n != out.len() {
             return Err(BlockError::new(format!(
                 "serialized FMU state holds {n} values where {} are expected",
@@ -189,6 +195,35 @@ impl<'a> StateReader<'a> {
     pub fn u32(&mut self) -> BlockResult<u32> {
         Ok(u32::from_le_bytes(self.array()?))
     }
+    /// Reads a length prefix of items of `item_bytes` bytes each and checks it against
+    /// [`MAX_STATE_ITEMS`] and the bytes left, before the caller allocates or loops on it.
+    /// `what` names the items in the error.
+    pub fn length(&mut self, item_bytes: usize, what: &str) -> BlockResult<usize> {
+        let n = self.u32()? as usize;
+        if n > MAX_STATE_ITEMS {
+            return Err(BlockError::new(format!(
+                "serialized FMU state announces {n} {what}, more than MAX_STATE_ITEMS = {MAX_STATE_ITEMS}"
+            )));
+        }
+        let needed = n.saturating_mul(item_bytes.max(1));
+        if needed > self.bytes.len() {
+            return Err(BlockError::new(format!(
+                "serialized FMU state announces {n} {what} ({needed} bytes), only {} bytes left",
+                self.bytes.len()
+            )));
+        }
+        Ok(n)
+    }
+    /// Reads a slice written by [`StateWriter::f64s`] of any length (bounded by
+    /// [`Self::length`]).
+    pub fn f64s_vec(&mut self, what: &str) -> BlockResult<Vec<f64>> {
+        let n = self.length(8, what)?;
+        let mut out = Vec::with_capacity(n);
+        for _ in 0..n {
+            out.push(self.f64()?);
+        }
+        Ok(out)
+    }
     pub fn i32(&mut self) -> BlockResult<i32> {
         Ok(i32::from_le_bytes(self.array()?))
     }
@@ -202,11 +237,51 @@ impl<'a> StateReader<'a> {
         }
     }
     pub fn bytes(&mut self) -> BlockResult<&'a [u8]> {
-        let n = self.u32()? as usize;
+        let n = self.length(1, "bytes")?;
         self.take(n)
     }
     /// Bytes not yet read (0 at the end of a well-formed state).
     pub fn remaining(&self) -> usize {
         self.bytes.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_corrupted_length_is_refused_before_anything_is_allocated() {
+        // u32::MAX - 1 f64 values announced, 8 bytes present: would be a 34 GB allocation.
+        let mut bytes = Vec::new();
+        let mut w = StateWriter::new(&mut bytes);
+        w.u32(u32::MAX - 1);
+        w.f64(1.0);
+        let e = StateReader::new(&bytes).f64s_vec("numbers").unwrap_err();
+        assert!(e.0.contains("MAX_STATE_ITEMS"), "{e}");
+        // Below the limit but beyond the bytes left.
+        let mut bytes = Vec::new();
+        let mut w = StateWriter::new(&mut bytes);
+        w.u32(1000);
+        w.f64(1.0);
+        let e = StateReader::new(&bytes).f64s_vec("numbers").unwrap_err();
+        assert!(
+            e.0.contains("1000 numbers") && e.0.contains("8 bytes left"),
+            "{e}"
+        );
+        let e = StateReader::new(&bytes).bytes().unwrap_err();
+        assert!(e.0.contains("only 8 bytes left"), "{e}");
+    }
+
+    #[test]
+    fn a_length_within_the_bytes_left_reads_back() {
+        let mut bytes = Vec::new();
+        let mut w = StateWriter::new(&mut bytes);
+        w.f64s(&[1.0, 2.0]);
+        w.bytes(b"ok");
+        let mut r = StateReader::new(&bytes);
+        assert_eq!(r.f64s_vec("numbers").unwrap(), vec![1.0, 2.0]);
+        assert_eq!(r.bytes().unwrap(), b"ok");
+        assert_eq!(r.remaining(), 0);
     }
 }

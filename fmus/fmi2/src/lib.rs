@@ -20,7 +20,9 @@ pub mod types;
 pub mod uri;
 pub mod variables;
 
-pub use block::{Block, BlockError, BlockResult, Context, StateReader, StateWriter, StepOutcome};
+pub use block::{
+    Block, BlockError, BlockResult, Context, MAX_STATE_ITEMS, StateReader, StateWriter, StepOutcome,
+};
 pub use logger::Logger;
 pub use model::{
     BooleanRef, Causality, Initial, IntegerRef, ModelInfo, RealRef, Start, StringRef, VarDef,

@@ -62,20 +62,32 @@ fn read_inputs(vars: &Variables) -> RawInputs {
 /// The robot parameters the block has: which robot and the tool offset. Base pose, payload,
 /// mass multiplier and effort limits do not change base-frame kinematics, so the IK block has
 /// no such parameters and keeps their defaults.
-fn read_robot_spec(vars: &Variables) -> RobotSpec {
-    RobotSpec {
+fn read_robot_spec(vars: &Variables) -> BlockResult<RobotSpec> {
+    Ok(RobotSpec {
         robot: vars.string(vr::ROBOT).to_owned(),
         urdf_path: vars.string(vr::URDF_PATH).to_owned(),
         base_link: vars.string(vr::BASE_LINK).to_owned(),
         tip_link: vars.string(vr::TIP_LINK).to_owned(),
-        tool_p_flange_m: vars.reals(&vr::TOOL_P_FLANGE),
-        tool_rpy_flange_rad: vars.reals(&vr::TOOL_RPY_FLANGE),
+        tool_p_flange_m: finite_all("tool_p_flange", &vars.reals(&vr::TOOL_P_FLANGE))?,
+        tool_rpy_flange_rad: finite_all("tool_rpy_flange", &vars.reals(&vr::TOOL_RPY_FLANGE))?,
         ..RobotSpec::default()
-    }
+    })
 }
 
 fn vector6(a: &[f64], b: &[f64]) -> Vector6<f64> {
     Vector6::new(a[0], a[1], a[2], b[0], b[1], b[2])
+}
+
+/// `values` if every element is a finite number; else an error naming `name[i]`.
+fn finite_all<const N: usize>(name: &str, values: &[f64; N]) -> BlockResult<[f64; N]> {
+    match values.iter().position(|x| !x.is_finite()) {
+        None => Ok(*values),
+        Some(i) => Err(BlockError::new(format!(
+            "parameter {name}[{}] = {}: must be a finite number",
+            i + 1,
+            values[i]
+        ))),
+    }
 }
 
 fn settings_from(vars: &Variables) -> BlockResult<IkSettings> {
@@ -128,7 +140,7 @@ fn settings_from(vars: &Variables) -> BlockResult<IkSettings> {
         reset_on_failure: vars.boolean(vr::RESET_ON_FAILURE),
         velocity_method,
         initial,
-        q_seed: JointVector::from_column_slice(&vars.reals(&vr::Q_SEED)),
+        q_seed: JointVector::from_column_slice(&finite_all("q_seed", &vars.reals(&vr::Q_SEED))?),
         pinv: PinvDamping {
             singular_threshold: positive(
                 "pinv_singular_threshold",
@@ -230,7 +242,7 @@ impl Block for InverseKinematicsBlock {
 
     fn initialize(&mut self, vars: &mut Variables, ctx: &Context<'_>) -> BlockResult<()> {
         let robots_dir = ctx.resources_dir.map(|d| d.join("robots"));
-        let model = read_robot_spec(vars)
+        let model = read_robot_spec(vars)?
             .build(robots_dir.as_deref())
             .map_err(|e| BlockError::new(e.to_string()))?;
         let settings = settings_from(vars)?;
@@ -296,10 +308,16 @@ impl Block for InverseKinematicsBlock {
     }
 
     fn load_state(&mut self, input: &mut StateReader<'_>) -> BlockResult<()> {
-        let ik = self.ik()?;
-        let mut numbers = ik.history_numbers();
-        input.f64s_into(&mut numbers)?;
-        ik.set_history_numbers(&numbers);
+        match self.ik.as_mut() {
+            // Saved before initialization (Instantiated or InitializationMode): no history,
+            // as `save_state` wrote it.
+            None => input.f64s_into(&mut [])?,
+            Some(ik) => {
+                let mut numbers = ik.history_numbers();
+                input.f64s_into(&mut numbers)?;
+                ik.set_history_numbers(&numbers);
+            }
+        }
         self.warned_quaternion = input.bool()?;
         self.last = None;
         Ok(())

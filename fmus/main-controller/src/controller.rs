@@ -675,10 +675,22 @@ impl MainController {
             ));
         }
         self.phase_index = phase;
+        let last = self.plans[phase].last();
+        let waypoint = |x: f64, what: &str| -> Result<usize, String> {
+            // A waypoint index of this phase (checked: a corrupted state must not index
+            // past the track later).
+            if x >= 0.0 && x <= last as f64 && x.fract() == 0.0 {
+                Ok(x as usize)
+            } else {
+                Err(format!(
+                    "FMU state names {what} waypoint {x} of a phase with waypoints 0..={last}"
+                ))
+            }
+        };
         let mut runs = [self.leader, self.follower];
         for run in &mut runs {
-            run.reached = next()? as usize;
-            run.target = next()? as usize;
+            run.reached = waypoint(next()?, "reached")?;
+            run.target = waypoint(next()?, "target")?;
             run.w_start = next()?;
             run.w_end = next()?;
             run.at_rest_from_s = next()?;

@@ -232,12 +232,18 @@ impl Block for MainControllerFmu {
     }
 
     fn load_state(&mut self, input: &mut StateReader<'_>) -> BlockResult<()> {
-        let n = input.u32()? as usize;
+        // Bounded by the bytes left (8 per number) before the vector is sized.
+        let n = input.length(8, "MainController state numbers")?;
         if n == 0 {
             return Ok(());
         }
-        let mut numbers = vec![0.0; n];
-        input.f64s_into(&mut numbers)?;
+        let numbers = input.f64s_vec("MainController state numbers")?;
+        if numbers.len() != n {
+            return Err(BlockError::new(format!(
+                "serialized MainController state announces {n} numbers but holds {}",
+                numbers.len()
+            )));
+        }
         let reason = String::from_utf8_lossy(input.bytes()?).into_owned();
         let arc = self
             .controller
@@ -304,6 +310,24 @@ fn write_robot(vars: &mut Variables, ports: &RobotPorts, o: &RobotOutputs) {
     vars.set_real(ports.speed_target, o.speed_target_m_s);
 }
 
+/// The values of parameter vector `name` if all are finite numbers; else an error naming the
+/// element.
+fn finite<const N: usize>(
+    vars: &Variables,
+    refs: &[fmi2_export::RealRef; N],
+    name: &str,
+) -> BlockResult<[f64; N]> {
+    let values = vars.reals(refs);
+    match values.iter().position(|x| !x.is_finite()) {
+        None => Ok(values),
+        Some(i) => Err(BlockError::new(format!(
+            "parameter {name}[{}] = {}: must be a finite number",
+            i + 1,
+            values[i]
+        ))),
+    }
+}
+
 fn positive(vars: &Variables, r: fmi2_export::RealRef, name: &str) -> BlockResult<f64> {
     let x = vars.real(r);
     if x.is_finite() && x > 0.0 {
@@ -348,25 +372,29 @@ fn config_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<ControllerCon
     let tolerance_m = positive(vars, vr::WAYPOINT_TOLERANCE, "waypoint_tolerance")?;
     let relation = FollowerRelation::from_world_bases(
         &pose_from_p_rpy(
-            vars.reals(&vr::LEADER_BASE_P_WORLD),
-            vars.reals(&vr::LEADER_BASE_RPY_WORLD),
+            finite(vars, &vr::LEADER_BASE_P_WORLD, "leader_base_p_world")?,
+            finite(vars, &vr::LEADER_BASE_RPY_WORLD, "leader_base_rpy_world")?,
         ),
         &pose_from_p_rpy(
-            vars.reals(&vr::FOLLOWER_BASE_P_WORLD),
-            vars.reals(&vr::FOLLOWER_BASE_RPY_WORLD),
+            finite(vars, &vr::FOLLOWER_BASE_P_WORLD, "follower_base_p_world")?,
+            finite(
+                vars,
+                &vr::FOLLOWER_BASE_RPY_WORLD,
+                "follower_base_rpy_world",
+            )?,
         ),
         pose_from_p_rpy(
-            vars.reals(&vr::EE_RELATION_P),
-            vars.reals(&vr::EE_RELATION_RPY),
+            finite(vars, &vr::EE_RELATION_P, "ee_relation_p")?,
+            finite(vars, &vr::EE_RELATION_RPY, "ee_relation_rpy")?,
         ),
     );
     let scenario = vars.string(vr::SCENARIO).trim();
     let phases = if scenario.is_empty() {
         let start = pose_from_p_rpy(
-            vars.reals(&vr::DEFAULT_START_P),
-            vars.reals(&vr::DEFAULT_START_RPY),
+            finite(vars, &vr::DEFAULT_START_P, "default_start_p")?,
+            finite(vars, &vr::DEFAULT_START_RPY, "default_start_rpy")?,
         );
-        let end_p = vars.reals(&vr::DEFAULT_END_P);
+        let end_p = finite(vars, &vr::DEFAULT_END_P, "default_end_p")?;
         let end = Pose::from_parts(
             nalgebra::Translation3::new(end_p[0], end_p[1], end_p[2]),
             start.rotation,

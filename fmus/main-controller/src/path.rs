@@ -12,6 +12,12 @@ pub const DEFAULT_SPACING_M: f64 = 0.03;
 /// length to schedule a speed on.
 pub const MIN_SEGMENT_M: f64 = 1e-6;
 
+/// Most waypoints one resampled path may have. A million is 30 km of path at the thesis
+/// spacing of 0.03 m (a scan is a few metres: a few hundred waypoints), about 60 MB of poses:
+/// far above any real path, low enough that a tiny spacing or a huge length in a parameter or
+/// scenario file is refused instead of allocating until the process aborts.
+pub const MAX_PATH_SAMPLES: usize = 1_000_000;
+
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum PathError {
     #[error("{source_name}:{line}: {message}")]
@@ -90,12 +96,12 @@ impl PathShape {
                 let offset = start.translation.vector - center_m;
                 let radius_m = (offset - axis.as_ref() * axis.dot(&offset)).norm();
                 let length_m = radius_m * angle_rad.abs();
-                if !(angle_rad.is_finite() && length_m >= MIN_SEGMENT_M) {
+                if !(angle_rad.is_finite() && length_m.is_finite() && length_m >= MIN_SEGMENT_M) {
                     return Err(PathError::Shape(format!(
-                        "arc of radius {radius_m} m and angle {angle_rad} rad has no path length"
+                        "arc of radius {radius_m} m and angle {angle_rad} rad has no finite path length"
                     )));
                 }
-                let n = (length_m / spacing_m).ceil().max(1.0) as usize;
+                let n = sample_count(length_m, spacing_m, 1)?;
                 let to_center = Translation3::from(*center_m);
                 let from_center = Translation3::from(-center_m);
                 Ok((0..=n)
@@ -110,16 +116,35 @@ impl PathShape {
     }
 }
 
+/// Number of pieces of at most `spacing_m` for `length_m`, if `already` waypoints plus them
+/// stay within [`MAX_PATH_SAMPLES`].
+fn sample_count(length_m: f64, spacing_m: f64, already: usize) -> Result<usize, PathError> {
+    let n = (length_m / spacing_m).ceil().max(1.0);
+    let room = MAX_PATH_SAMPLES.saturating_sub(already);
+    if !(n.is_finite() && n <= room as f64) {
+        return Err(PathError::Shape(format!(
+            "a path of {length_m} m at a waypoint spacing of {spacing_m} m needs {n} waypoints, \
+             more than MAX_PATH_SAMPLES = {MAX_PATH_SAMPLES}"
+        )));
+    }
+    Ok(n as usize)
+}
+
 /// Appends the waypoints after `a` up to and including `b` on the straight line a → b.
 fn push_line(out: &mut Vec<Pose>, a: &Pose, b: &Pose, spacing_m: f64) -> Result<(), PathError> {
     let delta = b.translation.vector - a.translation.vector;
     let length_m = delta.norm();
+    if !length_m.is_finite() {
+        return Err(PathError::Shape(format!(
+            "a pose is not finite (the segment is {length_m} m long)"
+        )));
+    }
     if length_m < MIN_SEGMENT_M {
         return Err(PathError::Shape(format!(
             "consecutive poses are {length_m} m apart (< {MIN_SEGMENT_M} m): a rotation in place has no path length"
         )));
     }
-    let n = (length_m / spacing_m).ceil().max(1.0) as usize;
+    let n = sample_count(length_m, spacing_m, out.len())?;
     for k in 1..=n {
         let s = k as f64 / n as f64;
         let p = a.translation.vector + delta * s;
@@ -238,6 +263,54 @@ mod tests {
             d.iter().cloned().fold(0.0, f64::max),
             d.iter().cloned().fold(f64::INFINITY, f64::min),
         )
+    }
+
+    #[test]
+    fn a_path_needing_more_than_max_path_samples_is_refused_not_allocated() {
+        let start = pose_from_p_rpy([0.4, 0.0, 0.4], [PI, 0.0, 0.0]);
+        let end = pose_from_p_rpy([0.4, 0.0, 0.5], [PI, 0.0, 0.3]);
+        for spacing in [1e-9, 1e-300, f64::MIN_POSITIVE] {
+            let e = PathShape::Line { start, end }
+                .resample(spacing)
+                .unwrap_err();
+            assert!(e.to_string().contains("MAX_PATH_SAMPLES"), "{e}");
+        }
+        // Exactly at the limit is fine: 0.1 m in 999_999 pieces gives 1e6 waypoints.
+        let w = PathShape::Line { start, end }
+            .resample(0.1 / (MAX_PATH_SAMPLES - 1) as f64 * (1.0 + 1e-9))
+            .unwrap();
+        assert_eq!(w.len(), MAX_PATH_SAMPLES);
+        // Each piece of a polyline counts towards the same total.
+        let mid = pose_from_p_rpy([0.4, 0.0, 0.45], [PI, 0.0, 0.0]);
+        let vertices = vec![start, mid, end];
+        let e = PathShape::Polyline { vertices }
+            .resample(0.06 / MAX_PATH_SAMPLES as f64)
+            .unwrap_err();
+        assert!(e.to_string().contains("MAX_PATH_SAMPLES"), "{e}");
+        let arc = PathShape::Arc {
+            start,
+            center_m: Vector3::new(0.5, 0.0, 0.4),
+            axis: Vector3::z_axis(),
+            angle_rad: 1e12,
+        };
+        assert!(
+            arc.resample(0.03)
+                .unwrap_err()
+                .to_string()
+                .contains("MAX_PATH_SAMPLES")
+        );
+    }
+
+    #[test]
+    fn non_finite_poses_and_spacings_are_refused() {
+        let start = pose_from_p_rpy([f64::INFINITY, 0.0, 0.4], [PI, 0.0, 0.0]);
+        let end = pose_from_p_rpy([0.4, 0.0, 0.5], [PI, 0.0, 0.3]);
+        let e = PathShape::Line { start, end }.resample(0.03).unwrap_err();
+        assert!(e.to_string().contains("not finite"), "{e}");
+        let start = pose_from_p_rpy([0.4, 0.0, 0.4], [PI, 0.0, 0.0]);
+        for spacing in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(PathShape::Line { start, end }.resample(spacing).is_err());
+        }
     }
 
     #[test]

@@ -12,7 +12,7 @@ use fmi2_export::{
 use rigid_body::nalgebra::{Isometry3, UnitQuaternion};
 use rigid_body::{EffortLimitSet, MAX_JOINTS, RobotSpec};
 
-use crate::plant::{JointState, PlantDynamics};
+use crate::plant::{JointState, MAX_SUBSTEPS_PER_STEP, PlantDynamics};
 
 mod generated {
     // The q0 start values (Panda ready pose) are multiples of π/4 written as decimals.
@@ -209,6 +209,14 @@ impl Block for RobotPlant {
         let tau_applied = self.applied_torque(vars)?;
         let mut state = self.state;
         let dynamics = self.dynamics()?;
+        let substeps = step_s / dynamics.integration_step_s();
+        if substeps.is_nan() || substeps > MAX_SUBSTEPS_PER_STEP as f64 {
+            return Err(BlockError::new(format!(
+                "a communication step of {step_s} s needs {substeps:.3e} RK4 substeps of \
+                 integration_step = {} s, more than MAX_SUBSTEPS_PER_STEP = {MAX_SUBSTEPS_PER_STEP}",
+                dynamics.integration_step_s()
+            )));
+        }
         if let Err(e) = dynamics.step(&mut state, &tau_applied, time_s, step_s) {
             let i = e.joint_index;
             return Err(BlockError::new(format!(

@@ -35,6 +35,11 @@ pub struct FramePoses {
     pub tool_in_world: Isometry3<f64>,
 }
 
+/// Most RK4 substeps one communication step may need: 10^6 substeps are a 100 s step at the
+/// default integration_step of 0.1 ms and take seconds of CPU; a longer step (e.g. h = 10^7 s,
+/// 10^11 substeps) is refused by fmi2DoStep instead of hanging the importer.
+pub const MAX_SUBSTEPS_PER_STEP: usize = 1_000_000;
+
 /// Number of equal RK4 substeps for a communication step `step_s` with largest substep
 /// `integration_step_s` (both > 0).
 pub fn substep_count(step_s: f64, integration_step_s: f64) -> usize {
