@@ -26,6 +26,11 @@ impl Default for Limits {
 }
 
 fn open(path: &Path) -> Result<zip::ZipArchive<File>, String> {
+    // Only regular files: a FIFO would block the open, a device never ends.
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot open: {e}"))?;
+    if !meta.is_file() {
+        return Err("cannot open: not a regular file".into());
+    }
     let file = File::open(path).map_err(|e| format!("cannot open: {e}"))?;
     zip::ZipArchive::new(file).map_err(|e| format!("not a valid zip archive: {e}"))
 }

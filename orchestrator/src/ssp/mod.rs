@@ -26,7 +26,8 @@ pub struct OpenedSsp {
 /// folder), or the zip's `SystemStructure.ssd` (an `.ssp`, extracted to a temporary folder).
 pub fn open(input: &Path) -> Result<OpenedSsp> {
     if input.is_dir() {
-        return read_ssd_file(&input.join(SSD_FILE_NAME), None);
+        let ssd = input.join(SSD_FILE_NAME);
+        return read_ssd_file(&ssd, &ssd, None);
     }
     if !input.exists() {
         return Err(Error::input(
@@ -50,20 +51,35 @@ pub fn open(input: &Path) -> Result<OpenedSsp> {
         archive::extract(input, dir.path(), archive::Limits::default())
             .map_err(|m| Error::input(Some(Location::file(input)), m))?;
         let ssd = dir.path().join(SSD_FILE_NAME);
-        return read_ssd_file(&ssd, Some(dir));
+        if !ssd.is_file() {
+            return Err(Error::input(
+                Some(Location::file(input)),
+                format!("the archive has no {SSD_FILE_NAME} at its top level"),
+            ));
+        }
+        // Messages name the SSD inside the archive, not the temporary folder (removed at exit).
+        let shown = input.join(SSD_FILE_NAME);
+        return read_ssd_file(&ssd, &shown, Some(dir));
     }
-    read_ssd_file(input, None)
+    read_ssd_file(input, input, None)
 }
 
-fn read_ssd_file(ssd: &Path, extracted: Option<tempfile::TempDir>) -> Result<OpenedSsp> {
-    let text = std::fs::read_to_string(ssd).map_err(|e| {
-        Error::input(
-            Some(Location::file(ssd)),
-            format!("cannot read the SSD: {e}"),
-        )
-    })?;
+/// Reads the SSD at `ssd`; `shown` is its name in messages.
+fn read_ssd_file(
+    ssd: &Path,
+    shown: &Path,
+    extracted: Option<tempfile::TempDir>,
+) -> Result<OpenedSsp> {
+    let text = xml::read_regular_file(ssd, xml::MAX_XML_FILE_BYTES, "MAX_XML_FILE_BYTES").map_err(
+        |e| {
+            Error::input(
+                Some(Location::file(shown)),
+                format!("cannot read the SSD: {e}"),
+            )
+        },
+    )?;
     let base_dir: PathBuf = ssd.parent().map(Path::to_path_buf).unwrap_or_default();
-    let structure = parse_ssd(&text, ssd, &base_dir).map_err(Error::Input)?;
+    let structure = parse_ssd(&text, shown, &base_dir).map_err(Error::Input)?;
     Ok(OpenedSsp {
         structure,
         _extracted: extracted,

@@ -31,6 +31,10 @@ pub struct DefaultExperiment {
     pub step_size: Option<f64>,
     /// Plots requested by the vendor annotation (`<Plot name=".." signals=".."/>`).
     pub plots: Vec<PlotRequest>,
+    /// Where the `ssd:DefaultExperiment` element is (for messages about its times).
+    pub location: Option<Location>,
+    /// Where the annotation element giving `step_size` is.
+    pub step_size_location: Option<Location>,
 }
 
 /// A plot named `name` of the signals matching `patterns`.

@@ -7,6 +7,7 @@ use crate::error::Problem;
 use crate::units::{Unit, parse_base_unit};
 use crate::value::{ScalarType, parse_xs_boolean};
 use roxmltree::Node;
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 /// The `ssc:Annotation` type of this project's vendor annotation. Its content is one element
@@ -17,6 +18,58 @@ use std::path::{Path, PathBuf};
 pub const ANNOTATION_TYPE: &str = "dual-arm-xray.orchestrator";
 
 const FMU_TYPE: &str = "application/x-fmu-sharedlibrary";
+
+/// The elements SSP 1.0 allows as children of each element this reader visits (from the SSP
+/// 1.0 XSDs); anything else is refused with its file, line and name. Foreign content is
+/// allowed only inside `ssc:Annotation`.
+const ROOT_CHILDREN: &[(&str, &str)] = &[
+    (SSD_NS, "System"),
+    (SSD_NS, "Enumerations"),
+    (SSD_NS, "Units"),
+    (SSD_NS, "DefaultExperiment"),
+    (SSD_NS, "Annotations"),
+];
+const SYSTEM_CHILDREN: &[(&str, &str)] = &[
+    (SSD_NS, "Connectors"),
+    (SSD_NS, "ElementGeometry"),
+    (SSD_NS, "ParameterBindings"),
+    (SSD_NS, "Elements"),
+    (SSD_NS, "Connections"),
+    (SSD_NS, "SignalDictionaries"),
+    (SSD_NS, "SystemGeometry"),
+    (SSD_NS, "GraphicalElements"),
+    (SSD_NS, "Annotations"),
+];
+const COMPONENT_CHILDREN: &[(&str, &str)] = &[
+    (SSD_NS, "Connectors"),
+    (SSD_NS, "ElementGeometry"),
+    (SSD_NS, "ParameterBindings"),
+    (SSD_NS, "Annotations"),
+];
+const CONNECTOR_CHILDREN: &[(&str, &str)] = &[
+    (SSC_NS, "Real"),
+    (SSC_NS, "Integer"),
+    (SSC_NS, "Boolean"),
+    (SSC_NS, "String"),
+    (SSC_NS, "Enumeration"),
+    (SSC_NS, "Binary"),
+    (SSD_NS, "ConnectorGeometry"),
+    (SSD_NS, "Annotations"),
+];
+const CONNECTION_CHILDREN: &[(&str, &str)] = &[
+    (SSC_NS, "LinearTransformation"),
+    (SSC_NS, "BooleanMappingTransformation"),
+    (SSC_NS, "IntegerMappingTransformation"),
+    (SSC_NS, "EnumerationMappingTransformation"),
+    (SSD_NS, "ConnectionGeometry"),
+    (SSD_NS, "Annotations"),
+];
+const BINDING_CHILDREN: &[(&str, &str)] = &[
+    (SSD_NS, "ParameterValues"),
+    (SSD_NS, "ParameterMapping"),
+    (SSD_NS, "Annotations"),
+];
+const ANNOTATIONS_CHILDREN: &[(&str, &str)] = &[(SSC_NS, "Annotation")];
 const SSV_TYPE: &str = "application/x-ssp-parameter-set";
 
 /// Parses an SSD. `base_dir` is the folder relative URIs are resolved against. Returns the
@@ -52,6 +105,14 @@ impl Reader<'_> {
             .push(Problem::at(location_of(node, self.file), message));
     }
 
+    /// Refuses element children of `node` other than `allowed`; checks its `ssd:Annotations`.
+    fn only(&mut self, node: Node, allowed: &[(&str, &str)]) {
+        unexpected_children(node, allowed, self.file, &mut self.problems);
+        for a in children(node, SSD_NS, "Annotations") {
+            unexpected_children(a, ANNOTATIONS_CHILDREN, self.file, &mut self.problems);
+        }
+    }
+
     fn keep<T>(&mut self, result: Result<T, Problem>) -> Option<T> {
         match result {
             Ok(v) => Some(v),
@@ -85,16 +146,43 @@ impl Reader<'_> {
                 "<SystemStructureDescription> lacks the required attribute 'version'",
             ),
         }
+        self.only(root, ROOT_CHILDREN);
         let name = root.attribute("name").unwrap_or("").to_string();
         let units = child(root, SSD_NS, "Units")
             .map(|u| self.read_units(u))
             .unwrap_or_default();
         let mut default_experiment = DefaultExperiment::default();
         if let Some(de) = child(root, SSD_NS, "DefaultExperiment") {
-            default_experiment.start_time =
-                self.keep(double_attr(de, "startTime", self.file)).flatten();
-            default_experiment.stop_time =
-                self.keep(double_attr(de, "stopTime", self.file)).flatten();
+            self.only(de, &[(SSD_NS, "Annotations")]);
+            default_experiment.location = Some(location_of(de, self.file));
+            let mut time = |attr: &str| {
+                let t = self.keep(double_attr(de, attr, self.file)).flatten();
+                match t {
+                    Some(x) if !x.is_finite() => {
+                        self.problem(
+                            de,
+                            format!(
+                                "<ssd:DefaultExperiment> {attr}=\"{x}\" is not a finite number"
+                            ),
+                        );
+                        None
+                    }
+                    t => t,
+                }
+            };
+            default_experiment.start_time = time("startTime");
+            default_experiment.stop_time = time("stopTime");
+            if let (Some(start), Some(stop)) =
+                (default_experiment.start_time, default_experiment.stop_time)
+                && stop < start
+            {
+                self.problem(
+                    de,
+                    format!(
+                        "<ssd:DefaultExperiment> stopTime=\"{stop}\" is before startTime=\"{start}\""
+                    ),
+                );
+            }
             self.read_orchestrator_annotation(de, &mut default_experiment);
         }
         self.read_orchestrator_annotation(root, &mut default_experiment);
@@ -103,6 +191,7 @@ impl Reader<'_> {
             return None;
         };
         let system_name = system.attribute("name").unwrap_or("").to_string();
+        self.only(system, SYSTEM_CHILDREN);
         if let Some(connectors) = child(system, SSD_NS, "Connectors")
             && connectors.children().any(|c| c.is_element())
         {
@@ -113,11 +202,12 @@ impl Reader<'_> {
         }
         let system_bindings = self.read_bindings(system, true);
         let mut components = Vec::new();
+        let mut component_names: HashSet<String> = HashSet::new();
         if let Some(elements) = child(system, SSD_NS, "Elements") {
             for element in elements.children().filter(|c| c.is_element()) {
                 if is(element, SSD_NS, "Component") {
                     if let Some(c) = self.read_component(element) {
-                        if components.iter().any(|o: &Component| o.name == c.name) {
+                        if !component_names.insert(c.name.clone()) {
                             self.problem(
                                 element,
                                 format!("component name '{}' is used twice", c.name),
@@ -143,6 +233,12 @@ impl Reader<'_> {
         }
         let mut connections = Vec::new();
         if let Some(conns) = child(system, SSD_NS, "Connections") {
+            unexpected_children(
+                conns,
+                &[(SSD_NS, "Connection")],
+                self.file,
+                &mut self.problems,
+            );
             for c in children(conns, SSD_NS, "Connection") {
                 if let Some(conn) = self.read_connection(c) {
                     connections.push(conn);
@@ -176,12 +272,15 @@ impl Reader<'_> {
                     .keep(double_attr(content, "stepSize", self.file))
                     .flatten()
                 {
-                    Some(h) if h > 0.0 && h.is_finite() => {
-                        experiment.step_size.get_or_insert(h);
+                    Some(h) if h.is_normal() && h > 0.0 && experiment.step_size.is_none() => {
+                        experiment.step_size = Some(h);
+                        experiment.step_size_location = Some(location_of(content, self.file));
                     }
-                    Some(h) => {
-                        self.problem(content, format!("stepSize {h} must be positive and finite"))
-                    }
+                    Some(h) if h.is_normal() && h > 0.0 => {}
+                    Some(h) => self.problem(
+                        content,
+                        format!("stepSize=\"{h:e}\" must be a positive, finite and normal number"),
+                    ),
                     None => {}
                 }
                 for plot in content
@@ -202,7 +301,9 @@ impl Reader<'_> {
 
     fn read_units(&mut self, units: Node) -> Vec<Unit> {
         let mut out = Vec::new();
+        unexpected_children(units, &[(SSC_NS, "Unit")], self.file, &mut self.problems);
         for u in children(units, SSC_NS, "Unit") {
+            unexpected_children(u, &[(SSC_NS, "BaseUnit")], self.file, &mut self.problems);
             let Some(name) = self.keep(required_attr(u, "name", self.file)) else {
                 continue;
             };
@@ -244,11 +345,14 @@ impl Reader<'_> {
                 PathBuf::from(&source)
             }
         };
+        self.only(node, COMPONENT_CHILDREN);
         let mut connectors = Vec::new();
+        let mut connector_names: HashSet<String> = HashSet::new();
         if let Some(cs) = child(node, SSD_NS, "Connectors") {
+            unexpected_children(cs, &[(SSD_NS, "Connector")], self.file, &mut self.problems);
             for c in children(cs, SSD_NS, "Connector") {
                 if let Some(conn) = self.read_connector(c, &name) {
-                    if connectors.iter().any(|o: &Connector| o.name == conn.name) {
+                    if !connector_names.insert(conn.name.clone()) {
                         self.problem(
                             c,
                             format!(
@@ -281,6 +385,7 @@ impl Reader<'_> {
             self.problem(node, format!("component '{component}', connector '{name}': kind \"{kind_text}\" is not one of input, output, inout, parameter, calculatedParameter"));
             return None;
         };
+        self.only(node, CONNECTOR_CHILDREN);
         let mut ty = None;
         let mut unit = None;
         for c in node
@@ -329,12 +434,15 @@ impl Reader<'_> {
                 }
             },
         };
+        self.only(node, CONNECTION_CHILDREN);
         let mut transformation = None;
         for t in node
             .children()
             .filter(|c| c.is_element() && c.tag_name().namespace() == Some(SSC_NS))
         {
             match t.tag_name().name() {
+                // Refused by `only` above.
+                name if !CONNECTION_CHILDREN.contains(&(SSC_NS, name)) => {}
                 "LinearTransformation" => {
                     let factor = self.keep(double_attr(t, "factor", self.file)).flatten().unwrap_or(1.0);
                     let offset = self.keep(double_attr(t, "offset", self.file)).flatten().unwrap_or(0.0);
@@ -361,7 +469,17 @@ impl Reader<'_> {
         let Some(bindings) = child(owner, SSD_NS, "ParameterBindings") else {
             return out;
         };
+        unexpected_children(
+            bindings,
+            &[(SSD_NS, "ParameterBinding")],
+            self.file,
+            &mut self.problems,
+        );
+        // Name → (value, where) of every binding of this owner, for conflicting duplicates.
+        let mut seen: HashMap<String, (crate::value::Value, crate::error::Location)> =
+            HashMap::new();
         for b in children(bindings, SSD_NS, "ParameterBinding") {
+            self.only(b, BINDING_CHILDREN);
             let ty = b.attribute("type").unwrap_or(SSV_TYPE);
             if ty != SSV_TYPE {
                 self.problem(
@@ -391,6 +509,12 @@ impl Reader<'_> {
                 }
             }
             if let Some(pv) = child(b, SSD_NS, "ParameterValues") {
+                unexpected_children(
+                    pv,
+                    &[(SSV_NS, "ParameterSet")],
+                    self.file,
+                    &mut self.problems,
+                );
                 for set in children(pv, SSV_NS, "ParameterSet") {
                     match ssv::read_parameter_set(set, self.file) {
                         Ok(v) => values.extend(v),
@@ -409,6 +533,22 @@ impl Reader<'_> {
                         ),
                     ));
                     continue;
+                }
+                match seen.get(&v.name) {
+                    Some((value, first)) if *value != v.value => {
+                        self.problems.push(Problem::at(
+                            v.location.clone(),
+                            format!(
+                                "parameter '{}' = {} conflicts with {} set at {first}",
+                                v.name, v.value, value
+                            ),
+                        ));
+                        continue;
+                    }
+                    Some(_) => continue, // the same value again: applied once
+                    None => {
+                        seen.insert(v.name.clone(), (v.value.clone(), v.location.clone()));
+                    }
                 }
                 out.push(v);
             }

@@ -2,7 +2,74 @@
 
 use crate::error::{Location, Problem};
 use roxmltree::{Document, Node};
+use std::cell::RefCell;
+use std::io::Read;
 use std::path::Path;
+
+/// Largest SSD or SSV file read (bytes): far above any real system description (the examples
+/// are a few tens of kB), so `/dev/zero` or a huge file is refused instead of read forever.
+pub const MAX_XML_FILE_BYTES: u64 = 64 << 20;
+
+/// Reads a regular file of at most `limit` bytes as UTF-8. Devices, FIFOs and folders are
+/// refused without being opened for reading (a FIFO would block), a longer file is refused
+/// naming `limit_name`, and the read itself is capped so a file that grows cannot run away.
+pub fn read_regular_file(path: &Path, limit: u64, limit_name: &str) -> Result<String, String> {
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err(format!(
+            "not a regular file ({})",
+            if meta.is_dir() {
+                "a folder"
+            } else {
+                "a device, FIFO or socket"
+            }
+        ));
+    }
+    if meta.len() > limit {
+        return Err(format!(
+            "the file has {} bytes, more than {limit_name} = {limit}",
+            meta.len()
+        ));
+    }
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut bytes = Vec::new();
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > limit {
+        return Err(format!("the file grew beyond {limit_name} = {limit} bytes"));
+    }
+    String::from_utf8(bytes).map_err(|e| format!("not UTF-8 text: {e}"))
+}
+
+/// Byte offsets of the line starts of one document text, so a node's line is a binary search
+/// (roxmltree's `text_pos_at` scans from the start: quadratic over a large file's problems).
+struct LineIndex {
+    /// Identifies the text: address, length and a sample of its bytes.
+    key: (usize, usize, u64),
+    starts: Vec<usize>,
+}
+
+/// Documents whose line index is kept (an SSD and the SSV files read while reading it).
+const LINE_INDEX_CACHE: usize = 4;
+
+thread_local! {
+    static LINE_INDEXES: RefCell<Vec<LineIndex>> = const { RefCell::new(Vec::new()) };
+}
+
+fn text_key(text: &str) -> (usize, usize, u64) {
+    // A sample of up to 64 bytes spread over the text, so a text freed and another of the same
+    // length allocated at the same address is told apart.
+    let bytes = text.as_bytes();
+    let mut sample: u64 = 0xcbf2_9ce4_8422_2325;
+    if !bytes.is_empty() {
+        let stride = (bytes.len() / 64).max(1);
+        for &b in bytes.iter().step_by(stride) {
+            sample = (sample ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+    (text.as_ptr() as usize, text.len(), sample)
+}
 
 pub const SSD_NS: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 pub const SSC_NS: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
@@ -24,13 +91,93 @@ pub fn parse_document<'a>(text: &'a str, file: &Path) -> Result<Document<'a>, Pr
     })
 }
 
+/// 1-based line of byte offset `pos` in `text` (a cached line index per document).
+pub fn line_at(text: &str, pos: usize) -> u32 {
+    let key = text_key(text);
+    LINE_INDEXES.with(|cache| {
+        let mut cache = cache.borrow_mut();
+        let i = match cache.iter().position(|l| l.key == key) {
+            Some(i) => i,
+            None => {
+                let mut starts = vec![0];
+                starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+                if cache.len() == LINE_INDEX_CACHE {
+                    cache.remove(0);
+                }
+                cache.push(LineIndex { key, starts });
+                cache.len() - 1
+            }
+        };
+        let line = cache[i].starts.partition_point(|&s| s <= pos);
+        u32::try_from(line).unwrap_or(u32::MAX)
+    })
+}
+
 /// 1-based line of a node.
 pub fn line_of(node: Node) -> u32 {
-    node.document().text_pos_at(node.range().start).row
+    line_at(node.document().input_text(), node.range().start)
 }
 
 pub fn location_of(node: Node, file: &Path) -> Location {
     Location::at(file, line_of(node))
+}
+
+/// A readable name of an element: `prefix:name` as written, plus its namespace.
+pub fn describe_element(node: Node) -> String {
+    let name = node.tag_name().name();
+    match node.tag_name().namespace() {
+        None => format!("<{name}> (no namespace)"),
+        Some(ns) => {
+            let prefix = node.lookup_prefix(ns).filter(|p| !p.is_empty());
+            match prefix {
+                Some(p) => format!("<{p}:{name}> (namespace {ns})"),
+                None => format!("<{name}> (namespace {ns})"),
+            }
+        }
+    }
+}
+
+/// Problems for element children of `node` that are not one of `allowed` (namespace, local
+/// name): SSP 1.0 allows foreign content only inside `ssc:Annotation`, so anything else, a
+/// misspelled element or a wrong namespace URI included, would otherwise be lost silently.
+pub fn unexpected_children(
+    node: Node,
+    allowed: &[(&str, &str)],
+    file: &Path,
+    problems: &mut Vec<Problem>,
+) {
+    for c in node.children().filter(|c| c.is_element()) {
+        if allowed.iter().any(|&(ns, name)| is(c, ns, name)) {
+            continue;
+        }
+        let expected: Vec<String> = allowed
+            .iter()
+            .map(|&(ns, name)| format!("{}:{name}", short_prefix(ns)))
+            .collect();
+        problems.push(Problem::at(
+            location_of(c, file),
+            format!(
+                "unknown element {} in <{}>; expected {}",
+                describe_element(c),
+                node.tag_name().name(),
+                if expected.is_empty() {
+                    "no child elements".to_string()
+                } else {
+                    expected.join(", ")
+                }
+            ),
+        ));
+    }
+}
+
+fn short_prefix(ns: &str) -> &'static str {
+    match ns {
+        SSD_NS => "ssd",
+        SSC_NS => "ssc",
+        SSV_NS => "ssv",
+        SSM_NS => "ssm",
+        _ => "?",
+    }
 }
 
 /// Whether `node` is the element `name` in namespace `ns`.
