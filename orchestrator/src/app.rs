@@ -63,6 +63,15 @@ fn rounded(t: f64) -> f64 {
     format!("{t:.12e}").parse().unwrap_or(t)
 }
 
+/// A number for messages: scientific notation when very small or large.
+fn number(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e15).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Uses `fmu_dirs` for components whose FMU is not at its `source`.
 fn apply_fmu_dirs(structure: &mut SystemStructure, fmu_dirs: &[PathBuf]) {
     for c in &mut structure.components {
@@ -124,11 +133,32 @@ fn loop_problem(system: &ResolvedSystem, l: &master::AlgebraicLoop) -> Problem {
     )
 }
 
-/// `orchestrator check`: every problem of the SSD and its FMUs, or a short summary.
+/// `orchestrator check`: every problem of the SSD and its FMUs that `run` would refuse before
+/// its first step (archives, modelDescriptions, binaries and their FMI functions, connections,
+/// bindings, algebraic loops, the SSD's run settings), or a short summary.
 pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
-    let system = resolve_without_loading(input, fmu_dirs)?;
+    let (system, _loaded) = load_system(input, fmu_dirs)?;
     if let Err(l) = master::build(&system, Algorithm::Sorted, &[]) {
         return Err(Error::Input(vec![loop_problem(&system, &l)]));
+    }
+    // The run settings as the SSD gives them (a missing stop time or step size is not a problem
+    // here: `run` takes them from --stop and --step).
+    let de = &system.structure.default_experiment;
+    if de.stop_time.is_some() && de.step_size.is_some() {
+        let defaults = RunOptions {
+            input: input.to_path_buf(),
+            stop_time: None,
+            step_size: None,
+            algorithm: Algorithm::Sorted,
+            out_dir: PathBuf::new(),
+            signals: Vec::new(),
+            plots: Vec::new(),
+            output_interval: None,
+            fmu_dirs: Vec::new(),
+            show_progress: false,
+            default_plots: true,
+        };
+        settings(&system, &defaults)?;
     }
     Ok(format!(
         "ok: {} components, {} FMUs, {} connections, {} parameter bindings",
@@ -298,9 +328,10 @@ fn write_order(out: &mut String, system: &ResolvedSystem, order: &[Node]) {
     }
 }
 
-/// `orchestrator run`.
-pub fn run(options: &RunOptions) -> Result<RunReport> {
-    let opened = open_structure(&options.input, &options.fmu_dirs)?;
+/// Opens the SSD, extracts and loads every FMU (library and FMI functions) and resolves the
+/// system: what `run` does before it instantiates, and `check` reports.
+fn load_system(input: &Path, fmu_dirs: &[PathBuf]) -> Result<(ResolvedSystem, Vec<LoadedFmu>)> {
+    let opened = open_structure(input, fmu_dirs)?;
     let structure = opened.structure.clone();
     let mut problems = Vec::new();
     let mut loaded: Vec<Option<LoadedFmu>> = Vec::new();
@@ -329,7 +360,12 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         .into_iter()
         .map(|l| l.expect("no problems, so all loaded"))
         .collect();
+    Ok((system, loaded))
+}
 
+/// `orchestrator run`.
+pub fn run(options: &RunOptions) -> Result<RunReport> {
+    let (system, loaded) = load_system(&options.input, &options.fmu_dirs)?;
     let settings = settings(&system, options)?;
     let mut recorded: Vec<Port> = select_signals(&system, &options.signals)?;
     // Plots from the SSD's annotation, unless the command line names a plot the same.
@@ -365,6 +401,8 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     let plan = master::build(&system, options.algorithm, &recorded)
         .map_err(|l| Error::Input(vec![loop_problem(&system, &l)]))?;
 
+    // From here an FMU calling exit() makes the process fail (exit code 4), not succeed.
+    let _guard = crate::interrupt::RunGuard::new();
     let mut slaves: Vec<Box<dyn Slave>> = Vec::new();
     for c in &system.components {
         let instance = loaded[c.fmu]
@@ -392,12 +430,23 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         k.dedup();
         k
     };
-    let rows = (settings.step_count() / settings.record_every) as usize + 2;
+    let rows = settings.step_count() / settings.record_every + 2;
+    if !kept.is_empty() && rows > MAX_PLOT_ROWS {
+        return Err(Error::Usage(format!(
+            "the run records {rows} rows and plots keep them in memory: more than MAX_PLOT_ROWS = \
+             {MAX_PLOT_ROWS}; give --output-interval or --no-default-plots (without --plot)"
+        )));
+    }
+    // Sized as rows come (a first block only): never from the step count alone.
     let mut writer = ResultsWriter::create(
         &csv,
         plan.columns.clone(),
         kept.clone(),
-        if kept.is_empty() { 0 } else { rows },
+        if kept.is_empty() {
+            0
+        } else {
+            rows.min(1 << 12) as usize
+        },
     )
     .map_err(Error::Simulation)?;
 
@@ -459,6 +508,23 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
             Err(m) => plot_error = plot_error.or(Some(Error::Simulation(m))),
         }
     }
+    let signal = crate::interrupt::received();
+    if signal != 0 {
+        let last = writer.times.last().copied();
+        return Err(Error::Interrupted(
+            signal,
+            format!(
+                "interrupted by {}: the run stopped {}; {} complete rows kept in {}",
+                crate::interrupt::signal_name(signal),
+                match last {
+                    Some(t) => format!("after the row at t = {} s", rounded(t)),
+                    None => "before the first row".to_string(),
+                },
+                writer.rows,
+                csv.display()
+            ),
+        ));
+    }
     let summary = outcome?;
     if let Some(e) = plot_error {
         return Err(e);
@@ -471,43 +537,139 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     })
 }
 
-fn settings(system: &ResolvedSystem, options: &RunOptions) -> Result<Settings> {
+/// Most communication steps one run may have: 10^8 steps are 28 simulated hours at 1 ms (the
+/// examples need about 10^4). A longer run, a tiny step or an infinite stop time is refused
+/// before anything runs instead of looping (almost) forever.
+pub const MAX_STEPS: u64 = 100_000_000;
+
+/// Most rows kept in memory for plots (8 bytes per row and plotted signal); a run recording
+/// more rows with plots requested is refused (use --output-interval or --no-default-plots).
+/// The CSV itself is written as the run goes and has no such limit.
+pub const MAX_PLOT_ROWS: u64 = 5_000_000;
+
+/// Where a run-settings value came from, for its error: a command-line option (a usage
+/// error, exit 2) or the SSD (an input error naming the file and line, exit 3).
+#[derive(Clone)]
+enum Origin {
+    Option(&'static str),
+    Ssd(Option<Location>, &'static str),
+}
+
+impl Origin {
+    fn error(&self, message: impl std::fmt::Display) -> Error {
+        match self {
+            Origin::Option(name) => Error::Usage(format!("{name} {message}")),
+            Origin::Ssd(location, what) => {
+                Error::input(location.clone(), format!("{what} {message}"))
+            }
+        }
+    }
+}
+
+/// The run settings from the options and the SSD, every value checked: finite times, stop not
+/// before start, a positive normal step not longer than the run, at most [`MAX_STEPS`] steps,
+/// an output interval that is a multiple of the step within the run.
+pub fn settings(system: &ResolvedSystem, options: &RunOptions) -> Result<Settings> {
     let de = &system.structure.default_experiment;
     let ssd = Some(Location::file(&system.structure.ssd_file));
+    let de_at = de.location.clone().or(ssd.clone());
     let start_time = de.start_time.unwrap_or(0.0);
-    let stop_time = options.stop_time.or(de.stop_time).ok_or_else(|| {
-        Error::input(
-            ssd.clone(),
-            "no stop time: give --stop or <ssd:DefaultExperiment stopTime=...>",
-        )
-    })?;
-    let step_size = options.step_size.or(de.step_size).ok_or_else(|| {
-        Error::input(
-            ssd.clone(),
-            format!(
-                "no step size: give --step or an <ssc:Annotation type=\"{}\"> with stepSize",
-                ssp::ANNOTATION_TYPE
+    let start_origin = Origin::Ssd(de_at.clone(), "<ssd:DefaultExperiment> startTime");
+    if !start_time.is_finite() {
+        return Err(start_origin.error(format!("= {start_time} is not a finite number")));
+    }
+    let (stop_time, stop_origin) = match (options.stop_time, de.stop_time) {
+        (Some(t), _) => (t, Origin::Option("--stop")),
+        (None, Some(t)) => (
+            t,
+            Origin::Ssd(de_at.clone(), "<ssd:DefaultExperiment> stopTime"),
+        ),
+        (None, None) => {
+            return Err(Error::input(
+                ssd.clone(),
+                "no stop time: give --stop or <ssd:DefaultExperiment stopTime=...>",
+            ));
+        }
+    };
+    let (step_size, step_origin) = match (options.step_size, de.step_size) {
+        (Some(h), _) => (h, Origin::Option("--step")),
+        (None, Some(h)) => (
+            h,
+            Origin::Ssd(
+                de.step_size_location.clone().or(ssd.clone()),
+                "annotation stepSize",
             ),
-        )
-    })?;
-    if !(step_size > 0.0 && step_size.is_finite()) {
-        return Err(Error::Usage(format!(
-            "step size {step_size} must be positive"
+        ),
+        (None, None) => {
+            return Err(Error::input(
+                ssd.clone(),
+                format!(
+                    "no step size: give --step or an <ssc:Annotation type=\"{}\"> with stepSize",
+                    ssp::ANNOTATION_TYPE
+                ),
+            ));
+        }
+    };
+    if !stop_time.is_finite() {
+        return Err(stop_origin.error(format!("{stop_time} s is not a finite number")));
+    }
+    if stop_time < start_time {
+        return Err(stop_origin.error(format!(
+            "{stop_time} s is before the start time {start_time} s"
         )));
     }
-    if stop_time < start_time || stop_time.is_nan() {
-        return Err(Error::Usage(format!(
-            "stop time {stop_time} s is before the start time {start_time} s"
+    if !(step_size.is_normal() && step_size > 0.0) {
+        return Err(step_origin.error(format!(
+            "{step_size:e} s must be a positive, finite and normal number"
+        )));
+    }
+    let duration = stop_time - start_time;
+    if duration > 0.0 && step_size > duration * (1.0 + 1e-9) {
+        return Err(step_origin.error(format!(
+            "{} s is longer than the run ({start_time} s to {stop_time} s)",
+            number(step_size)
+        )));
+    }
+    let probe = Settings {
+        start_time,
+        stop_time,
+        step_size,
+        record_every: 1,
+    };
+    let ratio = duration / step_size;
+    if ratio.is_nan() || ratio > MAX_STEPS as f64 || probe.step_count() > MAX_STEPS {
+        // Blame the command-line value if there is one (the step first).
+        let origin = match (&step_origin, &stop_origin) {
+            (Origin::Ssd(..), Origin::Option(_)) => stop_origin.clone(),
+            _ => step_origin.clone(),
+        };
+        let value = match origin {
+            Origin::Option("--stop") => format!("{stop_time}"),
+            _ => number(step_size),
+        };
+        return Err(origin.error(format!(
+            "{value} s gives {ratio:.3e} steps from {start_time} s to {stop_time} s at {} s, \
+             more than MAX_STEPS = {MAX_STEPS}",
+            number(step_size)
         )));
     }
     let record_every = match options.output_interval {
         None => 1,
         Some(interval) => {
+            let option = Origin::Option("--output-interval");
+            if !(interval.is_finite() && interval > 0.0) {
+                return Err(option.error(format!("{interval} s must be a positive number")));
+            }
+            if duration > 0.0 && interval > duration * (1.0 + 1e-9) {
+                return Err(option.error(format!(
+                    "{interval} s is longer than the run ({start_time} s to {stop_time} s)"
+                )));
+            }
             let ratio = interval / step_size;
             let k = ratio.round();
             if k < 1.0 || (ratio - k).abs() > 1e-6 * k {
-                return Err(Error::Usage(format!(
-                    "--output-interval {interval} s must be a positive multiple of the step {step_size} s"
+                return Err(option.error(format!(
+                    "{interval} s must be a positive multiple of the step {step_size} s"
                 )));
             }
             k as u64

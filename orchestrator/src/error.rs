@@ -12,8 +12,11 @@ pub mod exit_code {
     /// A problem in the user's inputs: SSD/SSV/FMU files, connections, types, algebraic loops.
     pub const INPUT: i32 = 3;
     /// The co-simulation started but an FMU failed (fmi2Discard/Error/Fatal) or results could not
-    /// be written.
+    /// be written, or an FMU ended the process by calling exit() during the run.
     pub const SIMULATION: i32 = 4;
+    /// The run was stopped by a signal: 128 + the signal number, as shells report it (130
+    /// SIGINT, 143 SIGTERM, 129 SIGHUP). The CSV ends with complete rows.
+    pub const INTERRUPTED_BASE: i32 = 128;
 }
 
 /// A place in an input file: the file and, when known, the 1-based line.
@@ -87,6 +90,9 @@ pub enum Error {
     /// Bad command-line values that clap cannot check by itself.
     #[error("{0}")]
     Usage(String),
+    /// A signal stopped the run (the signal number and what was kept).
+    #[error("{1}")]
+    Interrupted(i32, String),
 }
 
 fn format_problems(problems: &[Problem]) -> String {
@@ -103,6 +109,7 @@ impl Error {
             Error::Input(_) => exit_code::INPUT,
             Error::Simulation(_) => exit_code::SIMULATION,
             Error::Usage(_) => exit_code::USAGE,
+            Error::Interrupted(signal, _) => exit_code::INTERRUPTED_BASE + signal,
         }
     }
 }

@@ -11,6 +11,7 @@ pub mod app;
 pub mod archive;
 pub mod error;
 pub mod fmu;
+pub mod interrupt;
 pub mod log;
 pub mod master;
 pub mod results;

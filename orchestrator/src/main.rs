@@ -8,8 +8,9 @@ use orchestrator::{Error, exit_code, log};
 use std::path::PathBuf;
 
 const EXIT_CODES: &str = "Exit codes: 0 success, 2 usage error, 3 input error (SSD, SSV or FMU \
-problems, algebraic loop), 4 simulation failure (an FMU returned fmi2Discard/Error/Fatal, or results \
-could not be written).";
+problems, algebraic loop), 4 simulation failure (an FMU returned fmi2Discard/Error/Fatal or ended \
+the process, or results could not be written), 128 + signal when interrupted (130 SIGINT, 143 \
+SIGTERM, 129 SIGHUP; the results end with complete rows).";
 
 #[derive(Parser)]
 #[command(name = "orchestrator", version, about = "Runs SSP 1.0 systems of FMI 2.0 Co-Simulation FMUs in dependency (sorted) order", after_help = EXIT_CODES)]
@@ -54,10 +55,10 @@ enum Command {
         /// SystemStructure.ssd, a folder holding it, or an .ssp archive.
         input: PathBuf,
         /// Stop time (s); default: DefaultExperiment stopTime.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         stop: Option<f64>,
         /// Communication step size (s); default: the SSD's dual-arm-xray.orchestrator annotation.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         step: Option<f64>,
         #[arg(long, value_enum, default_value = "sorted")]
         algorithm: AlgorithmArg,
@@ -74,7 +75,7 @@ enum Command {
         #[arg(long)]
         plot: Vec<PlotSpec>,
         /// Time between recorded rows (s), a multiple of the step; default: every step.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         output_interval: Option<f64>,
         /// No progress bar.
         #[arg(long)]
@@ -106,6 +107,7 @@ fn main() {
             std::process::exit(code);
         }
     };
+    orchestrator::interrupt::install();
     log::set_verbosity(match cli.verbose {
         0 => log::Level::Warning,
         1 => log::Level::Info,

@@ -590,3 +590,385 @@ fn every_numeric_variable_can_be_recorded() {
     let k = header.iter().position(|h| h == "ctrl.k").unwrap();
     assert_eq!(rows[3][k], -2.0, "parameters read back through extra gets");
 }
+
+// ---- issue 9: hardening -------------------------------------------------------------------
+
+/// The feedback folder with the plant's `label` parameter set (and fail_time).
+fn labelled_folder(dir: &Path, label: &str, fail_time: f64) -> PathBuf {
+    let sys = feedback_folder(dir, &[("fail_time", fail_time)]);
+    let ssd = sys.join("SystemStructure.ssd");
+    let text = fs::read_to_string(&ssd).unwrap().replacen(
+        "<ssv:Parameter name=\"fail_time\">",
+        &format!("<ssv:Parameter name=\"label\"><ssv:String value=\"{label}\"/></ssv:Parameter><ssv:Parameter name=\"fail_time\">"),
+        1,
+    );
+    fs::write(&ssd, text).unwrap();
+    sys
+}
+
+fn expect_usage_error(args: &[&str], needles: &[&str]) {
+    let o = orchestrator(args);
+    let err = stderr(&o);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "exit code 2 (usage); stderr: {err}"
+    );
+    for n in needles {
+        assert!(err.contains(n), "'{n}' not in: {err}");
+    }
+}
+
+#[test]
+fn run_settings_that_cannot_finish_are_refused_before_the_run() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let s = sys.to_str().unwrap();
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--stop", "inf"], "--stop inf s is not a finite number"),
+        (vec!["--stop", "NaN"], "--stop NaN s is not a finite number"),
+        (vec!["--stop", "1e308"], "more than MAX_STEPS = 100000000"),
+        (vec!["--stop", "1e7"], "more than MAX_STEPS"),
+        (
+            vec!["--stop", "-1"],
+            "--stop -1 s is before the start time 0 s",
+        ),
+        (
+            vec!["--step", "1e-300"],
+            "--step 1e-300 s gives 1.000e300 steps",
+        ),
+        (
+            vec!["--step", "0"],
+            "must be a positive, finite and normal number",
+        ),
+        (
+            vec!["--step", "1e7"],
+            "--step 10000000 s is longer than the run",
+        ),
+        (
+            vec!["--output-interval", "nan"],
+            "--output-interval NaN s must be a positive number",
+        ),
+        (
+            vec!["--output-interval", "-0.1"],
+            "--output-interval -0.1 s must be a positive number",
+        ),
+        (
+            vec!["--output-interval", "5"],
+            "--output-interval 5 s is longer than the run",
+        ),
+    ] {
+        let mut all = vec!["run", s, "--out", o];
+        all.extend(args.iter().copied());
+        expect_usage_error(&all, &[needle]);
+        assert!(!out.join("results.csv").exists(), "{args:?} wrote results");
+    }
+}
+
+#[test]
+fn ssd_time_problems_are_input_errors_and_check_reports_them() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let ssd = sys.join("SystemStructure.ssd");
+    let good = fs::read_to_string(&ssd).unwrap();
+    for (from, to, needle) in [
+        (
+            "stopTime=\"1\"",
+            "stopTime=\"NaN\"",
+            "stopTime=\"NaN\" is not a finite number",
+        ),
+        (
+            "stopTime=\"1\"",
+            "stopTime=\"INF\"",
+            "stopTime=\"inf\" is not a finite number",
+        ),
+        (
+            "startTime=\"0\"",
+            "startTime=\"2\"",
+            "stopTime=\"1\" is before startTime=\"2\"",
+        ),
+        (
+            "stepSize=\"0.01\"",
+            "stepSize=\"1e-320\"",
+            "stepSize=\"1e-320\"",
+        ),
+        (
+            "stepSize=\"0.01\"",
+            "stepSize=\"1e-12\"",
+            "more than MAX_STEPS",
+        ),
+        (
+            "stepSize=\"0.01\"",
+            "stepSize=\"5\"",
+            "annotation stepSize 5 s is longer than the run",
+        ),
+    ] {
+        fs::write(&ssd, good.replace(from, to)).unwrap();
+        for cmd in ["check", "run"] {
+            let mut args = vec![cmd, sys.to_str().unwrap()];
+            let out = dir.path().join("o");
+            if cmd == "run" {
+                args.extend(["--out", out.to_str().unwrap()]);
+            }
+            expect_input_error(&args, &["SystemStructure.ssd:", needle]);
+        }
+    }
+}
+
+#[test]
+fn check_opens_the_binaries_and_their_functions() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    build_fmu(&sys.join("resources"), "Gain", true, true, &[]);
+    expect_input_error(
+        &["check", sys.to_str().unwrap()],
+        &["does not export the FMI 2.0 function fmi2CancelStep"],
+    );
+}
+
+/// An FMU whose binary is replaced by `so`.
+fn with_binary(sys: &Path, so: &[u8]) {
+    let fmu = sys.join("resources/Gain.fmu");
+    let mut zip = zip::ZipWriter::new(fs::File::create(&fmu).unwrap());
+    let options = zip::write::SimpleFileOptions::default();
+    zip.start_file("modelDescription.xml", options).unwrap();
+    zip.write_all(model_description("Gain", true).as_bytes())
+        .unwrap();
+    zip.start_file("binaries/linux64/Gain.so", options).unwrap();
+    zip.write_all(so).unwrap();
+    zip.finish().unwrap();
+}
+
+#[test]
+fn a_truncated_or_bogus_library_is_refused_with_the_reason() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let so = {
+        let d = tempfile::tempdir().unwrap();
+        build_fmu(d.path(), "Gain", true, false, &[]);
+        fs::read(d.path().join("Gain.so")).unwrap()
+    };
+    let out = dir.path().join("o");
+    for (bytes, needle) in [
+        (so[..so.len() / 2].to_vec(), "truncated"),
+        (so[..100].to_vec(), "truncated"),
+        (so[..10].to_vec(), "shorter than an ELF header"),
+        (
+            b"not an elf at all, but long enough to hold a header of sixty-four bytes....".to_vec(),
+            "no ELF magic",
+        ),
+    ] {
+        with_binary(&sys, &bytes);
+        for cmd in ["check", "run"] {
+            let mut args = vec![cmd, sys.to_str().unwrap()];
+            if cmd == "run" {
+                args.extend(["--out", out.to_str().unwrap()]);
+            }
+            expect_input_error(&args, &["component ctrl", needle]);
+        }
+    }
+    // A complete library dlopen refuses for its own reason (a needed library is missing): the
+    // dlerror text is in the message.
+    let d = tempfile::tempdir().unwrap();
+    let dep_c = d.path().join("dep.c");
+    fs::write(&dep_c, "int dep_value(void) { return 1; }\n").unwrap();
+    let dep = d.path().join("libissue9dep.so");
+    let ok = Command::new("gcc")
+        .args(["-shared", "-fPIC", "-o"])
+        .arg(&dep)
+        .arg(&dep_c)
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let so_path = d.path().join("Gain.so");
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/block.c");
+    let ok = Command::new("gcc")
+        .args([
+            "-shared",
+            "-fPIC",
+            "-DMODEL_GAIN",
+            "-Wl,--no-as-needed",
+            "-o",
+        ])
+        .arg(&so_path)
+        .arg(&source)
+        .arg(format!("-L{}", d.path().display()))
+        .arg("-lissue9dep")
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    with_binary(&sys, &fs::read(&so_path).unwrap());
+    expect_input_error(
+        &["check", sys.to_str().unwrap()],
+        &["component ctrl", "dlopen failed", "libissue9dep.so"],
+    );
+}
+
+#[test]
+fn an_ssp_without_an_ssd_names_the_archive() {
+    let dir = tempfile::tempdir().unwrap();
+    let ssp = dir.path().join("empty.ssp");
+    let mut zip = zip::ZipWriter::new(fs::File::create(&ssp).unwrap());
+    zip.start_file("readme.txt", zip::write::SimpleFileOptions::default())
+        .unwrap();
+    zip.write_all(b"no ssd").unwrap();
+    zip.finish().unwrap();
+    expect_input_error(
+        &["check", ssp.to_str().unwrap()],
+        &["empty.ssp: the archive has no SystemStructure.ssd"],
+    );
+    expect_input_error(
+        &["check", "/dev/zero"],
+        &["/dev/zero", "not a regular file"],
+    );
+}
+
+fn temp_folders_of(tmp: &Path) -> Vec<String> {
+    fs::read_dir(tmp)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("orchestrator-"))
+        .collect()
+}
+
+#[test]
+fn a_signal_stops_the_run_with_complete_rows_and_no_temporary_folders() {
+    require_gcc!();
+    for (signal, name, code) in [
+        ("INT", "SIGINT", 130),
+        ("TERM", "SIGTERM", 143),
+        ("HUP", "SIGHUP", 129),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let tmp = dir.path().join("tmp");
+        fs::create_dir(&tmp).unwrap();
+        let sys = labelled_folder(dir.path(), "slow", 0.0);
+        let out = dir.path().join("out");
+        let child = Command::new(BIN)
+            .args([
+                "run",
+                sys.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--stop",
+                "100",
+            ])
+            .env("TMPDIR", &tmp)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait for rows (the first row renames the file to results.csv).
+        let started = std::time::Instant::now();
+        while !out.join("results.csv").exists() && started.elapsed().as_secs() < 30 {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        assert!(
+            !temp_folders_of(&tmp).is_empty(),
+            "FMUs are extracted to TMPDIR"
+        );
+        let kill = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        let o = child.wait_with_output().unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(code), "{name}: {err}");
+        assert!(err.contains(&format!("interrupted by {name}")), "{err}");
+        assert!(
+            temp_folders_of(&tmp).is_empty(),
+            "{name}: left {:?}",
+            temp_folders_of(&tmp)
+        );
+        let text = fs::read_to_string(out.join("results.csv")).unwrap();
+        assert!(text.ends_with('\n'), "complete last row");
+        let (header, rows) = read_csv(&out.join("results.csv"));
+        assert!(rows.len() > 1 && rows.len() < 10_000, "{} rows", rows.len());
+        assert!(rows.iter().all(|r| r.len() == header.len()));
+        assert!(
+            err.contains(&format!("{} complete rows", rows.len())),
+            "{err}"
+        );
+        let leftovers: Vec<_> = fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert!(
+            leftovers
+                .iter()
+                .all(|n| !n.to_string_lossy().ends_with(".partial")),
+            "{leftovers:?}"
+        );
+    }
+}
+
+#[test]
+fn an_fmu_that_exits_or_crashes_cannot_look_successful_and_rows_are_kept() {
+    require_gcc!();
+    for (label, expect_code) in [("exit", Some(4)), ("segv", None)] {
+        let dir = tempfile::tempdir().unwrap();
+        let sys = labelled_folder(dir.path(), label, 0.9);
+        let out = dir.path().join("out");
+        // Slow enough that rows are flushed before the end (flushes every 0.5 s): 0.9 s at
+        // 0.01 s steps of 2 ms... the plant is not slow here, so rely on the first-row publish
+        // and the final flush on exit; the segv case keeps at least the first row.
+        let o = orchestrator(&["run", sys.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let err = stderr(&o);
+        match expect_code {
+            Some(c) => {
+                assert_eq!(o.status.code(), Some(c), "{label}: {err}");
+                assert!(err.contains("an FMU ended the process"), "{err}");
+            }
+            None => assert_eq!(o.status.code(), None, "{label}: killed by a signal: {err}"),
+        }
+        assert!(!o.status.success());
+        let (_, rows) = read_csv(&out.join("results.csv"));
+        assert!(!rows.is_empty(), "{label}: the first rows are on disk");
+    }
+}
+
+#[test]
+fn older_results_stay_until_the_new_run_has_rows() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let out = dir.path().join("out");
+    fs::create_dir_all(&out).unwrap();
+    fs::write(out.join("results.csv"), "time\n0\n").unwrap();
+    // A run refused before its first row (too many steps) keeps them.
+    let bad = feedback_folder(&dir.path().join("bad"), &[]);
+    let ssd = bad.join("SystemStructure.ssd");
+    let text = fs::read_to_string(&ssd)
+        .unwrap()
+        .replace("stopTime=\"1\"", "stopTime=\"1e9\"");
+    fs::write(&ssd, text).unwrap();
+    let o = orchestrator(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert_eq!(
+        fs::read_to_string(out.join("results.csv")).unwrap(),
+        "time\n0\n"
+    );
+    // One that dies (exit) after its first row replaces them: its rows are what is on disk.
+    let dying = labelled_folder(&dir.path().join("x"), "exit", 0.5);
+    let o = orchestrator(&[
+        "run",
+        dying.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    let (_, rows) = read_csv(&out.join("results.csv"));
+    assert!(!rows.is_empty() && rows.len() <= 51, "{} rows", rows.len());
+    let o = orchestrator(&["run", sys.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (_, rows) = read_csv(&out.join("results.csv"));
+    assert_eq!(rows.len(), 101);
+}

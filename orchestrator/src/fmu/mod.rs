@@ -106,10 +106,16 @@ impl LoadedFmu {
                 )]
             })?;
         archive::extract(fmu, folder.path(), archive::Limits::default()).map_err(|m| {
-            vec![Problem::new(
-                here(),
-                format!("unsafe or unreadable FMU archive: {m}"),
-            )]
+            // A write error (a full or read-only temporary folder) is not the archive's fault.
+            let message = if m.starts_with("cannot write") || m.starts_with("cannot create") {
+                format!(
+                    "cannot extract the FMU to the temporary folder {} (TMPDIR): {m}",
+                    std::env::temp_dir().display()
+                )
+            } else {
+                format!("unsafe or unreadable FMU archive: {m}")
+            };
+            vec![Problem::new(here(), message)]
         })?;
         let id = &model_description
             .co_simulation

@@ -1,15 +1,34 @@
 //! CSV results: `time` plus one column per recorded signal, named `component.variable`; the
 //! header of units is kept in memory for the plots.
+//!
+//! The rows go to a temporary file next to the results, renamed to the results' name once the
+//! first row is on disk (so an older results file stays until the new run has rows); they are
+//! flushed at least every [`FLUSH_INTERVAL`] so a crashing FMU costs at most the last rows, and
+//! a received SIGINT/SIGTERM/SIGHUP stops the run before the next row (the file then ends with
+//! complete rows).
 
 use crate::master::{Buffers, Column, Observer};
 use crate::value::ScalarType;
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Longest wall time rows stay in the write buffer.
+pub const FLUSH_INTERVAL: Duration = Duration::from_millis(500);
+
+/// The error `record` returns when a signal asked the run to stop.
+pub const INTERRUPTED: &str = "interrupted";
 
 /// Writes rows as they come and keeps the series that will be plotted.
 pub struct ResultsWriter {
     writer: BufWriter<File>,
+    /// The temporary file, until it is renamed to `path`.
+    pending: Option<tempfile::TempPath>,
+    path: PathBuf,
+    last_flush: Instant,
+    /// Rows written so far.
+    pub rows: u64,
     columns: Vec<Column>,
     /// Indices into `columns` of the series to keep in memory.
     kept: Vec<usize>,
@@ -26,8 +45,20 @@ impl ResultsWriter {
         kept: Vec<usize>,
         capacity: usize,
     ) -> Result<Self, String> {
-        let file =
-            File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let temp = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".partial")
+            .tempfile_in(dir)
+            .map_err(|e| format!("cannot create a file in {}: {e}", dir.display()))?;
+        let (file, pending) = temp.into_parts();
         let mut writer = BufWriter::with_capacity(1 << 16, file);
         let mut header = String::from("time");
         for c in &columns {
@@ -38,6 +69,10 @@ impl ResultsWriter {
         let series = kept.iter().map(|_| Vec::with_capacity(capacity)).collect();
         Ok(Self {
             writer,
+            pending: Some(pending),
+            path: path.to_path_buf(),
+            last_flush: Instant::now(),
+            rows: 0,
             columns,
             kept,
             times: Vec::with_capacity(if capacity > 0 { capacity } else { 0 }),
@@ -51,6 +86,20 @@ impl ResultsWriter {
 
     pub fn kept(&self) -> &[usize] {
         &self.kept
+    }
+
+    /// Writes the buffer out; the first time, the file takes its final name.
+    fn flush_and_publish(&mut self) -> Result<(), String> {
+        self.writer
+            .flush()
+            .map_err(|e| format!("cannot write {}: {e}", self.path.display()))?;
+        self.last_flush = Instant::now();
+        if let Some(pending) = self.pending.take() {
+            pending.persist(&self.path).map_err(|e| {
+                format!("cannot rename the results to {}: {e}", self.path.display())
+            })?;
+        }
+        Ok(())
     }
 }
 
@@ -82,6 +131,9 @@ fn value_of(c: &Column, b: &Buffers) -> f64 {
 
 impl Observer for ResultsWriter {
     fn record(&mut self, time: f64, b: &Buffers) -> Result<(), String> {
+        if crate::interrupt::received() != 0 {
+            return Err(INTERRUPTED.into());
+        }
         let w = &mut self.writer;
         let io = |e: std::io::Error| e.to_string();
         write_real(w, time).map_err(io)?;
@@ -96,6 +148,10 @@ impl Observer for ResultsWriter {
             }
         }
         w.write_all(b"\n").map_err(io)?;
+        self.rows += 1;
+        if self.pending.is_some() || self.last_flush.elapsed() >= FLUSH_INTERVAL {
+            self.flush_and_publish()?;
+        }
         self.times.push(time);
         for (k, &ci) in self.kept.iter().enumerate() {
             self.series[k].push(value_of(&self.columns[ci], b));
@@ -104,6 +160,6 @@ impl Observer for ResultsWriter {
     }
 
     fn finish(&mut self) -> Result<(), String> {
-        self.writer.flush().map_err(|e| e.to_string())
+        self.flush_and_publish()
     }
 }
