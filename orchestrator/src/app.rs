@@ -32,6 +32,8 @@ pub struct RunOptions {
     pub show_progress: bool,
     /// Draw the plots the SSD's annotation asks for.
     pub default_plots: bool,
+    /// Parameter values over the SSD's bindings (`--set component.variable=value`).
+    pub overrides: Vec<crate::overrides::Override>,
 }
 
 /// Outcome of a successful run.
@@ -317,7 +319,7 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         .iter()
         .map(|l| l.as_ref().map(|f| f.model_description.clone()))
         .collect();
-    let system = match system::resolve(structure, models) {
+    let mut system = match system::resolve(structure, models) {
         Ok(s) if problems.is_empty() => s,
         Ok(_) => return Err(Error::Input(problems)),
         Err(p) => {
@@ -325,6 +327,7 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
             return Err(Error::Input(problems));
         }
     };
+    crate::overrides::apply(&mut system, &options.overrides)?;
     let loaded: Vec<LoadedFmu> = loaded
         .into_iter()
         .map(|l| l.expect("no problems, so all loaded"))

@@ -82,6 +82,39 @@ enum Command {
         /// Skip the plots the SSD's annotation asks for (only --plot ones are drawn).
         #[arg(long)]
         no_default_plots: bool,
+        /// A parameter value COMPONENT.VARIABLE=VALUE over the SSD's bindings; repeatable.
+        #[arg(long = "set", value_name = "COMPONENT.VARIABLE=VALUE")]
+        set: Vec<orchestrator::overrides::Override>,
+    },
+    /// Run a system over axes of parameter and scenario values: a table of metrics per run
+    /// (sweep.csv, sweep.md) and plots; re-running skips what is done. Format: README, "Sweeps".
+    Sweep {
+        /// The sweep file (TOML).
+        file: PathBuf,
+        /// Parallel runs (default: the file's `workers`, else the core count).
+        #[arg(long)]
+        workers: Option<usize>,
+        /// Run again the cases whose stored row failed.
+        #[arg(long)]
+        retry_failed: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Print the pending cases as JSON lines and run nothing (for a distributed runner).
+        #[arg(long, conflicts_with_all = ["case", "table"])]
+        plan: bool,
+        /// Run only the case with this key and print its row as JSON (stores nothing).
+        #[arg(long)]
+        case: Option<String>,
+        /// With --case: the folder the run writes to (default: its folder in the sweep output).
+        #[arg(long, requires = "case")]
+        run_dir: Option<PathBuf>,
+        /// Write the table and plots from the stored rows (after adding --add-rows), run nothing.
+        #[arg(long, conflicts_with = "case")]
+        table: bool,
+        /// With --table: rows (JSON lines from --case) to store first.
+        #[arg(long, requires = "table")]
+        add_rows: Option<PathBuf>,
     },
     /// Validate the SSD and its FMUs; print every problem found.
     Check { input: PathBuf },
@@ -129,6 +162,7 @@ fn main() {
             output_interval,
             quiet,
             no_default_plots,
+            set,
         } => {
             let options = RunOptions {
                 input,
@@ -142,6 +176,7 @@ fn main() {
                 fmu_dirs,
                 show_progress: !quiet,
                 default_plots: !no_default_plots,
+                overrides: set,
             };
             app::run(&options).map(|report| {
                 println!("{}", report.summary_line());
@@ -150,6 +185,28 @@ fn main() {
                 }
             })
         }
+        Command::Sweep {
+            file,
+            workers,
+            retry_failed,
+            quiet,
+            plan,
+            case,
+            run_dir,
+            table,
+            add_rows,
+        } => sweep_command(SweepArgs {
+            file,
+            workers,
+            retry_failed,
+            quiet,
+            plan,
+            case,
+            run_dir,
+            table,
+            add_rows,
+            fmu_dirs: fmu_dirs.clone(),
+        }),
         Command::Check { input } => app::check(&input, &fmu_dirs).map(|s| println!("{s}")),
         Command::Info { input, algorithm } => {
             app::info(&input, &fmu_dirs, algorithm.into()).map(|s| print!("{s}"))
@@ -162,4 +219,59 @@ fn main() {
         }
         std::process::exit(e.exit_code());
     }
+}
+
+struct SweepArgs {
+    file: PathBuf,
+    workers: Option<usize>,
+    retry_failed: bool,
+    quiet: bool,
+    plan: bool,
+    case: Option<String>,
+    run_dir: Option<PathBuf>,
+    table: bool,
+    add_rows: Option<PathBuf>,
+    fmu_dirs: Vec<PathBuf>,
+}
+
+/// `orchestrator sweep` in its four forms; sweep errors are input errors (exit 3).
+fn sweep_command(a: SweepArgs) -> Result<(), Error> {
+    use orchestrator::sweep;
+    let input = |e: String| Error::Input(vec![orchestrator::error::Problem::new(None, e)]);
+    let exe = sweep::runner::this_orchestrator().map_err(input)?;
+    if a.plan {
+        print!(
+            "{}",
+            sweep::pending_json(&a.file, &a.fmu_dirs, a.retry_failed).map_err(input)?
+        );
+        return Ok(());
+    }
+    if let Some(key) = a.case {
+        let row = sweep::run_one_json(&a.file, &a.fmu_dirs, &key, a.run_dir.as_deref(), &exe)
+            .map_err(input)?;
+        println!("{row}");
+        return Ok(());
+    }
+    if a.table {
+        for p in
+            sweep::add_rows_and_write(&a.file, &a.fmu_dirs, a.add_rows.as_deref()).map_err(input)?
+        {
+            println!("wrote {}", p.display());
+        }
+        return Ok(());
+    }
+    let report = sweep::sweep(&sweep::SweepOptions {
+        file: a.file,
+        workers: a.workers,
+        retry_failed: a.retry_failed,
+        show_progress: !a.quiet,
+        fmu_dirs: a.fmu_dirs,
+        orchestrator: exe,
+    })
+    .map_err(input)?;
+    println!("{}", report.summary_line());
+    for p in &report.outputs {
+        println!("wrote {}", p.display());
+    }
+    Ok(())
 }

@@ -117,18 +117,30 @@ fn register_font() {
 
 /// Writes `<dir>/<name>.png` and `<dir>/<name>.svg`.
 pub fn write_plot(dir: &Path, name: &str, times: &[f64], series: &[Series]) -> Result<(), String> {
+    write_xy_plot(dir, name, "time (s)", times, series)
+}
+
+/// Writes `<dir>/<name>.png` and `<dir>/<name>.svg` of the series against `xs` (increasing),
+/// the horizontal axis described as `x_desc`.
+pub fn write_xy_plot(
+    dir: &Path,
+    name: &str,
+    x_desc: &str,
+    times: &[f64],
+    series: &[Series],
+) -> Result<(), String> {
     register_font();
     let png = dir.join(format!("{name}.png"));
     let svg = dir.join(format!("{name}.svg"));
     {
         let root = BitMapBackend::new(&png, (1200, 700)).into_drawing_area();
-        draw(&root, name, times, series).map_err(|e| format!("{}: {e}", png.display()))?;
+        draw(&root, name, x_desc, times, series).map_err(|e| format!("{}: {e}", png.display()))?;
         root.present()
             .map_err(|e| format!("{}: {e}", png.display()))?;
     }
     {
         let root = SVGBackend::new(&svg, (1200, 700)).into_drawing_area();
-        draw(&root, name, times, series).map_err(|e| format!("{}: {e}", svg.display()))?;
+        draw(&root, name, x_desc, times, series).map_err(|e| format!("{}: {e}", svg.display()))?;
         root.present()
             .map_err(|e| format!("{}: {e}", svg.display()))?;
     }
@@ -165,6 +177,7 @@ fn y_label(series: &[Series]) -> String {
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
+    x_desc: &str,
     times: &[f64],
     series: &[Series],
 ) -> Result<(), String>
@@ -208,7 +221,7 @@ where
     chart
         .configure_mesh()
         .y_label_formatter(&y_ticks)
-        .x_desc("time (s)")
+        .x_desc(x_desc)
         .y_desc(y_label(series))
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 18))
@@ -222,7 +235,12 @@ where
         };
         chart
             .draw_series(LineSeries::new(
-                times.iter().copied().zip(s.values.iter().copied()),
+                // Missing values (a failed run of a sweep, a NaN) leave no point.
+                times
+                    .iter()
+                    .copied()
+                    .zip(s.values.iter().copied())
+                    .filter(|(_, v)| v.is_finite()),
                 color.stroke_width(2),
             ))
             .map_err(e)?

@@ -1,0 +1,174 @@
+//! Parameter values given on the command line (`run --set component.variable=value`), applied
+//! over the SSD's and SSV's bindings: the way a sweep varies one system without editing it.
+
+use crate::error::{Error, Location, Problem, Result};
+use crate::fmu::{Causality, Variability};
+use crate::system::{Port, ResolvedBinding, ResolvedSystem};
+use crate::value::{ScalarType, Value, parse_xs_boolean, parse_xs_double};
+use std::path::Path;
+use std::str::FromStr;
+
+/// One `component.variable=value`, the value still text (typed once the variable is known).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    /// `component.variable`, as in the SSD (`leader_plant.mass_multiplier`, `ik.q_seed[3]`).
+    pub name: String,
+    pub value: String,
+}
+
+impl FromStr for Override {
+    type Err = String;
+
+    fn from_str(text: &str) -> std::result::Result<Self, Self::Err> {
+        let Some((name, value)) = text.split_once('=') else {
+            return Err(format!(
+                "'{text}': expected component.variable=value (e.g. leader_plant.mass_multiplier=2)"
+            ));
+        };
+        let name = name.trim();
+        if !name.contains('.') {
+            return Err(format!(
+                "'{text}': '{name}' names no component: expected component.variable=value"
+            ));
+        }
+        Ok(Override {
+            name: name.to_owned(),
+            value: value.to_owned(),
+        })
+    }
+}
+
+/// The value text as the variable's type, or why not.
+fn typed(text: &str, ty: ScalarType) -> std::result::Result<Value, String> {
+    match ty {
+        ScalarType::Real => parse_xs_double(text)
+            .map(Value::Real)
+            .ok_or_else(|| format!("'{text}' is not a Real")),
+        ScalarType::Integer | ScalarType::Enumeration => text
+            .trim()
+            .parse::<i32>()
+            .map(Value::Integer)
+            .map_err(|_| format!("'{text}' is not a 32-bit Integer")),
+        ScalarType::Boolean => parse_xs_boolean(text)
+            .map(Value::Boolean)
+            .ok_or_else(|| format!("'{text}' is not a Boolean (true, false, 1, 0)")),
+        ScalarType::String => Ok(Value::String(text.to_owned())),
+    }
+}
+
+/// Replaces (or adds) the binding of every override's variable. Every problem is reported,
+/// each naming the override; none is skipped.
+pub fn apply(system: &mut ResolvedSystem, overrides: &[Override]) -> Result<()> {
+    let origin = Location::file(Path::new("--set"));
+    let mut problems = Vec::new();
+    for o in overrides {
+        let found = system.components.iter().enumerate().find(|(ci, _)| {
+            let name = &system.structure.components[*ci].name;
+            o.name.len() > name.len() + 1
+                && o.name.starts_with(name.as_str())
+                && o.name.as_bytes()[name.len()] == b'.'
+        });
+        let Some((ci, _)) = found else {
+            let names: Vec<&str> = system
+                .structure
+                .components
+                .iter()
+                .map(|c| c.name.as_str())
+                .collect();
+            problems.push(Problem::at(
+                origin.clone(),
+                format!(
+                    "--set {}: no component of that name (components: {})",
+                    o.name,
+                    names.join(", ")
+                ),
+            ));
+            continue;
+        };
+        let cname = system.structure.components[ci].name.clone();
+        let var_name = &o.name[cname.len() + 1..];
+        let md = system.model_description(ci);
+        let Some((vi, var)) = md.variable(var_name) else {
+            problems.push(Problem::at(
+                origin.clone(),
+                format!(
+                    "--set {}: component '{cname}' (FMU {}) has no variable '{var_name}'",
+                    o.name, md.model_name
+                ),
+            ));
+            continue;
+        };
+        let settable = matches!(var.causality, Causality::Parameter | Causality::Input)
+            && var.variability != Variability::Constant;
+        if !settable {
+            problems.push(Problem::at(
+                origin.clone(),
+                format!(
+                    "--set {}: a variable with causality {} cannot be set",
+                    o.name,
+                    var.causality.as_str()
+                ),
+            ));
+            continue;
+        }
+        let value = match typed(&o.value, var.ty) {
+            Ok(v) => v,
+            Err(why) => {
+                problems.push(Problem::at(
+                    origin.clone(),
+                    format!("--set {}: {why} (the variable is {})", o.name, var.ty),
+                ));
+                continue;
+            }
+        };
+        let port = Port {
+            component: ci,
+            variable: vi,
+        };
+        system.bindings.retain(|b| b.port != port);
+        system.bindings.push(ResolvedBinding {
+            port,
+            value,
+            location: origin.clone(),
+        });
+    }
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Input(problems))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_name_and_value_at_the_first_equals_sign() {
+        let o: Override = "main.scenario=a = 1".parse().unwrap();
+        assert_eq!(o.name, "main.scenario");
+        assert_eq!(o.value, "a = 1");
+        assert!(
+            "nodot=1"
+                .parse::<Override>()
+                .unwrap_err()
+                .contains("names no component")
+        );
+        assert!(
+            "a.b"
+                .parse::<Override>()
+                .unwrap_err()
+                .contains("component.variable=value")
+        );
+    }
+
+    #[test]
+    fn values_are_typed_by_the_variable() {
+        assert_eq!(typed("2.5", ScalarType::Real), Ok(Value::Real(2.5)));
+        assert_eq!(typed("-3", ScalarType::Integer), Ok(Value::Integer(-3)));
+        assert_eq!(typed("true", ScalarType::Boolean), Ok(Value::Boolean(true)));
+        assert!(typed("2.5", ScalarType::Integer).is_err());
+        assert!(typed("yes", ScalarType::Boolean).is_err());
+        assert!(typed("abc", ScalarType::Real).is_err());
+    }
+}
