@@ -8,12 +8,14 @@ cd "$(dirname "$0")/.."
 venv=.venv
 req=tests/python/requirements.txt
 stamp="$venv/.requirements.sha256"
-want=$(sha256sum "$req" | cut -d' ' -f1)
+want=$(cat "$req" python/pyproject.toml | sha256sum | cut -d' ' -f1)
 if [ ! -x "$venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     echo "== creating Python test venv in $venv"
     python3 -m venv "$venv"
     "$venv/bin/pip" install --quiet pip==26.3.1
     "$venv/bin/pip" install --quiet -r "$req"
+    # The sweep package (python/dualarm_sweep), from this checkout, with the pinned deps above.
+    "$venv/bin/pip" install --quiet --no-deps --no-build-isolation -e python
     echo "$want" > "$stamp"
 fi
 

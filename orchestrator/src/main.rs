@@ -240,23 +240,20 @@ fn sweep_command(a: SweepArgs) -> Result<(), Error> {
     let input = |e: String| Error::Input(vec![orchestrator::error::Problem::new(None, e)]);
     let exe = sweep::runner::this_orchestrator().map_err(input)?;
     if a.plan {
-        print!(
-            "{}",
-            sweep::pending_json(&a.file, &a.fmu_dirs, a.retry_failed).map_err(input)?
-        );
+        out(&sweep::pending_json(&a.file, &a.fmu_dirs, a.retry_failed).map_err(input)?);
         return Ok(());
     }
     if let Some(key) = a.case {
         let row = sweep::run_one_json(&a.file, &a.fmu_dirs, &key, a.run_dir.as_deref(), &exe)
             .map_err(input)?;
-        println!("{row}");
+        out(&format!("{row}\n"));
         return Ok(());
     }
     if a.table {
         for p in
             sweep::add_rows_and_write(&a.file, &a.fmu_dirs, a.add_rows.as_deref()).map_err(input)?
         {
-            println!("wrote {}", p.display());
+            out(&format!("wrote {}\n", p.display()));
         }
         return Ok(());
     }
@@ -269,9 +266,15 @@ fn sweep_command(a: SweepArgs) -> Result<(), Error> {
         orchestrator: exe,
     })
     .map_err(input)?;
-    println!("{}", report.summary_line());
+    out(&format!("{}\n", report.summary_line()));
     for p in &report.outputs {
-        println!("wrote {}", p.display());
+        out(&format!("wrote {}\n", p.display()));
     }
     Ok(())
+}
+
+/// Standard output that a closed pipe (`| head`) does not turn into a panic.
+fn out(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().write_all(text.as_bytes());
 }

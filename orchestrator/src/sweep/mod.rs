@@ -316,8 +316,9 @@ impl SweepReport {
             String::new()
         };
         format!(
-            "sweep: {} runs, {} ran now ({} done before, skipped): {} ok, {} stopped, {} failed; {} worker{}, {:.2} s wall{throughput}",
+            "sweep: {} run{}, {} ran now ({} done before, skipped): {} ok, {} stopped, {} failed; {} worker{}, {:.2} s wall{throughput}",
             self.total,
+            if self.total == 1 { "" } else { "s" },
             ran,
             self.skipped,
             self.ok,
