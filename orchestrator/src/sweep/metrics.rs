@@ -64,6 +64,15 @@ impl Recorded {
         })
     }
 
+    /// One row of named values at t = 0 (derived numbers evaluate over it).
+    pub fn single_row(names: Vec<String>, data: Vec<Vec<f64>>) -> Self {
+        Recorded {
+            names,
+            data,
+            time: vec![0.0],
+        }
+    }
+
     #[cfg(test)]
     pub fn from_columns(names: Vec<String>, data: Vec<Vec<f64>>, time: Vec<f64>) -> Self {
         Recorded { names, data, time }

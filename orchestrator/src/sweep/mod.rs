@@ -114,11 +114,13 @@ impl Plan {
         self.axes.iter().map(|a| a.name.clone()).collect()
     }
 
+    /// The metrics, then the derived numbers: the table's value columns.
     pub fn metric_names(&self) -> Vec<String> {
         self.sweep
             .metrics
             .iter()
             .map(|(m, _, _)| m.name.clone())
+            .chain(self.sweep.derived.iter().map(|(n, _)| n.clone()))
             .collect()
     }
 
@@ -244,6 +246,32 @@ impl Plan {
                     row.metrics.insert(m.name.clone(), Some(v));
                 }
                 Err(why) => problems.push(format!("metric {}: {why}", m.name)),
+            }
+        }
+        // Derived numbers over one "row" of named values: metrics so far and numeric axes.
+        for (name, e) in &self.sweep.derived {
+            let mut names = Vec::new();
+            let mut data = Vec::new();
+            for (k, v) in row.metrics.iter().filter_map(|(k, v)| v.map(|v| (k, v))) {
+                names.push(k.clone());
+                data.push(vec![v]);
+            }
+            for (k, v) in &row.values {
+                if let Ok(x) = v.parse::<f64>() {
+                    names.push(k.clone());
+                    data.push(vec![x]);
+                }
+            }
+            let one = metrics::Recorded::single_row(names, data);
+            match e.evaluate(&one) {
+                Ok(lanes) if lanes.len() == 1 => {
+                    row.metrics.insert(name.clone(), Some(lanes[0][0]));
+                }
+                Ok(lanes) => problems.push(format!(
+                    "derived {name}: {} values where one is needed",
+                    lanes.len()
+                )),
+                Err(why) => problems.push(format!("derived {name}: {why}")),
             }
         }
         if !problems.is_empty() {

@@ -35,6 +35,10 @@ pub struct SweepFile {
     pub axes: Vec<AxisSpec>,
     #[serde(default, rename = "metric")]
     pub metrics: Vec<MetricSpec>,
+    /// Numbers computed from a run's metrics and numeric axis values (e.g. a ratio to a
+    /// reference, a difference of two metrics), in order: each may use the ones before it.
+    #[serde(default, rename = "derived")]
+    pub derived: Vec<DerivedSpec>,
     #[serde(default, rename = "plot")]
     pub plots: Vec<PlotSpec>,
 }
@@ -133,6 +137,14 @@ fn default_lanes() -> String {
     "max".into()
 }
 
+/// `name = expr`, the expression over metric names, earlier derived names and axis names.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DerivedSpec {
+    pub name: String,
+    pub expr: String,
+}
+
 /// A plot of metrics against one axis, written as `<name>.png` and `.svg` in the output folder.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -153,6 +165,7 @@ pub struct Sweep {
     pub out: PathBuf,
     pub fmu_dirs: Vec<PathBuf>,
     pub metrics: Vec<(MetricSpec, Expr, Option<Expr>)>,
+    pub derived: Vec<(String, Expr)>,
 }
 
 /// Reads and checks a sweep file; every message names the file.
@@ -234,11 +247,21 @@ pub fn read(file: &Path) -> Result<Sweep, String> {
         metrics.push((m.clone(), expr, when));
     }
     let mut names: Vec<&str> = Vec::new();
-    for m in &spec.metrics {
-        if names.contains(&m.name.as_str()) {
-            return Err(here(format!("two metrics are named '{}'", m.name)));
+    for name in spec
+        .metrics
+        .iter()
+        .map(|m| &m.name)
+        .chain(spec.derived.iter().map(|d| &d.name))
+    {
+        if names.contains(&name.as_str()) {
+            return Err(here(format!("two metrics are named '{name}'")));
         }
-        names.push(&m.name);
+        names.push(name);
+    }
+    let mut derived = Vec::new();
+    for d in &spec.derived {
+        let e = Expr::parse(&d.expr).map_err(|e| here(format!("derived '{}': {e}", d.name)))?;
+        derived.push((d.name.clone(), e));
     }
     for p in &spec.plots {
         for y in &p.y {
@@ -254,5 +277,6 @@ pub fn read(file: &Path) -> Result<Sweep, String> {
         out,
         fmu_dirs,
         metrics,
+        derived,
     })
 }
