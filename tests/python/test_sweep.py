@@ -70,6 +70,14 @@ lanes = "max"
 window = [0.2, 0.3]
 reduce = "mean"
 
+[[derived]]
+name = "bump"
+expr = "peak_tau4 - |tau4_at_0|"
+
+[[derived]]
+name = "bump_per_kg"
+expr = "bump / payload"
+
 [[plot]]
 x = "payload"
 y = ["peak_tau4"]
@@ -115,6 +123,9 @@ def test_local_sweep_table_failures_resume_and_plot(orchestrator, fmu_dir, tmp_p
         # at t = 0 the robot is at rest: joint-4 torque is gravity's, below its peak
         assert abs(float(r["tau4_at_0"])) <= float(r["peak_tau4"])
         assert float(r["late_speed"]) > 0.0
+        # derived numbers from the metrics and the axis values, in order
+        assert float(r["bump"]) == pytest.approx(float(r["peak_tau4"]) - abs(float(r["tau4_at_0"])), rel=1e-12)
+        assert float(r["bump_per_kg"]) == pytest.approx(float(r["bump"]) / float(r["payload"]), rel=1e-12)
     # The recorded CSV of a case holds only the signals the metrics read (plus time).
     header = (tmp_path / "payload.results" / "runs" / "00000" / "results.csv").read_text().splitlines()[0]
     assert header.split(",")[0] == "time"

@@ -123,7 +123,8 @@ fn number(v: Option<f64>) -> String {
 /// For the Markdown table: 6 significant digits.
 fn short(v: Option<f64>) -> String {
     match v {
-        Some(x) if x == 0.0 || (1e-4..1e6).contains(&x.abs()) => {
+        Some(x) if x == 0.0 => "0".into(),
+        Some(x) if (1e-4..1e6).contains(&x.abs()) => {
             let digits = (5 - x.abs().log10().floor() as i32).clamp(0, 10) as usize;
             let t = format!("{x:.digits$}");
             if t.contains('.') {
@@ -248,6 +249,8 @@ mod tests {
         assert_eq!(short(Some(61.834567)), "61.8346");
         assert_eq!(short(Some(0.000123456)), "0.000123456");
         assert_eq!(short(Some(2.0)), "2");
+        assert_eq!(short(Some(0.0)), "0");
+        assert_eq!(short(Some(-0.0)), "0");
         assert_eq!(short(Some(1.5e-7)), "1.50000e-7");
     }
 }
