@@ -97,6 +97,9 @@ enum Command {
         /// Run again the cases whose stored row failed.
         #[arg(long)]
         retry_failed: bool,
+        /// Output folder (default: the file's `out`, else `<file stem>.results` beside it).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -189,6 +192,7 @@ fn main() {
             file,
             workers,
             retry_failed,
+            out,
             quiet,
             plan,
             case,
@@ -199,6 +203,7 @@ fn main() {
             file,
             workers,
             retry_failed,
+            out,
             quiet,
             plan,
             case,
@@ -225,6 +230,7 @@ struct SweepArgs {
     file: PathBuf,
     workers: Option<usize>,
     retry_failed: bool,
+    out: Option<PathBuf>,
     quiet: bool,
     plan: bool,
     case: Option<String>,
@@ -239,30 +245,34 @@ fn sweep_command(a: SweepArgs) -> Result<(), Error> {
     use orchestrator::sweep;
     let input = |e: String| Error::Input(vec![orchestrator::error::Problem::new(None, e)]);
     let exe = sweep::runner::this_orchestrator().map_err(input)?;
+    let source = sweep::Source {
+        file: a.file,
+        fmu_dirs: a.fmu_dirs,
+        out: a.out,
+    };
     if a.plan {
-        out(&sweep::pending_json(&a.file, &a.fmu_dirs, a.retry_failed).map_err(input)?);
+        out(&sweep::pending_json(&source, a.retry_failed).map_err(input)?);
         return Ok(());
     }
     if let Some(key) = a.case {
-        let row = sweep::run_one_json(&a.file, &a.fmu_dirs, &key, a.run_dir.as_deref(), &exe)
+        let row = sweep::run_one_json(&source, &key, a.run_dir.as_deref(), &exe)
             .map_err(input)?;
         out(&format!("{row}\n"));
         return Ok(());
     }
     if a.table {
         for p in
-            sweep::add_rows_and_write(&a.file, &a.fmu_dirs, a.add_rows.as_deref()).map_err(input)?
+            sweep::add_rows_and_write(&source, a.add_rows.as_deref()).map_err(input)?
         {
             out(&format!("wrote {}\n", p.display()));
         }
         return Ok(());
     }
     let report = sweep::sweep(&sweep::SweepOptions {
-        file: a.file,
+        source,
         workers: a.workers,
         retry_failed: a.retry_failed,
         show_progress: !a.quiet,
-        fmu_dirs: a.fmu_dirs,
         orchestrator: exe,
     })
     .map_err(input)?;

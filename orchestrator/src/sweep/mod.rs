@@ -45,9 +45,22 @@ fn scenario_parameter(sweep: &spec::Sweep) -> String {
         .unwrap_or_else(|| "main.scenario".into())
 }
 
-/// Reads the sweep file and expands it. `fmu_dirs` adds to the file's own FMU folders.
-pub fn plan(file: &Path, fmu_dirs: &[PathBuf]) -> Result<Plan, String> {
-    let sweep = spec::read(file)?;
+/// Where a sweep comes from: its file, FMU folders added on the command line (after the file's
+/// own) and an output folder replacing the file's (`--out`).
+#[derive(Debug, Clone)]
+pub struct Source {
+    pub file: PathBuf,
+    pub fmu_dirs: Vec<PathBuf>,
+    pub out: Option<PathBuf>,
+}
+
+/// Reads the sweep file and expands it.
+pub fn plan(source: &Source) -> Result<Plan, String> {
+    let (file, fmu_dirs) = (&source.file, &source.fmu_dirs);
+    let mut sweep = spec::read(file)?;
+    if let Some(o) = &source.out {
+        sweep.out = std::path::absolute(o).map_err(|e| format!("{}: {e}", o.display()))?;
+    }
     let here = |e: String| format!("{}: {e}", sweep.file.display());
     let axes = cases::axes(&sweep.spec.axes).map_err(here)?;
     let cases = cases::expand(&axes).map_err(here)?;
@@ -307,13 +320,12 @@ impl Plan {
 /// Options of `orchestrator sweep`.
 #[derive(Debug, Clone)]
 pub struct SweepOptions {
-    pub file: PathBuf,
+    pub source: Source,
     /// Overrides the file's `workers`.
     pub workers: Option<usize>,
     /// Re-run cases whose stored row failed.
     pub retry_failed: bool,
     pub show_progress: bool,
-    pub fmu_dirs: Vec<PathBuf>,
     /// The binary each case runs (`orchestrator run ...`).
     pub orchestrator: PathBuf,
 }
@@ -366,7 +378,7 @@ fn cores() -> usize {
 
 /// `orchestrator sweep`: runs every case not done yet, `workers` at a time.
 pub fn sweep(options: &SweepOptions) -> Result<SweepReport, String> {
-    let plan = plan(&options.file, &options.fmu_dirs)?;
+    let plan = plan(&options.source)?;
     std::fs::create_dir_all(plan.out_dir())
         .map_err(|e| format!("cannot create {}: {e}", plan.out_dir().display()))?;
     let stored = table::load(plan.out_dir())?;
@@ -453,12 +465,8 @@ pub fn sweep(options: &SweepOptions) -> Result<SweepReport, String> {
 
 /// `sweep --plan`: the pending cases as JSON lines (`{"index": .., "key": ..}`), for a
 /// distributed runner.
-pub fn pending_json(
-    file: &Path,
-    fmu_dirs: &[PathBuf],
-    retry_failed: bool,
-) -> Result<String, String> {
-    let plan = plan(file, fmu_dirs)?;
+pub fn pending_json(source: &Source, retry_failed: bool) -> Result<String, String> {
+    let plan = plan(source)?;
     let stored = table::load(plan.out_dir())?;
     let metric_names = plan.metric_names();
     let mut out = String::new();
@@ -479,13 +487,12 @@ pub fn pending_json(
 /// `sweep --case KEY`: runs one case (in `run_dir`, default its folder in the sweep's output)
 /// and returns its row as JSON, without storing it.
 pub fn run_one_json(
-    file: &Path,
-    fmu_dirs: &[PathBuf],
+    source: &Source,
     key: &str,
     run_dir: Option<&Path>,
     orchestrator: &Path,
 ) -> Result<String, String> {
-    let plan = plan(file, fmu_dirs)?;
+    let plan = plan(source)?;
     let case = plan.case(key).ok_or_else(|| {
         format!(
             "{}: no case with the key '{key}'",
@@ -502,11 +509,10 @@ pub fn run_one_json(
 /// `sweep --add-rows FILE --table`: stores rows computed elsewhere (JSON lines, e.g. by Dask
 /// workers) and writes the table from every stored row.
 pub fn add_rows_and_write(
-    file: &Path,
-    fmu_dirs: &[PathBuf],
+    source: &Source,
     rows_file: Option<&Path>,
 ) -> Result<Vec<PathBuf>, String> {
-    let plan = plan(file, fmu_dirs)?;
+    let plan = plan(source)?;
     std::fs::create_dir_all(plan.out_dir())
         .map_err(|e| format!("cannot create {}: {e}", plan.out_dir().display()))?;
     if let Some(path) = rows_file {
