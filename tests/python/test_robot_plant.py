@@ -135,7 +135,9 @@ def test_trajectory_matches_pinocchio_aba_with_the_same_rk4(rp_fmu, case):
         for name, (p, quat) in reference.poses(q[k]).items():
             got_p = [result[f"{name.replace('_world', '')}_p{'_world' if 'world' in name else ''}[{i}]"][k] for i in (1, 2, 3)]
             got_quat = [result[f"{name.replace('_world', '')}_quat{'_world' if 'world' in name else ''}[{i}]"][k] for i in (1, 2, 3, 4)]
-            dev_pose = max(dev_pose, np.max(np.abs(got_p - p)), np.max(np.abs(got_quat - quat)))
+            # q and -q are one rotation: the FMU keeps its outputs' hemisphere, the reference w >= 0.
+            dev_quat = min(np.max(np.abs(np.subtract(got_quat, quat))), np.max(np.abs(np.add(got_quat, quat))))
+            dev_pose = max(dev_pose, np.max(np.abs(got_p - p)), dev_quat)
     print(f"\n{case}: motion {np.max(np.abs(q - READY)):.2f} rad; max deviation q {dev_q:.3e} rad, "
           f"dq {dev_dq:.3e} rad/s, ddq {dev_ddq:.3e} (relative), poses {dev_pose:.3e}")
     assert dev_q < 1e-9 and dev_dq < 1e-9 and dev_ddq < 1e-9 and dev_pose < 1e-9
@@ -149,7 +151,15 @@ def test_reference_csv_matches_pinocchio_and_the_fmu(rp_fmu):
     times, taus = data[:, 0], data[:, 1:8]
     result = simulate(rp_fmu, reference, times, taus, ref_lib.RP_STEP, outputs=ref_lib.RP_OUTPUTS)
     got = matrix(result, ref_lib.RP_OUTPUTS)
-    worst = np.max(np.abs(got - data[:, 8:]))
+    want = data[:, 8:]
+    # Quaternion columns up to sign (q and -q are one rotation): the CSV has w >= 0, the FMU keeps
+    # the hemisphere of its previous output.
+    for k, name in enumerate(ref_lib.RP_OUTPUTS):
+        if "quat" in name and name.endswith("[1]"):
+            cols = slice(k, k + 4)
+            flip = np.sum(got[:, cols] * want[:, cols], axis=1) < 0
+            got[flip, cols] *= -1
+    worst = np.max(np.abs(got - want))
     print(f"\nRobotPlant_ref.csv: max deviation {worst:.3e}")
     assert worst < 1e-9
 
@@ -293,3 +303,88 @@ def test_without_q_init_from_input_q0_is_the_initial_state(rp_fmu, tmp_path):
     assert slave.getReal([vr["q[1]"]]) == [0.25]
     slave.terminate()
     slave.freeInstance()
+
+
+def test_output_quaternions_are_continuous_in_time(rp_fmu):
+    """Flange down (the ready pose): every orientation is a half turn about a horizontal axis, so
+    w is rounding noise (~1e-16) while the base and flange joints turn. A sign convention on w
+    flips the whole quaternion with that noise; the outputs must instead stay in the previous
+    output's hemisphere (q and -q are the same rotation), starting with w >= 0."""
+    reference = RobotReference()
+    g = reference.gravity(READY)
+    times = comm_times(0.5, 1e-3)
+    tau = g + np.array([2.0, 0, 0, 0, 0, 0, 0.5])  # turn joints 1 and 7 from rest
+    names = [f"{frame}[{i}]" for frame in ("flange_quat", "flange_quat_world", "tool_quat", "tool_quat_world")
+             for i in range(1, 5)]
+    extra = {f"q0[{i + 1}]": float(v) for i, v in enumerate(READY)}
+    extra.update({"tool_rpy_flange[2]": math.pi / 2})  # an L-bracket tool, as in the examples
+    result = simulate(rp_fmu, reference, times, [tau] * len(times), 1e-3, extra, outputs=names + Q)
+    assert np.ptp(result["q[1]"]) > 0.05 and np.ptp(result["q[7]"]) > 0.05, "the joints turned"
+    for frame in ("flange_quat", "flange_quat_world", "tool_quat", "tool_quat_world"):
+        quats = matrix(result, [f"{frame}[{i}]" for i in range(1, 5)])
+        # Consecutive 1 ms samples of a smooth motion: nearly the same unit quaternion, dot ~ 1
+        # (a sign flip gives ~ -1).
+        dots = np.sum(quats[1:] * quats[:-1], axis=1)
+        flips = int(np.sum(dots < 0.5))
+        print(f"{frame}: smallest consecutive dot {dots.min():.6f}, {flips} flips, |w| max {np.abs(quats[:, 0]).max():.1e}")
+        assert flips == 0, frame
+        assert quats[0, 0] >= 0, "the first output has w >= 0"
+
+
+def test_damping_and_tau_applied_descriptions_say_what_the_code_does(rp_fmu):
+    """One truth: the damping torque acts on the joint but is not part of the output tau_applied
+    (the clamped command). The descriptions say so, and the output shows it while dq != 0."""
+    md = read_model_description(rp_fmu)
+    desc = {v.name: v.description for v in md.modelVariables}
+    for i in range(1, 8):
+        assert "not part of the output tau_applied" in desc[f"joint_damping[{i}]"], desc[f"joint_damping[{i}]"]
+        assert "adds to" not in desc[f"joint_damping[{i}]"]
+        assert "joint_damping torque not included" in desc[f"tau_applied[{i}]"], desc[f"tau_applied[{i}]"]
+    reference = RobotReference()
+    times = comm_times(0.05, 1e-3)
+    tau = reference.gravity(READY) + np.array([5.0, 0, 0, 0, 0, 0, 0])
+    extra = {f"q0[{i + 1}]": float(v) for i, v in enumerate(READY)}
+    extra.update({f"joint_damping[{i}]": 3.0 for i in range(1, 8)})
+    result = simulate(rp_fmu, reference, times, [tau] * len(times), 1e-3, extra, outputs=DQ + TAU_APPLIED)
+    assert np.max(np.abs(result["dq[1]"])) > 0.01, "joint 1 moves, so damping acts"
+    # tau_applied is the (unclamped: well inside the limits) command, to rounding.
+    assert np.max(np.abs(matrix(result, TAU_APPLIED)[:, :7] - tau)) < 1e-12 * np.max(np.abs(tau))
+
+
+def test_effort_limits_none_lifts_the_clamp_of_effort_zero_with_a_warning(rp_fmu, repo_root, tmp_path):
+    """A URDF with effort="0" (a placeholder) clamps every torque to 0 unless effort_limits = none,
+    which applies the torque as commanded and says so in a warning."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+    text = (repo_root / "robots" / "ur10.urdf").read_text()
+    for effort in ("330.0", "150.0", "56.0"):
+        text = text.replace(f'effort="{effort}"', 'effort="0"')
+    urdf = tmp_path / "ur10_effort0.urdf"
+    urdf.write_text(text)
+    md = read_model_description(rp_fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzip = extract(rp_fmu, unzipdir=str(tmp_path / "rp"))
+    applied = {}
+    for effort_limits in ("urdf", "none"):
+        messages = []
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(lambda _e, _n, status, _c, m: messages.append((status, m.decode())))
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=MODEL_IDENTIFIER, instanceName=effort_limits)
+        slave.instantiate(callbacks=callbacks)
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.setString([vr["urdf_path"], vr["base_link"], vr["tip_link"], vr["effort_limits"]],
+                        [str(urdf), "base_link", "flange", effort_limits])
+        slave.exitInitializationMode()
+        slave.setReal([vr[f"tau[{i}]"] for i in range(1, 7)], [10.0, -20.0, 5.0, 1.0, -1.0, 0.5])
+        applied[effort_limits] = slave.getReal([vr[f"tau_applied[{i}]"] for i in range(1, 7)])
+        warnings = [m for status, m in messages if status == 1]
+        slave.terminate()
+        slave.freeInstance()
+        if effort_limits == "urdf":
+            assert any("effort limit 0 N m" in m and 'effort_limits = "none"' in m for m in warnings), messages
+        else:
+            assert any('effort_limits = "none"' in m and "not clamped" in m for m in warnings), messages
+    assert applied["urdf"] == [0.0] * 6, "effort=0 as written clamps everything"
+    assert applied["none"] == [10.0, -20.0, 5.0, 1.0, -1.0, 0.5]

@@ -26,6 +26,9 @@ pub enum EffortLimitSet {
     Thesis,
     /// The limits the URDF states (for the Kinova Gen3 39/9 N m instead of 54/34 N m).
     Urdf,
+    /// No limits at all (every limit +∞): for a URDF whose `effort="0"` is a placeholder, which
+    /// would otherwise clamp every torque to 0. Users of the model should warn about it.
+    Unlimited,
 }
 
 impl EffortLimitSet {
@@ -34,9 +37,12 @@ impl EffortLimitSet {
         match value {
             "thesis" => Ok(Self::Thesis),
             "urdf" => Ok(Self::Urdf),
+            "none" => Ok(Self::Unlimited),
             other => Err(RobotSpecError::new(
                 "effort_limits",
-                format!("parameter effort_limits = \"{other}\" is neither \"thesis\" nor \"urdf\""),
+                format!(
+                    "parameter effort_limits = \"{other}\" is not \"thesis\", \"urdf\" or \"none\""
+                ),
             )),
         }
     }
@@ -220,6 +226,13 @@ impl RobotSpec {
                     model.dof()
                 ),
             ));
+        }
+        let mut model = model;
+        if self.effort_limits == EffortLimitSet::Unlimited {
+            let unlimited = [f64::INFINITY; MAX_JOINTS];
+            model
+                .set_effort_limits_n_m(&unlimited[..model.dof()])
+                .map_err(|e| RobotSpecError::new("effort_limits", e.to_string()))?;
         }
         Ok(model)
     }

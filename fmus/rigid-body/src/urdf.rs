@@ -206,6 +206,17 @@ impl Frame {
     }
 }
 
+/// A principal moment below this fraction of the largest counts as zero (rounding of the
+/// eigen-decomposition and of the URDF's decimals), dimensionless.
+const SEMI_DEFINITE_TOLERANCE: f64 = 1e-12;
+
+/// Eigenvalues of a symmetric 3×3 inertia tensor, ascending (kg m²).
+fn principal_moments(tensor: &Matrix3<f64>) -> [f64; 3] {
+    let mut eig: [f64; 3] = tensor.symmetric_eigenvalues().into();
+    eig.sort_by(f64::total_cmp);
+    eig
+}
+
 /// Check one link's `<inertial>` and return it as a body in the link frame (None if absent).
 fn link_inertia(
     loader: &Loader,
@@ -238,13 +249,20 @@ fn link_inertia(
         }
         return Ok(None);
     }
-    let mut eig: Vec<f64> = tensor.symmetric_eigenvalues().iter().copied().collect();
-    eig.sort_by(f64::total_cmp);
-    if !tensor.iter().all(|x| x.is_finite()) || eig[0] <= 0.0 {
+    if !tensor.iter().all(|x| x.is_finite()) {
+        return err(
+            ModelErrorKind::InertiaNotPositiveDefinite,
+            "inertia is not finite".to_string(),
+        );
+    }
+    // Positive semi-definite is physical for one link (a point mass, a thin rod): the moving
+    // body it belongs to is checked for positive definiteness after merging (model_from_urdf_str).
+    let eig = principal_moments(&tensor);
+    if eig[0] < -SEMI_DEFINITE_TOLERANCE * eig[2].abs() {
         return err(
             ModelErrorKind::InertiaNotPositiveDefinite,
             format!(
-                "inertia is not positive definite (principal moments {:.6e}, {:.6e}, {:.6e} kg m²)",
+                "inertia is not positive semi-definite (principal moments {:.6e}, {:.6e}, {:.6e} kg m²)",
                 eig[0], eig[1], eig[2]
             ),
         );
@@ -446,6 +464,19 @@ pub(crate) fn model_from_urdf_str(
                 format!(
                     "moved by joint \"{}\" but has no <inertial>, and no link rigidly attached to it has mass",
                     j.name
+                ),
+            ));
+        }
+        // The moving body (the link and the links fixed to it) must resist rotation about
+        // every axis: semi-definite links are fine only when the merge makes it definite.
+        let eig = principal_moments(&body.inertia_about_com_kg_m2);
+        if !(eig[2] > 0.0 && eig[0] > SEMI_DEFINITE_TOLERANCE * eig[2]) {
+            return Err(loader.link_error(
+                ModelErrorKind::InertiaNotPositiveDefinite,
+                &j.child.link,
+                format!(
+                    "inertia is not positive definite (principal moments {:.6e}, {:.6e}, {:.6e} kg m² about the centre of mass of the body moved by joint \"{}\", with the links fixed to it)",
+                    eig[0], eig[1], eig[2], j.name
                 ),
             ));
         }

@@ -179,19 +179,62 @@ fn non_positive_mass() {
 
 #[test]
 fn inertia_not_positive_definite() {
+    // A negative principal moment is unphysical for any link.
     expect_error(
         &arm(&inertial("1", ["0.01", "-0.02", "0.01"]), "revolute"),
         "base",
         "l2",
         ModelErrorKind::InertiaNotPositiveDefinite,
-        &["link \"l2\": inertia is not positive definite"],
+        &["bad_robot.urdf:8: link \"l2\": inertia is not positive semi-definite"],
     );
+    // A point mass is a physical link, but alone it is a moving body without rotational
+    // inertia: refused for the merged body.
     expect_error(
         &arm(&inertial("1", ["0", "0", "0"]), "revolute"),
         "base",
         "l2",
         ModelErrorKind::InertiaNotPositiveDefinite,
-        &["link \"l2\": inertia is not positive definite"],
+        &[
+            "bad_robot.urdf:8: link \"l2\": inertia is not positive definite",
+            "body moved by joint \"j2\", with the links fixed to it",
+        ],
+    );
+}
+
+/// `arm` with a link `extra` (its inertial block `extra_inertial`) fixed to l2 at 5 cm along z.
+fn arm_with_fixed_link(l2_inertial: &str, extra_inertial: &str) -> String {
+    arm(l2_inertial, "revolute").replace(
+        "</robot>",
+        &format!("<link name=\"extra\">{extra_inertial}</link><joint name=\"jx\" type=\"fixed\"><parent link=\"l2\"/><child link=\"extra\"/><origin xyz=\"0 0 0.05\"/></joint></robot>"),
+    )
+}
+
+#[test]
+fn semi_definite_links_are_accepted_when_the_merged_body_is_definite() {
+    let dir = tempfile::tempdir().unwrap();
+    // A point-mass sensor link (zero inertia tensor, as a force-torque sensor frame in
+    // example-robot-data's talos arm) fixed to a moving link: it adds its mass at its place.
+    let sensor = arm_with_fixed_link(GOOD_INERTIAL, &inertial("0.2", ["0", "0", "0"]));
+    let model = load(&write(dir.path(), "sensor.urdf", &sensor), "base", "l2").unwrap();
+    let body = model.body_inertias()[1];
+    // 1.0 kg at z = 0.1 and 0.2 kg at z = 0.05: mass and centre of mass to rounding.
+    assert!((body.mass_kg - 1.2).abs() < 1e-14, "{}", body.mass_kg);
+    assert!((body.com_m.z - (0.1 + 0.2 * 0.05) / 1.2).abs() < 1e-15);
+    // A thin rod along z (no moment about its own axis, as finger_edu's lower link) with a
+    // solid tip fixed to it: the merged body has inertia about every axis.
+    let rod = arm_with_fixed_link(&inertial("0.3", ["0.002", "0.002", "0"]), GOOD_INERTIAL);
+    let model = load(&write(dir.path(), "rod.urdf", &rod), "base", "l2").unwrap();
+    assert!((model.body_inertias()[1].mass_kg - 1.3).abs() < 1e-14);
+    // The rod alone is refused (no inertia about its axis), naming the link and the joint.
+    expect_error(
+        &arm(&inertial("0.3", ["0.002", "0.002", "0"]), "revolute"),
+        "base",
+        "l2",
+        ModelErrorKind::InertiaNotPositiveDefinite,
+        &[
+            "link \"l2\": inertia is not positive definite",
+            "joint \"j2\"",
+        ],
     );
 }
 

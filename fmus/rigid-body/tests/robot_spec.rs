@@ -213,3 +213,33 @@ fn a_chain_longer_than_the_ports_is_refused() {
     };
     assert_eq!(build(&seven).unwrap().dof(), MAX_JOINTS);
 }
+
+#[test]
+fn effort_limits_none_disables_the_clamp_of_a_urdf_with_effort_zero() {
+    // effort="0" is a common placeholder: with `urdf` (a user URDF's own limits) every torque
+    // would be clamped to 0 N m; `none` lifts every limit.
+    let text = std::fs::read_to_string(repo_robots_dir().join("ur10.urdf"))
+        .unwrap()
+        .replace("effort=\"330.0\"", "effort=\"0\"")
+        .replace("effort=\"150.0\"", "effort=\"0\"")
+        .replace("effort=\"56.0\"", "effort=\"0\"");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ur10_effort0.urdf");
+    std::fs::write(&path, text).unwrap();
+    let spec = |effort_limits| RobotSpec {
+        urdf_path: path.display().to_string(),
+        base_link: "base_link".into(),
+        tip_link: "flange".into(),
+        effort_limits,
+        ..RobotSpec::default()
+    };
+    let zero = spec(EffortLimitSet::Urdf).build(None).unwrap();
+    assert_eq!(
+        zero.effort_limits_n_m(),
+        [0.0; 6],
+        "the placeholder as written"
+    );
+    let none = EffortLimitSet::parse("none").unwrap();
+    let lifted = spec(none).build(None).unwrap();
+    assert_eq!(lifted.effort_limits_n_m(), [f64::INFINITY; 6]);
+}

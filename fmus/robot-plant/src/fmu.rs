@@ -35,6 +35,9 @@ pub struct RobotPlant {
     limit_reported: [bool; MAX_JOINTS],
     /// `q_init_from_input` and no doStep yet: the joint positions follow the q_init inputs.
     q_init_pending: bool,
+    /// Signs of the quaternion outputs flange_quat, flange_quat_world, tool_quat,
+    /// tool_quat_world (in that order), continued from output to output.
+    quat_signs: [QuatSign; 4],
 }
 
 /// The per-robot parameters as set on the instance.
@@ -57,13 +60,40 @@ pub fn read_robot_spec(vars: &Variables) -> BlockResult<RobotSpec> {
     })
 }
 
-/// Position and quaternion (w, x, y, z) with w ≥ 0, the sign every output uses.
-fn write_pose(vars: &mut Variables, p: &[RealRef; 3], quat: &[RealRef; 4], pose: &Isometry3<f64>) {
+/// The sign of a quaternion output: q and -q are the same rotation, so the output keeps the
+/// hemisphere of the previous one (dot product ≥ 0; continuous in time even where w is
+/// rounding noise, as for a tool pointing down) and starts with w ≥ 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct QuatSign {
+    /// The last output (w, x, y, z), or None before the first.
+    previous: Option<[f64; 4]>,
+}
+
+impl QuatSign {
+    /// `q` (w, x, y, z) with the sign that continues the previous output.
+    pub fn continue_from(&mut self, q: [f64; 4]) -> [f64; 4] {
+        let flip = match self.previous {
+            Some(p) => p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3] < 0.0,
+            None => q[0] < 0.0,
+        };
+        let out = if flip { q.map(|x| -x) } else { q };
+        self.previous = Some(out);
+        out
+    }
+}
+
+/// Position and quaternion (w, x, y, z) of `pose`, the quaternion signed by `sign`.
+fn write_pose(
+    vars: &mut Variables,
+    p: &[RealRef; 3],
+    quat: &[RealRef; 4],
+    pose: &Isometry3<f64>,
+    sign: &mut QuatSign,
+) {
     let t = pose.translation.vector;
     vars.set_reals(p, &[t.x, t.y, t.z]);
     let q: &UnitQuaternion<f64> = &pose.rotation;
-    let s = if q.w < 0.0 { -1.0 } else { 1.0 };
-    vars.set_reals(quat, &[s * q.w, s * q.i, s * q.j, s * q.k]);
+    vars.set_reals(quat, &sign.continue_from([q.w, q.i, q.j, q.k]));
 }
 
 impl RobotPlant {
@@ -143,6 +173,7 @@ impl Block for RobotPlant {
             position_limit_tolerance_rad: 0.0,
             limit_reported: [false; MAX_JOINTS],
             q_init_pending: false,
+            quat_signs: [QuatSign::default(); 4],
         })
     }
 
@@ -153,6 +184,18 @@ impl Block for RobotPlant {
             .build(robots_dir.as_deref())
             .map_err(|e| BlockError::new(e.to_string()))?;
         let dof = model.dof();
+        if spec.effort_limits == EffortLimitSet::Unlimited {
+            ctx.log.warning(format_args!(
+                "parameter effort_limits = \"none\": the torque input is not clamped (no effort limits)"
+            ));
+        } else if let Some(i) = model.effort_limits_n_m().iter().position(|&l| l == 0.0) {
+            ctx.log.warning(format_args!(
+                "joint {} (tau[{}]) has effort limit 0 N m (a URDF effort=\"0\" placeholder?): \
+                 every torque on it is clamped to 0; effort_limits = \"none\" disables the clamp",
+                model.joint_names()[i],
+                i + 1
+            ));
+        }
         ctx.log.event(format_args!(
             "RobotPlant: model {} ({dof} joints, moving mass {} kg, gravity in base {:?} m/s2)",
             model.source_name(),
@@ -189,6 +232,7 @@ impl Block for RobotPlant {
         self.position_limit_tolerance_rad = tolerance;
         self.limit_reported = [false; MAX_JOINTS];
         self.q_init_pending = vars.boolean(vr::Q_INIT_FROM_INPUT);
+        self.quat_signs = [QuatSign::default(); 4];
         if self.q_init_pending {
             self.take_q_init(vars)?;
         } else {
@@ -213,19 +257,28 @@ impl Block for RobotPlant {
         vars.set_reals(&vr::DQ, &state.dq_rad_s);
         vars.set_reals(&vr::DDQ, &ddq);
         vars.set_reals(&vr::TAU_APPLIED, &tau_applied);
-        write_pose(vars, &vr::FLANGE_P, &vr::FLANGE_QUAT, &poses.flange_in_base);
+        let [flange, flange_world, tool, tool_world] = &mut self.quat_signs;
+        write_pose(
+            vars,
+            &vr::FLANGE_P,
+            &vr::FLANGE_QUAT,
+            &poses.flange_in_base,
+            flange,
+        );
         write_pose(
             vars,
             &vr::FLANGE_P_WORLD,
             &vr::FLANGE_QUAT_WORLD,
             &poses.flange_in_world,
+            flange_world,
         );
-        write_pose(vars, &vr::TOOL_P, &vr::TOOL_QUAT, &poses.tool_in_base);
+        write_pose(vars, &vr::TOOL_P, &vr::TOOL_QUAT, &poses.tool_in_base, tool);
         write_pose(
             vars,
             &vr::TOOL_P_WORLD,
             &vr::TOOL_QUAT_WORLD,
             &poses.tool_in_world,
+            tool_world,
         );
         Ok(())
     }
@@ -272,6 +325,10 @@ impl Block for RobotPlant {
             out.bool(reported);
         }
         out.bool(self.q_init_pending);
+        for sign in &self.quat_signs {
+            out.bool(sign.previous.is_some());
+            out.f64s(&sign.previous.unwrap_or([0.0; 4]));
+        }
     }
 
     fn load_state(&mut self, input: &mut StateReader<'_>) -> BlockResult<()> {
@@ -281,6 +338,36 @@ impl Block for RobotPlant {
             *reported = input.bool()?;
         }
         self.q_init_pending = input.bool()?;
+        for sign in &mut self.quat_signs {
+            let published = input.bool()?;
+            let mut previous = [0.0; 4];
+            input.f64s_into(&mut previous)?;
+            sign.previous = published.then_some(previous);
+        }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::QuatSign;
+
+    #[test]
+    fn quaternion_sign_continues_the_previous_output() {
+        let mut sign = QuatSign::default();
+        // First output: w >= 0.
+        assert_eq!(
+            sign.continue_from([-0.1, 0.9, 0.0, 0.0]),
+            [0.1, -0.9, -0.0, -0.0]
+        );
+        // w crosses zero by rounding noise: the hemisphere of the previous output is kept.
+        assert_eq!(
+            sign.continue_from([-1e-16, -1.0, 0.0, 0.0]),
+            [-1e-16, -1.0, 0.0, 0.0]
+        );
+        assert_eq!(
+            sign.continue_from([1e-16, 1.0, 0.0, 0.0]),
+            [-1e-16, -1.0, -0.0, -0.0]
+        );
     }
 }
