@@ -51,15 +51,15 @@
     <!-- 25 --><ScalarVariable name="tool_rpy_flange[1]" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="tool frame orientation in the flange frame, URDF roll-pitch-yaw, angle 1"><Real unit="rad" start="0.0"/></ScalarVariable>
     <!-- 26 --><ScalarVariable name="tool_rpy_flange[2]" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="tool frame orientation in the flange frame, URDF roll-pitch-yaw, angle 2"><Real unit="rad" start="0.0"/></ScalarVariable>
     <!-- 27 --><ScalarVariable name="tool_rpy_flange[3]" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="tool frame orientation in the flange frame, URDF roll-pitch-yaw, angle 3"><Real unit="rad" start="0.0"/></ScalarVariable>
-    <!-- 28 --><ScalarVariable name="effort_limits" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="torque limits: thesis (Table B.1, default) or urdf (the description's upstream limits; for a user URDF both mean its own limits)"><String start="thesis"/></ScalarVariable>
+    <!-- 28 --><ScalarVariable name="effort_limits" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="torque limits: thesis (Table B.1, default) or urdf (the description's upstream limits; for a user URDF both mean its own limits); none: no limits at all (for a URDF whose effort=&quot;0&quot; is a placeholder; the RobotPlant warns)"><String start="thesis"/></ScalarVariable>
     <!-- 29 --><ScalarVariable name="integration_step" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="largest internal RK4 step: each communication step h is split into ceil(h / integration_step) equal substeps"><Real unit="s" start="0.0001"/></ScalarVariable>
-    <!-- 30 --><ScalarVariable name="joint_damping[1]" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 1: a torque -joint_damping[1] dq[1] adds to tau_applied"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
-    <!-- 31 --><ScalarVariable name="joint_damping[2]" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 2: a torque -joint_damping[2] dq[2] adds to tau_applied"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
-    <!-- 32 --><ScalarVariable name="joint_damping[3]" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 3: a torque -joint_damping[3] dq[3] adds to tau_applied"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
-    <!-- 33 --><ScalarVariable name="joint_damping[4]" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 4: a torque -joint_damping[4] dq[4] adds to tau_applied"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
-    <!-- 34 --><ScalarVariable name="joint_damping[5]" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 5: a torque -joint_damping[5] dq[5] adds to tau_applied"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
-    <!-- 35 --><ScalarVariable name="joint_damping[6]" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 6: a torque -joint_damping[6] dq[6] adds to tau_applied"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
-    <!-- 36 --><ScalarVariable name="joint_damping[7]" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 7: a torque -joint_damping[7] dq[7] adds to tau_applied"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
+    <!-- 30 --><ScalarVariable name="joint_damping[1]" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 1: the joint moves under tau_applied[1] - joint_damping[1] dq[1] (the damping torque is not part of the output tau_applied)"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
+    <!-- 31 --><ScalarVariable name="joint_damping[2]" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 2: the joint moves under tau_applied[2] - joint_damping[2] dq[2] (the damping torque is not part of the output tau_applied)"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
+    <!-- 32 --><ScalarVariable name="joint_damping[3]" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 3: the joint moves under tau_applied[3] - joint_damping[3] dq[3] (the damping torque is not part of the output tau_applied)"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
+    <!-- 33 --><ScalarVariable name="joint_damping[4]" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 4: the joint moves under tau_applied[4] - joint_damping[4] dq[4] (the damping torque is not part of the output tau_applied)"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
+    <!-- 34 --><ScalarVariable name="joint_damping[5]" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 5: the joint moves under tau_applied[5] - joint_damping[5] dq[5] (the damping torque is not part of the output tau_applied)"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
+    <!-- 35 --><ScalarVariable name="joint_damping[6]" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 6: the joint moves under tau_applied[6] - joint_damping[6] dq[6] (the damping torque is not part of the output tau_applied)"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
+    <!-- 36 --><ScalarVariable name="joint_damping[7]" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 7: the joint moves under tau_applied[7] - joint_damping[7] dq[7] (the damping torque is not part of the output tau_applied)"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
     <!-- 37 --><ScalarVariable name="q0[1]" valueReference="37" causality="parameter" variability="fixed" initial="exact" description="initial joint position, joint 1 (default: Panda ready pose)"><Real unit="rad" start="0.0"/></ScalarVariable>
     <!-- 38 --><ScalarVariable name="q0[2]" valueReference="38" causality="parameter" variability="fixed" initial="exact" description="initial joint position, joint 2 (default: Panda ready pose)"><Real unit="rad" start="-0.7853981633974483"/></ScalarVariable>
     <!-- 39 --><ScalarVariable name="q0[3]" valueReference="39" causality="parameter" variability="fixed" initial="exact" description="initial joint position, joint 3 (default: Panda ready pose)"><Real unit="rad" start="0.0"/></ScalarVariable>
@@ -103,41 +103,49 @@
     <!-- 77 --><ScalarVariable name="ddq[5]" valueReference="77" causality="output" variability="continuous" initial="calculated" description="joint acceleration (forward dynamics at the current state and tau_applied), joint 5"><Real unit="rad/s2"/></ScalarVariable>
     <!-- 78 --><ScalarVariable name="ddq[6]" valueReference="78" causality="output" variability="continuous" initial="calculated" description="joint acceleration (forward dynamics at the current state and tau_applied), joint 6"><Real unit="rad/s2"/></ScalarVariable>
     <!-- 79 --><ScalarVariable name="ddq[7]" valueReference="79" causality="output" variability="continuous" initial="calculated" description="joint acceleration (forward dynamics at the current state and tau_applied), joint 7"><Real unit="rad/s2"/></ScalarVariable>
-    <!-- 80 --><ScalarVariable name="tau_applied[1]" valueReference="80" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 1 (damping not included)"><Real unit="N.m"/></ScalarVariable>
-    <!-- 81 --><ScalarVariable name="tau_applied[2]" valueReference="81" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 2 (damping not included)"><Real unit="N.m"/></ScalarVariable>
-    <!-- 82 --><ScalarVariable name="tau_applied[3]" valueReference="82" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 3 (damping not included)"><Real unit="N.m"/></ScalarVariable>
-    <!-- 83 --><ScalarVariable name="tau_applied[4]" valueReference="83" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 4 (damping not included)"><Real unit="N.m"/></ScalarVariable>
-    <!-- 84 --><ScalarVariable name="tau_applied[5]" valueReference="84" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 5 (damping not included)"><Real unit="N.m"/></ScalarVariable>
-    <!-- 85 --><ScalarVariable name="tau_applied[6]" valueReference="85" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 6 (damping not included)"><Real unit="N.m"/></ScalarVariable>
-    <!-- 86 --><ScalarVariable name="tau_applied[7]" valueReference="86" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 7 (damping not included)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 80 --><ScalarVariable name="tau_applied[1]" valueReference="80" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 1 (the joint_damping torque not included)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 81 --><ScalarVariable name="tau_applied[2]" valueReference="81" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 2 (the joint_damping torque not included)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 82 --><ScalarVariable name="tau_applied[3]" valueReference="82" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 3 (the joint_damping torque not included)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 83 --><ScalarVariable name="tau_applied[4]" valueReference="83" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 4 (the joint_damping torque not included)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 84 --><ScalarVariable name="tau_applied[5]" valueReference="84" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 5 (the joint_damping torque not included)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 85 --><ScalarVariable name="tau_applied[6]" valueReference="85" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 6 (the joint_damping torque not included)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 86 --><ScalarVariable name="tau_applied[7]" valueReference="86" causality="output" variability="continuous" initial="calculated" description="torque the joint motor applies: tau clamped to the effort limits, joint 7 (the joint_damping torque not included)"><Real unit="N.m"/></ScalarVariable>
     <!-- 87 --><ScalarVariable name="flange_p[1]" valueReference="87" causality="output" variability="continuous" initial="calculated" description="flange frame origin in the base frame, component 1"><Real unit="m"/></ScalarVariable>
     <!-- 88 --><ScalarVariable name="flange_p[2]" valueReference="88" causality="output" variability="continuous" initial="calculated" description="flange frame origin in the base frame, component 2"><Real unit="m"/></ScalarVariable>
     <!-- 89 --><ScalarVariable name="flange_p[3]" valueReference="89" causality="output" variability="continuous" initial="calculated" description="flange frame origin in the base frame, component 3"><Real unit="m"/></ScalarVariable>
-    <!-- 90 --><ScalarVariable name="flange_quat[1]" valueReference="90" causality="output" variability="continuous" initial="calculated" description="flange orientation in the base frame, unit quaternion (w, x, y, z) with w >= 0, entry 1"><Real unit="1"/></ScalarVariable>
-    <!-- 91 --><ScalarVariable name="flange_quat[2]" valueReference="91" causality="output" variability="continuous" initial="calculated" description="flange orientation in the base frame, unit quaternion (w, x, y, z) with w >= 0, entry 2"><Real unit="1"/></ScalarVariable>
-    <!-- 92 --><ScalarVariable name="flange_quat[3]" valueReference="92" causality="output" variability="continuous" initial="calculated" description="flange orientation in the base frame, unit quaternion (w, x, y, z) with w >= 0, entry 3"><Real unit="1"/></ScalarVariable>
-    <!-- 93 --><ScalarVariable name="flange_quat[4]" valueReference="93" causality="output" variability="continuous" initial="calculated" description="flange orientation in the base frame, unit quaternion (w, x, y, z) with w >= 0, entry 4"><Real unit="1"/></ScalarVariable>
+    <!-- 90 --><ScalarVariable name="flange_quat[1]" valueReference="90" causality="output" variability="continuous" initial="calculated" description="flange orientation in the base frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 1"><Real unit="1"/></ScalarVariable>
+    <!-- 91 --><ScalarVariable name="flange_quat[2]" valueReference="91" causality="output" variability="continuous" initial="calculated" description="flange orientation in the base frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 2"><Real unit="1"/></ScalarVariable>
+    <!-- 92 --><ScalarVariable name="flange_quat[3]" valueReference="92" causality="output" variability="continuous" initial="calculated" description="flange orientation in the base frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 3"><Real unit="1"/></ScalarVariable>
+    <!-- 93 --><ScalarVariable name="flange_quat[4]" valueReference="93" causality="output" variability="continuous" initial="calculated" description="flange orientation in the base frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 4"><Real unit="1"/></ScalarVariable>
     <!-- 94 --><ScalarVariable name="flange_p_world[1]" valueReference="94" causality="output" variability="continuous" initial="calculated" description="flange frame origin in the world frame, component 1"><Real unit="m"/></ScalarVariable>
     <!-- 95 --><ScalarVariable name="flange_p_world[2]" valueReference="95" causality="output" variability="continuous" initial="calculated" description="flange frame origin in the world frame, component 2"><Real unit="m"/></ScalarVariable>
     <!-- 96 --><ScalarVariable name="flange_p_world[3]" valueReference="96" causality="output" variability="continuous" initial="calculated" description="flange frame origin in the world frame, component 3"><Real unit="m"/></ScalarVariable>
-    <!-- 97 --><ScalarVariable name="flange_quat_world[1]" valueReference="97" causality="output" variability="continuous" initial="calculated" description="flange orientation in the world frame, unit quaternion (w, x, y, z) with w >= 0, entry 1"><Real unit="1"/></ScalarVariable>
-    <!-- 98 --><ScalarVariable name="flange_quat_world[2]" valueReference="98" causality="output" variability="continuous" initial="calculated" description="flange orientation in the world frame, unit quaternion (w, x, y, z) with w >= 0, entry 2"><Real unit="1"/></ScalarVariable>
-    <!-- 99 --><ScalarVariable name="flange_quat_world[3]" valueReference="99" causality="output" variability="continuous" initial="calculated" description="flange orientation in the world frame, unit quaternion (w, x, y, z) with w >= 0, entry 3"><Real unit="1"/></ScalarVariable>
-    <!-- 100 --><ScalarVariable name="flange_quat_world[4]" valueReference="100" causality="output" variability="continuous" initial="calculated" description="flange orientation in the world frame, unit quaternion (w, x, y, z) with w >= 0, entry 4"><Real unit="1"/></ScalarVariable>
+    <!-- 97 --><ScalarVariable name="flange_quat_world[1]" valueReference="97" causality="output" variability="continuous" initial="calculated" description="flange orientation in the world frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 1"><Real unit="1"/></ScalarVariable>
+    <!-- 98 --><ScalarVariable name="flange_quat_world[2]" valueReference="98" causality="output" variability="continuous" initial="calculated" description="flange orientation in the world frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 2"><Real unit="1"/></ScalarVariable>
+    <!-- 99 --><ScalarVariable name="flange_quat_world[3]" valueReference="99" causality="output" variability="continuous" initial="calculated" description="flange orientation in the world frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 3"><Real unit="1"/></ScalarVariable>
+    <!-- 100 --><ScalarVariable name="flange_quat_world[4]" valueReference="100" causality="output" variability="continuous" initial="calculated" description="flange orientation in the world frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 4"><Real unit="1"/></ScalarVariable>
     <!-- 101 --><ScalarVariable name="tool_p[1]" valueReference="101" causality="output" variability="continuous" initial="calculated" description="tool frame origin in the base frame, component 1"><Real unit="m"/></ScalarVariable>
     <!-- 102 --><ScalarVariable name="tool_p[2]" valueReference="102" causality="output" variability="continuous" initial="calculated" description="tool frame origin in the base frame, component 2"><Real unit="m"/></ScalarVariable>
     <!-- 103 --><ScalarVariable name="tool_p[3]" valueReference="103" causality="output" variability="continuous" initial="calculated" description="tool frame origin in the base frame, component 3"><Real unit="m"/></ScalarVariable>
-    <!-- 104 --><ScalarVariable name="tool_quat[1]" valueReference="104" causality="output" variability="continuous" initial="calculated" description="tool orientation in the base frame, unit quaternion (w, x, y, z) with w >= 0, entry 1"><Real unit="1"/></ScalarVariable>
-    <!-- 105 --><ScalarVariable name="tool_quat[2]" valueReference="105" causality="output" variability="continuous" initial="calculated" description="tool orientation in the base frame, unit quaternion (w, x, y, z) with w >= 0, entry 2"><Real unit="1"/></ScalarVariable>
-    <!-- 106 --><ScalarVariable name="tool_quat[3]" valueReference="106" causality="output" variability="continuous" initial="calculated" description="tool orientation in the base frame, unit quaternion (w, x, y, z) with w >= 0, entry 3"><Real unit="1"/></ScalarVariable>
-    <!-- 107 --><ScalarVariable name="tool_quat[4]" valueReference="107" causality="output" variability="continuous" initial="calculated" description="tool orientation in the base frame, unit quaternion (w, x, y, z) with w >= 0, entry 4"><Real unit="1"/></ScalarVariable>
+    <!-- 104 --><ScalarVariable name="tool_quat[1]" valueReference="104" causality="output" variability="continuous" initial="calculated" description="tool orientation in the base frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 1"><Real unit="1"/></ScalarVariable>
+    <!-- 105 --><ScalarVariable name="tool_quat[2]" valueReference="105" causality="output" variability="continuous" initial="calculated" description="tool orientation in the base frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 2"><Real unit="1"/></ScalarVariable>
+    <!-- 106 --><ScalarVariable name="tool_quat[3]" valueReference="106" causality="output" variability="continuous" initial="calculated" description="tool orientation in the base frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 3"><Real unit="1"/></ScalarVariable>
+    <!-- 107 --><ScalarVariable name="tool_quat[4]" valueReference="107" causality="output" variability="continuous" initial="calculated" description="tool orientation in the base frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 4"><Real unit="1"/></ScalarVariable>
     <!-- 108 --><ScalarVariable name="tool_p_world[1]" valueReference="108" causality="output" variability="continuous" initial="calculated" description="tool frame origin in the world frame, component 1"><Real unit="m"/></ScalarVariable>
     <!-- 109 --><ScalarVariable name="tool_p_world[2]" valueReference="109" causality="output" variability="continuous" initial="calculated" description="tool frame origin in the world frame, component 2"><Real unit="m"/></ScalarVariable>
     <!-- 110 --><ScalarVariable name="tool_p_world[3]" valueReference="110" causality="output" variability="continuous" initial="calculated" description="tool frame origin in the world frame, component 3"><Real unit="m"/></ScalarVariable>
-    <!-- 111 --><ScalarVariable name="tool_quat_world[1]" valueReference="111" causality="output" variability="continuous" initial="calculated" description="tool orientation in the world frame, unit quaternion (w, x, y, z) with w >= 0, entry 1"><Real unit="1"/></ScalarVariable>
-    <!-- 112 --><ScalarVariable name="tool_quat_world[2]" valueReference="112" causality="output" variability="continuous" initial="calculated" description="tool orientation in the world frame, unit quaternion (w, x, y, z) with w >= 0, entry 2"><Real unit="1"/></ScalarVariable>
-    <!-- 113 --><ScalarVariable name="tool_quat_world[3]" valueReference="113" causality="output" variability="continuous" initial="calculated" description="tool orientation in the world frame, unit quaternion (w, x, y, z) with w >= 0, entry 3"><Real unit="1"/></ScalarVariable>
-    <!-- 114 --><ScalarVariable name="tool_quat_world[4]" valueReference="114" causality="output" variability="continuous" initial="calculated" description="tool orientation in the world frame, unit quaternion (w, x, y, z) with w >= 0, entry 4"><Real unit="1"/></ScalarVariable>
+    <!-- 111 --><ScalarVariable name="tool_quat_world[1]" valueReference="111" causality="output" variability="continuous" initial="calculated" description="tool orientation in the world frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 1"><Real unit="1"/></ScalarVariable>
+    <!-- 112 --><ScalarVariable name="tool_quat_world[2]" valueReference="112" causality="output" variability="continuous" initial="calculated" description="tool orientation in the world frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 2"><Real unit="1"/></ScalarVariable>
+    <!-- 113 --><ScalarVariable name="tool_quat_world[3]" valueReference="113" causality="output" variability="continuous" initial="calculated" description="tool orientation in the world frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 3"><Real unit="1"/></ScalarVariable>
+    <!-- 114 --><ScalarVariable name="tool_quat_world[4]" valueReference="114" causality="output" variability="continuous" initial="calculated" description="tool orientation in the world frame, unit quaternion (w, x, y, z) in the hemisphere of its previous output (q and -q are the same rotation; continuous in time, the first output has w >= 0), entry 4"><Real unit="1"/></ScalarVariable>
+    <!-- 115 --><ScalarVariable name="q_init_from_input" valueReference="115" causality="parameter" variability="fixed" initial="exact" description="false (default): the initial joint positions are q0. true: they are the inputs q_init[i] (connect the InverseKinematics q_des there): read until the first doStep, so the values a master sets in initialization mode (or before the first step) are the initial state; q0 is then ignored"><Boolean start="false"/></ScalarVariable>
+    <!-- 116 --><ScalarVariable name="q_init[1]" valueReference="116" causality="input" variability="continuous" description="initial joint position, joint 1, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- 117 --><ScalarVariable name="q_init[2]" valueReference="117" causality="input" variability="continuous" description="initial joint position, joint 2, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="-0.7853981633974483"/></ScalarVariable>
+    <!-- 118 --><ScalarVariable name="q_init[3]" valueReference="118" causality="input" variability="continuous" description="initial joint position, joint 3, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- 119 --><ScalarVariable name="q_init[4]" valueReference="119" causality="input" variability="continuous" description="initial joint position, joint 4, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="-2.356194490192345"/></ScalarVariable>
+    <!-- 120 --><ScalarVariable name="q_init[5]" valueReference="120" causality="input" variability="continuous" description="initial joint position, joint 5, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- 121 --><ScalarVariable name="q_init[6]" valueReference="121" causality="input" variability="continuous" description="initial joint position, joint 6, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="1.5707963267948966"/></ScalarVariable>
+    <!-- 122 --><ScalarVariable name="q_init[7]" valueReference="122" causality="input" variability="continuous" description="initial joint position, joint 7, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="0.7853981633974483"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -199,13 +207,13 @@
       <Unknown index="114" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="59" dependencies="37"/>
-      <Unknown index="60" dependencies="38"/>
-      <Unknown index="61" dependencies="39"/>
-      <Unknown index="62" dependencies="40"/>
-      <Unknown index="63" dependencies="41"/>
-      <Unknown index="64" dependencies="42"/>
-      <Unknown index="65" dependencies="43"/>
+      <Unknown index="59" dependencies="37 115 116"/>
+      <Unknown index="60" dependencies="38 115 117"/>
+      <Unknown index="61" dependencies="39 115 118"/>
+      <Unknown index="62" dependencies="40 115 119"/>
+      <Unknown index="63" dependencies="41 115 120"/>
+      <Unknown index="64" dependencies="42 115 121"/>
+      <Unknown index="65" dependencies="43 115 122"/>
       <Unknown index="66" dependencies="44"/>
       <Unknown index="67" dependencies="45"/>
       <Unknown index="68" dependencies="46"/>
@@ -213,13 +221,13 @@
       <Unknown index="70" dependencies="48"/>
       <Unknown index="71" dependencies="49"/>
       <Unknown index="72" dependencies="50"/>
-      <Unknown index="73" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="74" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="76" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="77" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="78" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
-      <Unknown index="79" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58"/>
+      <Unknown index="73" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="74" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="75" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="76" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="77" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="78" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
+      <Unknown index="79" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 52 53 54 55 56 57 58 115 116 117 118 119 120 121 122"/>
       <Unknown index="80" dependencies="1 2 3 4 28 52"/>
       <Unknown index="81" dependencies="1 2 3 4 28 53"/>
       <Unknown index="82" dependencies="1 2 3 4 28 54"/>
@@ -227,34 +235,34 @@
       <Unknown index="84" dependencies="1 2 3 4 28 56"/>
       <Unknown index="85" dependencies="1 2 3 4 28 57"/>
       <Unknown index="86" dependencies="1 2 3 4 28 58"/>
-      <Unknown index="87" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="88" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="89" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="90" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="91" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="92" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="93" dependencies="1 2 3 4 37 38 39 40 41 42 43"/>
-      <Unknown index="94" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="95" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="96" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="97" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="98" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="99" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="100" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43"/>
-      <Unknown index="101" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="102" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="103" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="104" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="105" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="106" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="107" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="108" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="109" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="110" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="111" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="112" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="113" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
-      <Unknown index="114" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43"/>
+      <Unknown index="87" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="88" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="89" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="90" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="91" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="92" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="93" dependencies="1 2 3 4 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="94" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="95" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="96" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="97" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="98" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="99" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="100" dependencies="1 2 3 4 5 6 7 8 9 10 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="101" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="102" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="103" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="104" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="105" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="106" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="107" dependencies="1 2 3 4 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="108" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="109" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="110" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="111" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="112" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="113" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="114" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
