@@ -32,6 +32,8 @@ pub struct RunOptions {
     pub show_progress: bool,
     /// Draw the plots the SSD's annotation asks for.
     pub default_plots: bool,
+    /// Parameter values over the SSD's bindings (`--set component.variable=value`).
+    pub overrides: Vec<crate::overrides::Override>,
 }
 
 /// Outcome of a successful run.
@@ -186,6 +188,7 @@ pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
             fmu_dirs: Vec::new(),
             show_progress: false,
             default_plots: true,
+            overrides: Vec::new(),
         };
         settings(&system, &defaults)?;
     }
@@ -394,7 +397,8 @@ fn load_system(input: &Path, fmu_dirs: &[PathBuf]) -> Result<(ResolvedSystem, Ve
 
 /// `orchestrator run`.
 pub fn run(options: &RunOptions) -> Result<RunReport> {
-    let (system, loaded) = load_system(&options.input, &options.fmu_dirs)?;
+    let (mut system, loaded) = load_system(&options.input, &options.fmu_dirs)?;
+    crate::overrides::apply(&mut system, &options.overrides)?;
     let settings = settings(&system, options)?;
     let mut recorded: Vec<Port> = select_signals(&system, &options.signals)?;
     // Plots from the SSD's annotation, unless the command line names a plot the same.
