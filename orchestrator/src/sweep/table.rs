@@ -123,7 +123,7 @@ fn number(v: Option<f64>) -> String {
 /// For the Markdown table: 6 significant digits.
 fn short(v: Option<f64>) -> String {
     match v {
-        Some(x) if x == 0.0 => "0".into(),
+        Some(0.0) => "0".into(),
         Some(x) if (1e-4..1e6).contains(&x.abs()) => {
             let digits = (5 - x.abs().log10().floor() as i32).clamp(0, 10) as usize;
             let t = format!("{x:.digits$}");
