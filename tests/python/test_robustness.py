@@ -101,9 +101,6 @@ def test_inverse_kinematics_restores_its_own_state_before_initialization():
         ("MainController", "follower_base_rpy_world[3]"),
         ("MainController", "ee_relation_p[2]"),
         ("MainController", "ee_relation_rpy[1]"),
-        ("MainController", "default_start_p[1]"),
-        ("MainController", "default_start_rpy[2]"),
-        ("MainController", "default_end_p[3]"),
         ("InverseKinematics", "q_seed[2]"),
         ("InverseKinematics", "tool_p_flange[1]"),
     ],
@@ -236,6 +233,8 @@ def _sequence_case(path, seed, length):
             r = _call(inst, fmu.setupExperiment, None, 0.0)
         elif name == "enterInit":
             r = _call(inst, fmu.enterInitializationMode)
+            if r[0] == "ok":
+                inst.set_required()  # so that the MainController can leave initialization
         elif name == "exitInit":
             r = _call(inst, fmu.exitInitializationMode)
         elif name == "doStep":
@@ -355,6 +354,7 @@ def _param_case(path, variable, value):
     vr = next(v.valueReference for v in md.modelVariables if v.name == variable)
     inst.fmu.setupExperiment(startTime=0.0)
     inst.fmu.enterInitializationMode()
+    inst.set_required()  # the MainController's scenario (its packed default line)
     inst.fmu.setReal([vr], [float(value)])
     status, log, _ = _call(inst, inst.fmu.exitInitializationMode)
     return {"status": status, "log": log}
