@@ -128,15 +128,20 @@ unsafe extern "C" fn sink(
 ) {
     // No panic may cross back into C.
     let _ = std::panic::catch_unwind(|| {
-        // SAFETY: the strings are valid for the duration of the callback.
-        let (instance, category, text) =
-            unsafe { (c_text(instance_name), c_text(category), c_text(text)) };
-        let message = message_text(text, full_length, format_failed != 0);
         let level = match status {
             fmi2OK | fmi2Pending => log::Level::Info,
             fmi2Warning => log::Level::Warning,
             _ => log::Level::Error,
         };
+        // A message nobody sees and no failure report needs costs no allocation (an FMU may
+        // log at every step).
+        if !log::enabled(level) && status < fmi2Discard {
+            return;
+        }
+        // SAFETY: the strings are valid for the duration of the callback.
+        let (instance, category, text) =
+            unsafe { (c_text(instance_name), c_text(category), c_text(text)) };
+        let message = message_text(text, full_length, format_failed != 0);
         if status >= fmi2Discard && !context.is_null() {
             // SAFETY: context is the LoggerState boxed by the InstanceLogger, alive while the
             // instance is.
