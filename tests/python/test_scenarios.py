@@ -170,6 +170,30 @@ def test_committed_scenarios_match_their_generator():
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
+@pytest.mark.parametrize("name", sorted(p.parent.name for p in EXAMPLES.glob("*/SystemStructure.ssd")))
+def test_every_committed_example_runs_from_a_foreign_working_directory(orchestrator, tmp_path, name):
+    """The committed folder as it is, the working directory a temporary folder outside the
+    repository, no --stop: a MainController example ends by itself (done) well before the SSD's
+    stop time, an upper bound; single_panda_move (no MainController) runs to its stop time."""
+    cwd = tmp_path / "elsewhere"
+    cwd.mkdir()
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [str(orchestrator), "run", str(EXAMPLES / name), "--fmu-dir", str(FMU_DIR), "--out", str(out),
+         "--no-default-plots", "--quiet"],
+        capture_output=True, text=True, cwd=cwd,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    r = read_results(out / "results.csv")
+    if "main.done" in r:
+        assert "component 'main' asked to terminate" in proc.stdout, proc.stdout
+        assert r["main.done"][-1] == 1 and r["main.done"][:-1].max() == 0, "ends at the first done row"
+        assert r["time"][-1] < 5.0
+    else:
+        assert abs(r["time"][-1] - 1.5) < 1e-9
+    print(f"{name}: from {cwd}, last row at {r['time'][-1]:.3f} s")
+
+
 def test_dual_panda_xray_scan_within_1mm_torques_unsaturated(orchestrator, tmp_path):
     r = run(orchestrator, tmp_path, "dual_panda_xray")
     phase = r["main.phase"]
