@@ -452,3 +452,55 @@ def test_time_scaling_settles_within_10_percent_of_the_desired_error(orchestrato
     print(f"  without time scaling: {e_slow / MM:.3f} mm at {v0} m/s; ratio of errors {e_fast / e_slow:.3f}, of speeds {v_final / v0:.3f}")
     assert e_slow < 0.9 * desired, "the thesis speed alone is outside the band"
     assert e_fast / e_slow == pytest.approx(v_final / v0, rel=0.05)
+
+
+@pytest.mark.parametrize("name", ["dual_panda_xray", "panda_kinova_xray"])
+def test_plants_start_at_the_ik_solution_in_libcosim(tmp_path, name):
+    """Thesis 4.1.4 in another FMI 2.0 master: libcosimpy 0.0.6 runs the committed folder (FMUs
+    under resources/) with each component's .ssv applied, String and Boolean values included,
+    transfers ik.q_des -> plant.q_init in initialization mode, and so starts every plant at its
+    IK's initial solution. terminate_at_end = false: libcosim treats fmi2Discard as a failure."""
+    pytest.importorskip("libcosimpy")
+    from fmpy import read_model_description
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+
+    missing = [m for m in FMUS if not (FMU_DIR / f"{m}.fmu").is_file()]
+    if missing:
+        pytest.skip(f"FMUs not built in {FMU_DIR}: {', '.join(missing)}")
+    folder = tmp_path / name
+    shutil.copytree(EXAMPLES / name, folder)
+    (folder / "resources").mkdir()
+    for m in FMUS:
+        shutil.copy(FMU_DIR / f"{m}.fmu", folder / "resources")
+    vr = {m: {v.name: v.valueReference for v in read_model_description(str(FMU_DIR / f"{m}.fmu")).modelVariables}
+          for m in ("MainController", "RobotPlant", "InverseKinematics")}
+    ex = CosimExecution.from_ssp_file(ssp_path=str(folder), step_size=1_000_000)
+    main = ex.slave_index_from_instance_name("main")
+    assert ex.boolean_initial_value(main, vr["MainController"]["terminate_at_end"], False)
+    last = CosimObserver.create_last_value()
+    ex.add_observer(last)
+    series = {}
+    for r in ("leader", "follower"):
+        plant, ik = ex.slave_index_from_instance_name(f"{r}_plant"), ex.slave_index_from_instance_name(f"{r}_ik")
+        obs = CosimObserver.create_time_series(buffer_size=100)
+        ex.add_observer(obs)
+        for i in range(1, 8):
+            obs.start_time_series(plant, vr["RobotPlant"][f"q[{i}]"], CosimVariableType.REAL)
+            obs.start_time_series(ik, vr["InverseKinematics"][f"q_des[{i}]"], CosimVariableType.REAL)
+        series[r] = (obs, plant, ik)
+    assert ex.simulate_until(10_000_000), "10 ms in libcosim"
+    robot = scenario(name).follower.robot
+    assert last.last_string_values(series["follower"][1], [vr["RobotPlant"]["robot"]]) == [robot.encode()]
+    worst = 0.0
+    for r, (obs, plant, ik) in series.items():
+        for i in range(1, 8):
+            # libcosimpy 0.0.6 trims samples whose step number is 0 unless more than one is asked
+            # for: ask for two, take the first (step 0, t = 0).
+            _, steps_p, q = obs.time_series_real_samples(plant, vr["RobotPlant"][f"q[{i}]"], 0, 2)
+            _, steps_i, q_des = obs.time_series_real_samples(ik, vr["InverseKinematics"][f"q_des[{i}]"], 0, 2)
+            assert steps_p[0] == 0 and steps_i[0] == 0
+            worst = max(worst, abs(q[0] - q_des[0]))
+    print(f"{name} in libcosim: max |plant.q(0) - ik.q_des(0)| = {worst:.1e} rad")
+    assert worst < 1e-9
