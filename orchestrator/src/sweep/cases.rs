@@ -12,6 +12,9 @@ pub enum Target {
     Parameters(Vec<String>),
     /// A field path in the scenario TOML (dotted keys, arrays by 1-based index).
     Scenario(String),
+    /// Nothing: the axis only labels the rows (zipped with axes that set something, e.g. a
+    /// waypoint count beside the spacing that gives it).
+    Label,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -160,9 +163,16 @@ pub fn axes(specs: &[AxisSpec]) -> Result<Vec<Axis>, String> {
                 Target::Parameters(names)
             }
             (None, Some(field)) => Target::Scenario(field.clone()),
-            _ => {
+            (None, None) if a.name.is_some() => Target::Label,
+            (None, None) => {
                 return Err(format!(
-                    "axis {}: give exactly one of parameter (component.variable) and scenario (a field path)",
+                    "axis {}: give a parameter (component.variable), a scenario field, or a name for a label-only axis",
+                    i + 1
+                ));
+            }
+            (Some(_), Some(_)) => {
+                return Err(format!(
+                    "axis {}: give one of parameter (component.variable) and scenario (a field path), not both",
                     i + 1
                 ));
             }
@@ -170,6 +180,7 @@ pub fn axes(specs: &[AxisSpec]) -> Result<Vec<Axis>, String> {
         let name = a.name.clone().unwrap_or_else(|| match &target {
             Target::Parameters(n) => n[0].clone(),
             Target::Scenario(f) => format!("scenario.{f}"),
+            Target::Label => unreachable!("a label axis has a name"),
         });
         if out.iter().any(|x| x.name == name) {
             return Err(format!("two axes are named '{name}'"));
@@ -329,6 +340,10 @@ mod tests {
 
     #[test]
     fn bad_axes_are_named() {
+        let label = axes(&axis_specs("[[axis]]\nname = \"n\"\nvalues = [5, 20]\n")).unwrap();
+        assert_eq!(label[0].target, Target::Label);
+        let err = axes(&axis_specs("[[axis]]\nvalues = [5, 20]\n")).unwrap_err();
+        assert!(err.contains("a name for a label-only axis"), "{err}");
         let err = axes(&axis_specs("[[axis]]\nparameter = \"p.m\"\n")).unwrap_err();
         assert!(
             err.contains("axis 'p.m': give exactly one of values"),

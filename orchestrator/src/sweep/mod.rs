@@ -197,6 +197,7 @@ impl Plan {
                     }
                 }
                 Target::Scenario(field) => edits.push((field.clone(), value.clone())),
+                Target::Label => {}
             }
         }
         if let Some(base) = &self.base_scenario {

@@ -52,6 +52,7 @@ pub struct AxisSpec {
     /// `component.variable`, or a list of them all set to the same value (e.g. both plants).
     pub parameter: Option<OneOrMany>,
     /// A field of the scenario TOML: dotted keys, arrays by 1-based index (`phase.2.speed`).
+    /// With neither `parameter` nor `scenario`, the axis only labels the rows (give its `name`).
     pub scenario: Option<String>,
     /// Axes of one group are zipped (equal lengths, taken together); groups form a grid.
     /// Default: each axis its own group.
