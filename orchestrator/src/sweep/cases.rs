@@ -12,6 +12,8 @@ pub enum Target {
     Parameters(Vec<String>),
     /// A field path in the scenario TOML (dotted keys, arrays by 1-based index).
     Scenario(String),
+    /// The base system of the run (a path relative to the sweep file).
+    System,
     /// Nothing: the axis only labels the rows (zipped with axes that set something, e.g. a
     /// waypoint count beside the spacing that gives it).
     Label,
@@ -149,6 +151,13 @@ pub fn axes(specs: &[AxisSpec]) -> Result<Vec<Axis>, String> {
     let mut out: Vec<Axis> = Vec::new();
     for (i, a) in specs.iter().enumerate() {
         let target = match (&a.parameter, &a.scenario) {
+            (None, None) if a.system => Target::System,
+            _ if a.system => {
+                return Err(format!(
+                    "axis {}: a system axis sets no parameter or scenario field",
+                    i + 1
+                ));
+            }
             (Some(p), None) => {
                 let names = p.names();
                 if names.is_empty() {
@@ -180,6 +189,7 @@ pub fn axes(specs: &[AxisSpec]) -> Result<Vec<Axis>, String> {
         let name = a.name.clone().unwrap_or_else(|| match &target {
             Target::Parameters(n) => n[0].clone(),
             Target::Scenario(f) => format!("scenario.{f}"),
+            Target::System => "system".to_string(),
             Target::Label => unreachable!("a label axis has a name"),
         });
         if out.iter().any(|x| x.name == name) {

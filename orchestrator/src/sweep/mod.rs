@@ -67,6 +67,12 @@ pub fn plan(source: &Source) -> Result<Plan, String> {
     let mut dirs = sweep.fmu_dirs.clone();
     dirs.extend(fmu_dirs.iter().cloned());
     let needs_scenario = axes.iter().any(|a| matches!(a.target, Target::Scenario(_)));
+    if needs_scenario && axes.iter().any(|a| a.target == Target::System) {
+        return Err(here(
+            "scenario axes edit the base system's scenario, so they cannot be combined with a system axis"
+                .into(),
+        ));
+    }
     let base_scenario = if needs_scenario {
         let name = scenario_parameter(&sweep);
         let system = crate::app::resolve_without_loading(&sweep.system, &dirs)
@@ -152,12 +158,27 @@ impl Plan {
         self.cases.iter().find(|c| c.key == key)
     }
 
+    /// The base system of a case: a system axis's value, else the file's `system`.
+    fn system_of(&self, case: &Case) -> Result<PathBuf, String> {
+        for (axis, value) in self.axes.iter().zip(&case.values) {
+            if axis.target == Target::System {
+                let toml::Value::String(path) = value else {
+                    return Err(format!("system axis '{}': {value} is not a path", axis.name));
+                };
+                let dir = self.sweep.file.parent().unwrap_or(Path::new("."));
+                return Ok(dir.join(path));
+            }
+        }
+        Ok(self.sweep.system.clone())
+    }
+
     /// The `orchestrator run` arguments of a case writing into `run_dir`.
     pub fn run_args(&self, case: &Case, run_dir: &Path) -> Result<Vec<String>, String> {
         let s = &self.sweep.spec;
+        let system = self.system_of(case)?;
         let mut args: Vec<String> = vec![
             "run".into(),
-            self.sweep.system.display().to_string(),
+            system.display().to_string(),
             "--out".into(),
             run_dir.display().to_string(),
             "--quiet".into(),
@@ -197,7 +218,7 @@ impl Plan {
                     }
                 }
                 Target::Scenario(field) => edits.push((field.clone(), value.clone())),
-                Target::Label => {}
+                Target::Label | Target::System => {}
             }
         }
         if let Some(base) = &self.base_scenario {

@@ -54,6 +54,10 @@ pub struct AxisSpec {
     /// A field of the scenario TOML: dotted keys, arrays by 1-based index (`phase.2.speed`).
     /// With neither `parameter` nor `scenario`, the axis only labels the rows (give its `name`).
     pub scenario: Option<String>,
+    /// The values are base systems (folders, SSDs or .ssp archives, relative to the sweep
+    /// file), replacing `system` for those runs: e.g. the same scan with another follower robot.
+    #[serde(default)]
+    pub system: bool,
     /// Axes of one group are zipped (equal lengths, taken together); groups form a grid.
     /// Default: each axis its own group.
     pub group: Option<String>,
