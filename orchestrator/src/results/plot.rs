@@ -107,7 +107,7 @@ pub fn resolve_plot(
     Ok(entries)
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The bundled file is a valid TTF; a failure would only lose text in PNGs.

@@ -335,6 +335,9 @@ impl Plan {
         for p in &self.sweep.spec.plots {
             written.extend(plot::write(self, p, &current)?);
         }
+        for h in &self.sweep.spec.heatmaps {
+            written.extend(plot::write_heatmap(self, h, &current)?);
+        }
         Ok(written)
     }
 }

@@ -30,7 +30,7 @@ pub fn run_case(orchestrator: &Path, args: &[String]) -> Outcome {
     let child = Command::new(orchestrator)
         .args(args)
         .stdin(Stdio::null())
-        .stdout(Stdio::null())
+        .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn();
     let mut child = match child {
@@ -44,22 +44,18 @@ pub fn run_case(orchestrator: &Path, args: &[String]) -> Outcome {
             };
         }
     };
-    // Read all of stderr (so the child never blocks on a full pipe), keep the tail.
-    let mut tail: Vec<u8> = Vec::new();
-    if let Some(mut err) = child.stderr.take() {
-        let mut buf = [0u8; 8192];
-        while let Ok(n) = err.read(&mut buf) {
-            if n == 0 {
-                break;
-            }
-            tail.extend_from_slice(&buf[..n]);
-            if tail.len() > 2 * STDERR_TAIL_BYTES {
-                tail.drain(..tail.len() - STDERR_TAIL_BYTES);
-            }
-        }
-    }
+    // Read both streams to their end (so the child never blocks on a full pipe), keep the tails:
+    // stdout carries the summary and the "run ended at ..." line, stderr warnings and errors.
+    let stdout = child.stdout.take().map(|out| std::thread::spawn(move || tail_of(out)));
+    let tail = child.stderr.take().map(tail_of).unwrap_or_default();
+    let out_tail = stdout.and_then(|t| t.join().ok()).unwrap_or_default();
     let status = child.wait();
     let wall_time_s = started.elapsed().as_secs_f64();
+    let out_text = String::from_utf8_lossy(&out_tail);
+    let ended = out_text
+        .lines()
+        .find(|l| l.starts_with("run ended at"))
+        .map(str::to_owned);
     let text = String::from_utf8_lossy(&tail);
     // The last meaningful lines: warnings and errors, without the progress bar's noise.
     let lines: Vec<&str> = text
@@ -72,14 +68,16 @@ pub fn run_case(orchestrator: &Path, args: &[String]) -> Outcome {
         Ok(s) if s.success() => Outcome {
             status: Status::Ok,
             exit_code: Some(0),
-            message: String::new(),
+            // A run no component ended ran to the stop time: say so, since a scenario that
+            // never finished (a stalled controller) looks the same otherwise.
+            message: ended.unwrap_or_else(|| "ran to the stop time (no component ended the run)".into()),
             wall_time_s,
         },
         Ok(s) => match s.code() {
             Some(EXIT_STOPPED) => Outcome {
                 status: Status::Stopped,
                 exit_code: Some(EXIT_STOPPED),
-                message: last(2),
+                message: ended.unwrap_or_else(|| last(2)),
                 wall_time_s,
             },
             Some(code) => Outcome {
@@ -118,4 +116,20 @@ pub fn run_case(orchestrator: &Path, args: &[String]) -> Outcome {
 /// The orchestrator binary a sweep starts for its runs: the one running now.
 pub fn this_orchestrator() -> Result<PathBuf, String> {
     std::env::current_exe().map_err(|e| format!("cannot find the orchestrator binary: {e}"))
+}
+
+/// Everything a stream says, keeping the last [`STDERR_TAIL_BYTES`] or so.
+fn tail_of(mut stream: impl Read) -> Vec<u8> {
+    let mut tail: Vec<u8> = Vec::new();
+    let mut buf = [0u8; 8192];
+    while let Ok(n) = stream.read(&mut buf) {
+        if n == 0 {
+            break;
+        }
+        tail.extend_from_slice(&buf[..n]);
+        if tail.len() > 2 * STDERR_TAIL_BYTES {
+            tail.drain(..tail.len() - STDERR_TAIL_BYTES);
+        }
+    }
+    tail
 }

@@ -41,6 +41,26 @@ pub struct SweepFile {
     pub derived: Vec<DerivedSpec>,
     #[serde(default, rename = "plot")]
     pub plots: Vec<PlotSpec>,
+    #[serde(default, rename = "heatmap")]
+    pub heatmaps: Vec<HeatmapSpec>,
+}
+
+/// A metric over two axes as coloured cells (one file per combination of the other axes),
+/// `<name>.png` and `.svg`; the best cell (largest `z`, or smallest with `best = "min"`) is
+/// outlined.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeatmapSpec {
+    pub name: Option<String>,
+    pub x: String,
+    pub y: String,
+    pub z: String,
+    #[serde(default = "default_best")]
+    pub best: String,
+}
+
+fn default_best() -> String {
+    "max".into()
 }
 
 /// One axis: what it sets, and its values.
@@ -267,6 +287,14 @@ pub fn read(file: &Path) -> Result<Sweep, String> {
     for d in &spec.derived {
         let e = Expr::parse(&d.expr).map_err(|e| here(format!("derived '{}': {e}", d.name)))?;
         derived.push((d.name.clone(), e));
+    }
+    for h in &spec.heatmaps {
+        if !names.contains(&h.z.as_str()) {
+            return Err(here(format!("heatmap of '{}': no metric named '{}'", h.x, h.z)));
+        }
+        if !["max", "min"].contains(&h.best.as_str()) {
+            return Err(here(format!("heatmap of '{}': best = \"{}\" is neither max nor min", h.z, h.best)));
+        }
     }
     for p in &spec.plots {
         for y in &p.y {
