@@ -81,6 +81,9 @@ pub struct Plan {
     /// Per component: the value reference of its Boolean output `stopped`, if it has one (read
     /// when the component asks to end the run: true = it stopped short of its task).
     pub stopped_flags: Vec<Option<u32>>,
+    /// Per component, the value reference of a String output named `stop_reason`, read with
+    /// `stopped` when it ends the run (the why of the stop, for the end message).
+    pub stop_reasons: Vec<Option<u32>>,
     /// The initialization pass when connections end at parameters: its own order (those
     /// connections included), ops and arrays, used with buffers of its own in initialization
     /// mode only. `None`: the initialization pass uses this plan's ops.
@@ -197,6 +200,7 @@ impl Builder {
             columns: Vec::new(),
             bindings: Vec::new(),
             stopped_flags: Vec::new(),
+            stop_reasons: Vec::new(),
             init: None,
         }
     }
@@ -368,6 +372,15 @@ pub fn build(
                 .model_description(c)
                 .variable("stopped")
                 .filter(|(_, v)| v.causality == Causality::Output && v.ty == ScalarType::Boolean)
+                .map(|(_, v)| v.value_reference)
+        })
+        .collect();
+    plan.stop_reasons = (0..system.components.len())
+        .map(|c| {
+            system
+                .model_description(c)
+                .variable("stop_reason")
+                .filter(|(_, v)| v.causality == Causality::Output && v.ty == ScalarType::String)
                 .map(|(_, v)| v.value_reference)
         })
         .collect();

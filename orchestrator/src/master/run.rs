@@ -169,11 +169,23 @@ pub fn simulate(
                         }
                         None => None,
                     };
+                    // A component that stopped short and says why (a String output
+                    // `stop_reason`): its reason, when it logged no message with the request.
+                    let mut message = e.message;
+                    if stopped == Some(true)
+                        && message.is_empty()
+                        && let Some(vr) = plan.stop_reasons.get(e.component).copied().flatten()
+                    {
+                        let mut reason = String::new();
+                        if slaves[e.component].get_string(vr, &mut reason).is_ok() {
+                            message = reason;
+                        }
+                    }
                     Some(EndRequest {
                         component: plan.component_names[e.component].clone(),
                         time: e.time,
                         stopped,
-                        message: e.message,
+                        message,
                     })
                 }
                 None => None,
