@@ -170,6 +170,19 @@ pub fn resolve(
         }
     }
 
+    // Name lookups by hash: a system with many connectors and connections stays linear.
+    let component_of: HashMap<&str, usize> = structure
+        .components
+        .iter()
+        .enumerate()
+        .rev()
+        .map(|(i, c)| (c.name.as_str(), i))
+        .collect();
+    let connector_names: Vec<std::collections::HashSet<&str>> = structure
+        .components
+        .iter()
+        .map(|c| c.connectors.iter().map(|k| k.name.as_str()).collect())
+        .collect();
     let mut connections = Vec::new();
     let mut driven: HashMap<Port, Location> = HashMap::new();
     for conn in &structure.connections {
@@ -178,7 +191,7 @@ pub fn resolve(
             conn.start_element, conn.start_connector, conn.end_element, conn.end_connector
         );
         let mut end = |element: &str, connector: &str, role: &str| -> Option<(usize, usize)> {
-            let Some(ci) = structure.components.iter().position(|c| c.name == element) else {
+            let Some(&ci) = component_of.get(element) else {
                 problems.push(Problem::at(
                     conn.location.clone(),
                     format!("{label}: unknown component '{element}'"),
@@ -188,11 +201,7 @@ pub fn resolve(
             if !usable(ci) {
                 return None;
             }
-            if !structure.components[ci]
-                .connectors
-                .iter()
-                .any(|k| k.name == connector)
-            {
+            if !connector_names[ci].contains(connector) {
                 problems.push(Problem::at(
                     conn.location.clone(),
                     format!("{label}: component '{element}' has no connector '{connector}' ({role}); declare it in its <ssd:Connectors>"),

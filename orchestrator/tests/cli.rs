@@ -972,3 +972,53 @@ fn older_results_stay_until_the_new_run_has_rows() {
     let (_, rows) = read_csv(&out.join("results.csv"));
     assert_eq!(rows.len(), 101);
 }
+
+/// 40,000 connectors and connections (all wrong, so every one is a problem with its line):
+/// `check` stays linear (hash lookups, a line index). A hang guard, not a speed goal.
+#[test]
+fn a_system_with_many_connectors_and_connections_is_checked_in_linear_time() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let ssd = sys.join("SystemStructure.ssd");
+    let n = 40_000;
+    let mut connectors = String::new();
+    let mut connections = String::new();
+    for i in 0..n {
+        connectors.push_str(&format!(
+            "<ssd:Connector name=\"x{i}\" kind=\"input\"><ssc:Real/></ssd:Connector>\n"
+        ));
+        connections.push_str(&format!(
+            "<ssd:Connection startElement=\"plant\" startConnector=\"x{i}\" endElement=\"ctrl\" endConnector=\"x{i}\"/>\n"
+        ));
+    }
+    let text = fs::read_to_string(&ssd)
+        .unwrap()
+        .replacen(
+            "<ssd:Connectors>",
+            &format!("<ssd:Connectors>\n{connectors}"),
+            1,
+        )
+        .replacen(
+            "<ssd:Connections>",
+            &format!("<ssd:Connections>\n{connections}"),
+            1,
+        );
+    fs::write(&ssd, text).unwrap();
+    let started = std::time::Instant::now();
+    let o = orchestrator(&["check", sys.to_str().unwrap()]);
+    let took = started.elapsed();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(
+        err.lines().count() >= 2 * n,
+        "{} lines",
+        err.lines().count()
+    );
+    assert!(
+        err.contains("connector 'x39999' is not a variable"),
+        "{}",
+        &err[..500]
+    );
+    assert!(took < std::time::Duration::from_secs(60), "took {took:?}");
+}
