@@ -157,6 +157,19 @@ fn main() {
             app::info(&input, &fmu_dirs, algorithm.into()).map(|s| print!("{s}"))
         }
     };
+    // `check` and `info` run to their end (their temporary folders removed); a signal received
+    // meanwhile still makes the process say so and fail.
+    let signal = orchestrator::interrupt::received();
+    let result = match result {
+        Ok(()) if signal != 0 => Err(Error::Interrupted(
+            signal,
+            format!(
+                "interrupted by {}",
+                orchestrator::interrupt::signal_name(signal)
+            ),
+        )),
+        other => other,
+    };
     if let Err(e) = result {
         match &e {
             Error::Input(_) => eprintln!("{e}"),

@@ -1022,3 +1022,39 @@ fn a_system_with_many_connectors_and_connections_is_checked_in_linear_time() {
     );
     assert!(took < std::time::Duration::from_secs(60), "took {took:?}");
 }
+
+/// A full TMPDIR is reported as such, not as a bad archive (needs root for a small tmpfs;
+/// skipped otherwise).
+#[test]
+fn a_full_temporary_folder_is_named_as_such() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let tmp = dir.path().join("full");
+    fs::create_dir(&tmp).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=8k", "tmpfs"])
+        .arg(&tmp)
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !mounted {
+        eprintln!("skipped: cannot mount a small tmpfs here");
+        return;
+    }
+    let o = Command::new(BIN)
+        .args(["check", sys.to_str().unwrap()])
+        .env("TMPDIR", &tmp)
+        .output()
+        .unwrap();
+    let left: Vec<_> = fs::read_dir(&tmp).unwrap().collect();
+    let _ = Command::new("umount").arg(&tmp).status();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("cannot extract the FMU to the temporary folder"),
+        "{err}"
+    );
+    assert!(err.contains("No space left on device"), "{err}");
+    assert!(!err.contains("unsafe or unreadable FMU archive"), "{err}");
+    assert!(left.is_empty(), "temporary folders left: {left:?}");
+}
