@@ -353,3 +353,22 @@ fn devices_and_fifos_are_not_read() {
         );
     }
 }
+
+#[test]
+fn misspelled_attributes_are_refused_with_their_name() {
+    refused(
+        "startElement=",
+        "suppresUnitConversion=\"true\" startElement=",
+        "unknown attribute 'suppresUnitConversion' on <ssd:Connection>",
+    );
+    refused(
+        "<ssv:Parameter name=",
+        "<ssv:Parameter nmae=\"x\" name=",
+        "unknown attribute 'nmae' on <ssv:Parameter>",
+    );
+    refused(
+        "kind=\"output\"",
+        "kind=\"output\" unti=\"m\"",
+        "unknown attribute 'unti' on <ssd:Connector>",
+    );
+}

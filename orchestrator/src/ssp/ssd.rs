@@ -105,6 +105,11 @@ impl Reader<'_> {
             .push(Problem::at(location_of(node, self.file), message));
     }
 
+    /// Refuses attributes of `node` other than `allowed` (and id, description).
+    fn attrs(&mut self, node: Node, allowed: &[&str]) {
+        unexpected_attributes(node, allowed, self.file, &mut self.problems);
+    }
+
     /// Refuses element children of `node` other than `allowed`; checks its `ssd:Annotations`.
     fn only(&mut self, node: Node, allowed: &[(&str, &str)]) {
         unexpected_children(node, allowed, self.file, &mut self.problems);
@@ -154,6 +159,7 @@ impl Reader<'_> {
         let mut default_experiment = DefaultExperiment::default();
         if let Some(de) = child(root, SSD_NS, "DefaultExperiment") {
             self.only(de, &[(SSD_NS, "Annotations")]);
+            self.attrs(de, &["startTime", "stopTime"]);
             default_experiment.location = Some(location_of(de, self.file));
             let mut time = |attr: &str| {
                 let t = self.keep(double_attr(de, attr, self.file)).flatten();
@@ -346,6 +352,7 @@ impl Reader<'_> {
             }
         };
         self.only(node, COMPONENT_CHILDREN);
+        self.attrs(node, &["name", "type", "source", "implementation"]);
         let mut connectors = Vec::new();
         let mut connector_names: HashSet<String> = HashSet::new();
         if let Some(cs) = child(node, SSD_NS, "Connectors") {
@@ -386,6 +393,7 @@ impl Reader<'_> {
             return None;
         };
         self.only(node, CONNECTOR_CHILDREN);
+        self.attrs(node, &["name", "kind"]);
         let mut ty = None;
         let mut unit = None;
         for c in node
@@ -393,6 +401,7 @@ impl Reader<'_> {
             .filter(|c| c.is_element() && c.tag_name().namespace() == Some(SSC_NS))
         {
             if let Some(t) = ScalarType::from_element_name(c.tag_name().name()) {
+                self.attrs(c, &["unit", "name", "mime-type"]);
                 ty = Some(t);
                 unit = c.attribute("unit").map(str::to_string);
             } else if c.tag_name().name() == "Binary" {
@@ -435,6 +444,16 @@ impl Reader<'_> {
             },
         };
         self.only(node, CONNECTION_CHILDREN);
+        self.attrs(
+            node,
+            &[
+                "startElement",
+                "startConnector",
+                "endElement",
+                "endConnector",
+                "suppressUnitConversion",
+            ],
+        );
         let mut transformation = None;
         for t in node
             .children()
@@ -444,6 +463,7 @@ impl Reader<'_> {
                 // Refused by `only` above.
                 name if !CONNECTION_CHILDREN.contains(&(SSC_NS, name)) => {}
                 "LinearTransformation" => {
+                    self.attrs(t, &["factor", "offset"]);
                     let factor = self.keep(double_attr(t, "factor", self.file)).flatten().unwrap_or(1.0);
                     let offset = self.keep(double_attr(t, "offset", self.file)).flatten().unwrap_or(0.0);
                     transformation = Some(LinearTransformation { factor, offset });
@@ -480,6 +500,15 @@ impl Reader<'_> {
             HashMap::new();
         for b in children(bindings, SSD_NS, "ParameterBinding") {
             self.only(b, BINDING_CHILDREN);
+            self.attrs(b, &["type", "source", "sourceBase", "prefix"]);
+            if let Some(base) = b.attribute("sourceBase")
+                && base != "SSD"
+            {
+                self.problem(
+                    b,
+                    format!("sourceBase=\"{base}\" is not supported (only SSD: sources relative to the SSD)"),
+                );
+            }
             let ty = b.attribute("type").unwrap_or(SSV_TYPE);
             if ty != SSV_TYPE {
                 self.problem(

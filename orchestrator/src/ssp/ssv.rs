@@ -100,6 +100,7 @@ fn read_parameter(
     let name = required_attr(p, "name", file)?.to_string();
     let location = location_of(p, file);
     unexpected_children(p, PARAMETER_CHILDREN, file, problems);
+    unexpected_attributes(p, &["name"], file, problems);
     let typed = p
         .children()
         .find(|c| c.is_element() && PARAMETER_CHILDREN[..6].iter().any(|&(ns, n)| is(*c, ns, n)))
@@ -110,6 +111,12 @@ fn read_parameter(
             )
         })?;
     let text = required_attr(typed, "value", file)?;
+    unexpected_attributes(
+        typed,
+        &["value", "unit", "mime-type", "source"],
+        file,
+        problems,
+    );
     let bad = |what: &str| {
         Problem::at(
             location.clone(),

@@ -170,6 +170,37 @@ pub fn unexpected_children(
     }
 }
 
+/// Problems for attributes of `node` without a namespace that are neither in `allowed` nor the
+/// `id` and `description` every SSP element has: the SSP 1.0 XSDs allow no others, and a
+/// misspelled optional attribute (`suppresUnitConversion`, `prefx`) would otherwise be ignored.
+/// Attributes in a namespace (`xsi:schemaLocation`, a tool's own) are left alone.
+pub fn unexpected_attributes(
+    node: Node,
+    allowed: &[&str],
+    file: &Path,
+    problems: &mut Vec<Problem>,
+) {
+    for a in node.attributes() {
+        if a.namespace().is_some() {
+            continue;
+        }
+        let name = a.name();
+        if allowed.contains(&name) || name == "id" || name == "description" {
+            continue;
+        }
+        let mut expected: Vec<&str> = allowed.to_vec();
+        expected.extend(["id", "description"]);
+        problems.push(Problem::at(
+            location_of(node, file),
+            format!(
+                "unknown attribute '{name}' on {}; expected {}",
+                describe_element(node),
+                expected.join(", ")
+            ),
+        ));
+    }
+}
+
 fn short_prefix(ns: &str) -> &'static str {
     match ns {
         SSD_NS => "ssd",
