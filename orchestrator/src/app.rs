@@ -32,6 +32,9 @@ pub struct RunOptions {
     pub show_progress: bool,
     /// Draw the plots the SSD's annotation asks for.
     pub default_plots: bool,
+    /// Run each component's FMU in its own process (`orchestrator proxy-fmu`), so a crashing
+    /// FMU cannot take the master down.
+    pub process_per_fmu: bool,
 }
 
 /// Outcome of a successful run.
@@ -157,6 +160,7 @@ pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
             fmu_dirs: Vec::new(),
             show_progress: false,
             default_plots: true,
+            process_per_fmu: false,
         };
         settings(&system, &defaults)?;
     }
@@ -171,6 +175,11 @@ pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
 
 /// Reads the SSD and its FMUs' modelDescriptions (no library loaded).
 pub fn resolve_without_loading(input: &Path, fmu_dirs: &[PathBuf]) -> Result<ResolvedSystem> {
+    inspect_system(input, fmu_dirs).map(|(system, _)| system)
+}
+
+/// [`resolve_without_loading`], keeping the opened SSP (an extracted `.ssp` stays on disk).
+fn inspect_system(input: &Path, fmu_dirs: &[PathBuf]) -> Result<(ResolvedSystem, ssp::OpenedSsp)> {
     let opened = open_structure(input, fmu_dirs)?;
     let structure = opened.structure.clone();
     let mut problems = Vec::new();
@@ -186,7 +195,7 @@ pub fn resolve_without_loading(input: &Path, fmu_dirs: &[PathBuf]) -> Result<Res
     }
     let resolved = system::resolve(structure, models);
     match resolved {
-        Ok(system) if problems.is_empty() => Ok(system),
+        Ok(system) if problems.is_empty() => Ok((system, opened)),
         Ok(_) => Err(Error::Input(problems)),
         Err(p) => {
             problems.extend(p);
@@ -365,7 +374,15 @@ fn load_system(input: &Path, fmu_dirs: &[PathBuf]) -> Result<(ResolvedSystem, Ve
 
 /// `orchestrator run`.
 pub fn run(options: &RunOptions) -> Result<RunReport> {
-    let (system, loaded) = load_system(&options.input, &options.fmu_dirs)?;
+    // With a process per FMU the master never loads a binary (the children do); the opened SSP
+    // is kept so an extracted .ssp stays on disk for them.
+    let (system, loaded, _opened) = if options.process_per_fmu {
+        let (system, opened) = inspect_system(&options.input, &options.fmu_dirs)?;
+        (system, Vec::new(), Some(opened))
+    } else {
+        let (system, loaded) = load_system(&options.input, &options.fmu_dirs)?;
+        (system, loaded, None)
+    };
     let settings = settings(&system, options)?;
     let mut recorded: Vec<Port> = select_signals(&system, &options.signals)?;
     // Plots from the SSD's annotation, unless the command line names a plot the same.
@@ -404,11 +421,27 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     // From here an FMU calling exit() makes the process fail (exit code 4), not succeed.
     let _guard = crate::interrupt::RunGuard::new();
     let mut slaves: Vec<Box<dyn Slave>> = Vec::new();
+    let exe = if options.process_per_fmu {
+        Some(std::env::current_exe().map_err(|e| {
+            Error::Simulation(format!("cannot find the orchestrator executable: {e}"))
+        })?)
+    } else {
+        None
+    };
     for c in &system.components {
-        let instance = loaded[c.fmu]
-            .instantiate(&c.name, log::enabled(log::Level::Debug))
-            .map_err(|m| Error::Simulation(format!("component '{}': {m}", c.name)))?;
-        slaves.push(Box::new(instance));
+        let logging = log::enabled(log::Level::Debug);
+        let slave: Box<dyn Slave> = match &exe {
+            Some(exe) => Box::new(
+                fmu::proxy::ProxySlave::spawn(exe, &system.fmus[c.fmu].path, &c.name, logging)
+                    .map_err(|m| Error::Simulation(format!("component '{}': {m}", c.name)))?,
+            ),
+            None => Box::new(
+                loaded[c.fmu]
+                    .instantiate(&c.name, logging)
+                    .map_err(|m| Error::Simulation(format!("component '{}': {m}", c.name)))?,
+            ),
+        };
+        slaves.push(slave);
     }
 
     std::fs::create_dir_all(&options.out_dir).map_err(|e| {

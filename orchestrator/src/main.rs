@@ -83,6 +83,18 @@ enum Command {
         /// Skip the plots the SSD's annotation asks for (only --plot ones are drawn).
         #[arg(long)]
         no_default_plots: bool,
+        /// Run each component's FMU in its own process, so an FMU that crashes or exits ends
+        /// only its process and the run fails cleanly (exit 4) with its rows kept.
+        #[arg(long)]
+        process_per_fmu: bool,
+    },
+    /// Internal: serves one FMU instance to a master over stdin/stdout (--process-per-fmu).
+    #[command(hide = true)]
+    ProxyFmu {
+        fmu: PathBuf,
+        instance_name: String,
+        #[arg(long)]
+        logging: bool,
     },
     /// Validate the SSD and its FMUs; print every problem found.
     Check { input: PathBuf },
@@ -131,6 +143,7 @@ fn main() {
             output_interval,
             quiet,
             no_default_plots,
+            process_per_fmu,
         } => {
             let options = RunOptions {
                 input,
@@ -144,6 +157,7 @@ fn main() {
                 fmu_dirs,
                 show_progress: !quiet,
                 default_plots: !no_default_plots,
+                process_per_fmu,
             };
             app::run(&options).map(|report| {
                 println!("{}", report.summary_line());
@@ -152,6 +166,15 @@ fn main() {
                 }
             })
         }
+        Command::ProxyFmu {
+            fmu,
+            instance_name,
+            logging,
+        } => std::process::exit(orchestrator::fmu::proxy::serve(
+            &fmu,
+            &instance_name,
+            logging,
+        )),
         Command::Check { input } => app::check(&input, &fmu_dirs).map(|s| println!("{s}")),
         Command::Info { input, algorithm } => {
             app::info(&input, &fmu_dirs, algorithm.into()).map(|s| print!("{s}"))

@@ -1058,3 +1058,65 @@ fn a_full_temporary_folder_is_named_as_such() {
     assert!(!err.contains("unsafe or unreadable FMU archive"), "{err}");
     assert!(left.is_empty(), "temporary folders left: {left:?}");
 }
+
+#[test]
+fn with_a_process_per_fmu_a_crashing_fmu_fails_the_run_cleanly() {
+    require_gcc!();
+    for (label, ended) in [("segv", "killed by signal 11"), ("exit", "exit code 0")] {
+        let dir = tempfile::tempdir().unwrap();
+        let tmp = dir.path().join("tmp");
+        fs::create_dir(&tmp).unwrap();
+        let sys = labelled_folder(dir.path(), label, 0.9);
+        let out = dir.path().join("out");
+        let o = Command::new(BIN)
+            .args([
+                "run",
+                sys.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--process-per-fmu",
+            ])
+            .env("TMPDIR", &tmp)
+            .output()
+            .unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(4), "{label}: {err}");
+        assert!(
+            err.contains(
+                "simulation failed at t = 0.9 s in component 'plant': fmi2DoStep returned fmi2Fatal"
+            ),
+            "{err}"
+        );
+        assert!(
+            err.contains(&format!(
+                "the FMU process of component 'plant' ended ({ended})"
+            )),
+            "{err}"
+        );
+        let (_, rows) = read_csv(&out.join("results.csv"));
+        assert_eq!(rows.len(), 91, "{label}: rows 0 .. 0.9 s kept");
+        assert!(
+            temp_folders_of(&tmp).is_empty(),
+            "{label}: left {:?}",
+            temp_folders_of(&tmp)
+        );
+    }
+    // The same system without a crash gives the same rows as in one process.
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let o = orchestrator(&[
+        "run",
+        sys.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+        "--process-per-fmu",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = orchestrator(&["run", sys.to_str().unwrap(), "--out", b.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        fs::read_to_string(a.join("results.csv")).unwrap(),
+        fs::read_to_string(b.join("results.csv")).unwrap()
+    );
+}

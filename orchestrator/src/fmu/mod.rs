@@ -4,6 +4,7 @@ pub mod fmi2;
 pub mod instance;
 pub mod library;
 pub mod model_description;
+pub mod proxy;
 
 pub use instance::FmuInstance;
 pub use model_description::{Causality, ModelDescription, ScalarVariable, Variability};
