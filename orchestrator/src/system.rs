@@ -518,6 +518,7 @@ fn empty_model(path: &std::path::Path) -> ModelDescription {
         outputs: Vec::new(),
         units: Vec::new(),
         file: path.to_path_buf(),
+        index: Default::default(),
     }
 }
 

@@ -108,14 +108,43 @@ pub struct ModelDescription {
     pub units: Vec<Unit>,
     /// Shown in messages: where the XML came from.
     pub file: std::path::PathBuf,
+    /// Name and output lookups by hash (a modelDescription of many variables stays linear);
+    /// empty for a model built by hand, whose lookups then scan.
+    pub index: ModelIndex,
+}
+
+/// Hash indexes of a [`ModelDescription`], built by [`ModelIndex::of`].
+#[derive(Debug, Clone, Default)]
+pub struct ModelIndex {
+    by_name: std::collections::HashMap<String, usize>,
+    output_at: std::collections::HashMap<usize, usize>,
+}
+
+impl ModelIndex {
+    pub fn of(variables: &[ScalarVariable], outputs: &[OutputDependencies]) -> Self {
+        let mut by_name = std::collections::HashMap::with_capacity(variables.len());
+        for (i, v) in variables.iter().enumerate() {
+            by_name.entry(v.name.clone()).or_insert(i);
+        }
+        let mut output_at = std::collections::HashMap::with_capacity(outputs.len());
+        for (k, o) in outputs.iter().enumerate() {
+            output_at.entry(o.variable).or_insert(k);
+        }
+        ModelIndex { by_name, output_at }
+    }
 }
 
 impl ModelDescription {
     pub fn variable(&self, name: &str) -> Option<(usize, &ScalarVariable)> {
-        self.variables
-            .iter()
-            .enumerate()
-            .find(|(_, v)| v.name == name)
+        if self.index.by_name.is_empty() {
+            return self
+                .variables
+                .iter()
+                .enumerate()
+                .find(|(_, v)| v.name == name);
+        }
+        let &i = self.index.by_name.get(name)?;
+        Some((i, &self.variables[i]))
     }
 
     pub fn unit(&self, name: &str) -> Option<&Unit> {
@@ -124,7 +153,10 @@ impl ModelDescription {
 
     /// The dependencies of output variable `index` (0-based), as listed in ModelStructure.
     pub fn output_dependencies(&self, index: usize) -> Option<&OutputDependencies> {
-        self.outputs.iter().find(|o| o.variable == index)
+        if self.index.output_at.is_empty() {
+            return self.outputs.iter().find(|o| o.variable == index);
+        }
+        self.index.output_at.get(&index).map(|&k| &self.outputs[k])
     }
 }
 
@@ -216,6 +248,7 @@ pub fn parse_model_description(text: &str, file: &Path) -> Result<ModelDescripti
     }
 
     if problems.is_empty() {
+        let index = ModelIndex::of(&variables, &outputs);
         Ok(ModelDescription {
             fmi_version,
             model_name,
@@ -225,6 +258,7 @@ pub fn parse_model_description(text: &str, file: &Path) -> Result<ModelDescripti
             outputs,
             units,
             file: file.to_path_buf(),
+            index,
         })
     } else {
         Err(problems)
