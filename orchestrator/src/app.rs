@@ -140,9 +140,23 @@ fn loop_problem(system: &ResolvedSystem, l: &master::AlgebraicLoop) -> Problem {
 /// its first step (archives, modelDescriptions, binaries and their FMI functions, connections,
 /// bindings, algebraic loops, the SSD's run settings), or a short summary.
 pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
-    let (system, _loaded) = load_system(input, fmu_dirs)?;
+    let (system, loaded) = load_system(input, fmu_dirs)?;
     if let Err(l) = master::build(&system, Algorithm::Sorted, &[]) {
         return Err(Error::Input(vec![loop_problem(&system, &l)]));
+    }
+    // Each component instantiated once (and freed): a binary that refuses its own GUID or
+    // resources is found here, as `run` would find it before its first step.
+    let mut problems = Vec::new();
+    for (c, declared) in system.components.iter().zip(&system.structure.components) {
+        if let Err(m) = loaded[c.fmu].instantiate(&c.name, false) {
+            problems.push(Problem::at(
+                declared.location.clone(),
+                format!("component {}: {m}", c.name),
+            ));
+        }
+    }
+    if !problems.is_empty() {
+        return Err(Error::Input(problems));
     }
     // The run settings as the SSD gives them (a missing stop time or step size is not a problem
     // here: `run` takes them from --stop and --step).

@@ -1120,3 +1120,33 @@ fn with_a_process_per_fmu_a_crashing_fmu_fails_the_run_cleanly() {
         fs::read_to_string(b.join("results.csv")).unwrap()
     );
 }
+
+#[test]
+fn check_instantiates_every_component() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let so = {
+        let d = tempfile::tempdir().unwrap();
+        build_fmu(d.path(), "Gain", true, false, &[]);
+        fs::read(d.path().join("Gain.so")).unwrap()
+    };
+    // The binary refuses this modelDescription's GUID.
+    let fmu = sys.join("resources/Gain.fmu");
+    let mut zip = zip::ZipWriter::new(fs::File::create(&fmu).unwrap());
+    let options = zip::write::SimpleFileOptions::default();
+    zip.start_file("modelDescription.xml", options).unwrap();
+    zip.write_all(
+        model_description("Gain", true)
+            .replace("guid=\"{Gain}\"", "guid=\"{refuse}\"")
+            .as_bytes(),
+    )
+    .unwrap();
+    zip.start_file("binaries/linux64/Gain.so", options).unwrap();
+    zip.write_all(&so).unwrap();
+    zip.finish().unwrap();
+    expect_input_error(
+        &["check", sys.to_str().unwrap()],
+        &["SystemStructure.ssd:", "component ctrl", "fmi2Instantiate"],
+    );
+}
