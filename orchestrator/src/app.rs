@@ -34,6 +34,9 @@ pub struct RunOptions {
     pub default_plots: bool,
     /// Parameter values over the SSD's bindings (`--set component.variable=value`).
     pub overrides: Vec<crate::overrides::Override>,
+    /// Run each component's FMU in its own process (`orchestrator proxy-fmu`), so a crashing
+    /// FMU cannot take the master down.
+    pub process_per_fmu: bool,
 }
 
 /// Outcome of a successful run.
@@ -168,9 +171,23 @@ fn loop_problem(system: &ResolvedSystem, l: &master::AlgebraicLoop) -> Problem {
 /// its first step (archives, modelDescriptions, binaries and their FMI functions, connections,
 /// bindings, algebraic loops, the SSD's run settings), or a short summary.
 pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
-    let (system, _loaded) = load_system(input, fmu_dirs)?;
+    let (system, loaded) = load_system(input, fmu_dirs)?;
     if let Err(l) = master::build(&system, Algorithm::Sorted, &[]) {
         return Err(Error::Input(vec![loop_problem(&system, &l)]));
+    }
+    // Each component instantiated once (and freed): a binary that refuses its own GUID or
+    // resources is found here, as `run` would find it before its first step.
+    let mut problems = Vec::new();
+    for (c, declared) in system.components.iter().zip(&system.structure.components) {
+        if let Err(m) = loaded[c.fmu].instantiate(&c.name, false) {
+            problems.push(Problem::at(
+                declared.location.clone(),
+                format!("component {}: {m}", c.name),
+            ));
+        }
+    }
+    if !problems.is_empty() {
+        return Err(Error::Input(problems));
     }
     // The run settings as the SSD gives them (a missing stop time or step size is not a problem
     // here: `run` takes them from --stop and --step).
@@ -189,6 +206,7 @@ pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
             show_progress: false,
             default_plots: true,
             overrides: Vec::new(),
+            process_per_fmu: false,
         };
         settings(&system, &defaults)?;
     }
@@ -203,6 +221,11 @@ pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
 
 /// Reads the SSD and its FMUs' modelDescriptions (no library loaded).
 pub fn resolve_without_loading(input: &Path, fmu_dirs: &[PathBuf]) -> Result<ResolvedSystem> {
+    inspect_system(input, fmu_dirs).map(|(system, _)| system)
+}
+
+/// [`resolve_without_loading`], keeping the opened SSP (an extracted `.ssp` stays on disk).
+fn inspect_system(input: &Path, fmu_dirs: &[PathBuf]) -> Result<(ResolvedSystem, ssp::OpenedSsp)> {
     let opened = open_structure(input, fmu_dirs)?;
     let structure = opened.structure.clone();
     let mut problems = Vec::new();
@@ -218,7 +241,7 @@ pub fn resolve_without_loading(input: &Path, fmu_dirs: &[PathBuf]) -> Result<Res
     }
     let resolved = system::resolve(structure, models);
     match resolved {
-        Ok(system) if problems.is_empty() => Ok(system),
+        Ok(system) if problems.is_empty() => Ok((system, opened)),
         Ok(_) => Err(Error::Input(problems)),
         Err(p) => {
             problems.extend(p);
@@ -397,7 +420,15 @@ fn load_system(input: &Path, fmu_dirs: &[PathBuf]) -> Result<(ResolvedSystem, Ve
 
 /// `orchestrator run`.
 pub fn run(options: &RunOptions) -> Result<RunReport> {
-    let (mut system, loaded) = load_system(&options.input, &options.fmu_dirs)?;
+    // With a process per FMU the master never loads a binary (the children do); the opened SSP
+    // is kept so an extracted .ssp stays on disk for them.
+    let (mut system, loaded, _opened) = if options.process_per_fmu {
+        let (system, opened) = inspect_system(&options.input, &options.fmu_dirs)?;
+        (system, Vec::new(), Some(opened))
+    } else {
+        let (system, loaded) = load_system(&options.input, &options.fmu_dirs)?;
+        (system, loaded, None)
+    };
     crate::overrides::apply(&mut system, &options.overrides)?;
     let settings = settings(&system, options)?;
     let mut recorded: Vec<Port> = select_signals(&system, &options.signals)?;
@@ -437,11 +468,27 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     // From here an FMU calling exit() makes the process fail (exit code 4), not succeed.
     let _guard = crate::interrupt::RunGuard::new();
     let mut slaves: Vec<Box<dyn Slave>> = Vec::new();
+    let exe = if options.process_per_fmu {
+        Some(std::env::current_exe().map_err(|e| {
+            Error::Simulation(format!("cannot find the orchestrator executable: {e}"))
+        })?)
+    } else {
+        None
+    };
     for c in &system.components {
-        let instance = loaded[c.fmu]
-            .instantiate(&c.name, log::enabled(log::Level::Debug))
-            .map_err(|m| Error::Simulation(format!("component '{}': {m}", c.name)))?;
-        slaves.push(Box::new(instance));
+        let logging = log::enabled(log::Level::Debug);
+        let slave: Box<dyn Slave> = match &exe {
+            Some(exe) => Box::new(
+                fmu::proxy::ProxySlave::spawn(exe, &system.fmus[c.fmu].path, &c.name, logging)
+                    .map_err(|m| Error::Simulation(format!("component '{}': {m}", c.name)))?,
+            ),
+            None => Box::new(
+                loaded[c.fmu]
+                    .instantiate(&c.name, logging)
+                    .map_err(|m| Error::Simulation(format!("component '{}': {m}", c.name)))?,
+            ),
+        };
+        slaves.push(slave);
     }
 
     std::fs::create_dir_all(&options.out_dir).map_err(|e| {

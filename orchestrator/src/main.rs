@@ -88,6 +88,10 @@ enum Command {
         /// A parameter value COMPONENT.VARIABLE=VALUE over the SSD's bindings; repeatable.
         #[arg(long = "set", value_name = "COMPONENT.VARIABLE=VALUE")]
         set: Vec<orchestrator::overrides::Override>,
+        /// Run each component's FMU in its own process, so an FMU that crashes or exits ends
+        /// only its process and the run fails cleanly (exit 4) with its rows kept.
+        #[arg(long)]
+        process_per_fmu: bool,
     },
     /// Run a system over axes of parameter and scenario values: a table of metrics per run
     /// (sweep.csv, sweep.md) and plots; re-running skips what is done. Format: README, "Sweeps".
@@ -121,6 +125,14 @@ enum Command {
         /// With --table: rows (JSON lines from --case) to store first.
         #[arg(long, requires = "table")]
         add_rows: Option<PathBuf>,
+    },
+    /// Internal: serves one FMU instance to a master over stdin/stdout (--process-per-fmu).
+    #[command(hide = true)]
+    ProxyFmu {
+        fmu: PathBuf,
+        instance_name: String,
+        #[arg(long)]
+        logging: bool,
     },
     /// Validate the SSD and its FMUs; print every problem found.
     Check { input: PathBuf },
@@ -172,6 +184,7 @@ fn main() {
             quiet,
             no_default_plots,
             set,
+            process_per_fmu,
         } => {
             let options = RunOptions {
                 input,
@@ -186,6 +199,7 @@ fn main() {
                 show_progress: !quiet,
                 default_plots: !no_default_plots,
                 overrides: set,
+                process_per_fmu,
             };
             app::run(&options).map(|report| {
                 if let Some(line) = report.end_line() {
@@ -222,10 +236,32 @@ fn main() {
             add_rows,
             fmu_dirs: fmu_dirs.clone(),
         }),
+        Command::ProxyFmu {
+            fmu,
+            instance_name,
+            logging,
+        } => std::process::exit(orchestrator::fmu::proxy::serve(
+            &fmu,
+            &instance_name,
+            logging,
+        )),
         Command::Check { input } => app::check(&input, &fmu_dirs).map(|s| println!("{s}")),
         Command::Info { input, algorithm } => {
             app::info(&input, &fmu_dirs, algorithm.into()).map(|s| print!("{s}"))
         }
+    };
+    // `check` and `info` run to their end (their temporary folders removed); a signal received
+    // meanwhile still makes the process say so and fail.
+    let signal = orchestrator::interrupt::received();
+    let result = match result {
+        Ok(()) if signal != 0 => Err(Error::Interrupted(
+            signal,
+            format!(
+                "interrupted by {}",
+                orchestrator::interrupt::signal_name(signal)
+            ),
+        )),
+        other => other,
     };
     if let Err(e) = result {
         match &e {

@@ -975,3 +975,181 @@ fn older_results_stay_until_the_new_run_has_rows() {
     let (_, rows) = read_csv(&out.join("results.csv"));
     assert_eq!(rows.len(), 101);
 }
+
+/// 40,000 connectors and connections (all wrong, so every one is a problem with its line):
+/// `check` stays linear (hash lookups, a line index). A hang guard, not a speed goal.
+#[test]
+fn a_system_with_many_connectors_and_connections_is_checked_in_linear_time() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let ssd = sys.join("SystemStructure.ssd");
+    let n = 40_000;
+    let mut connectors = String::new();
+    let mut connections = String::new();
+    for i in 0..n {
+        connectors.push_str(&format!(
+            "<ssd:Connector name=\"x{i}\" kind=\"input\"><ssc:Real/></ssd:Connector>\n"
+        ));
+        connections.push_str(&format!(
+            "<ssd:Connection startElement=\"plant\" startConnector=\"x{i}\" endElement=\"ctrl\" endConnector=\"x{i}\"/>\n"
+        ));
+    }
+    let text = fs::read_to_string(&ssd)
+        .unwrap()
+        .replacen(
+            "<ssd:Connectors>",
+            &format!("<ssd:Connectors>\n{connectors}"),
+            1,
+        )
+        .replacen(
+            "<ssd:Connections>",
+            &format!("<ssd:Connections>\n{connections}"),
+            1,
+        );
+    fs::write(&ssd, text).unwrap();
+    let started = std::time::Instant::now();
+    let o = orchestrator(&["check", sys.to_str().unwrap()]);
+    let took = started.elapsed();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(
+        err.lines().count() >= 2 * n,
+        "{} lines",
+        err.lines().count()
+    );
+    assert!(
+        err.contains("connector 'x39999' is not a variable"),
+        "{}",
+        &err[..500]
+    );
+    assert!(took < std::time::Duration::from_secs(60), "took {took:?}");
+}
+
+/// A full TMPDIR is reported as such, not as a bad archive (needs root for a small tmpfs;
+/// skipped otherwise).
+#[test]
+fn a_full_temporary_folder_is_named_as_such() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let tmp = dir.path().join("full");
+    fs::create_dir(&tmp).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=8k", "tmpfs"])
+        .arg(&tmp)
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !mounted {
+        eprintln!("skipped: cannot mount a small tmpfs here");
+        return;
+    }
+    let o = Command::new(BIN)
+        .args(["check", sys.to_str().unwrap()])
+        .env("TMPDIR", &tmp)
+        .output()
+        .unwrap();
+    let left: Vec<_> = fs::read_dir(&tmp).unwrap().collect();
+    let _ = Command::new("umount").arg(&tmp).status();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("cannot extract the FMU to the temporary folder"),
+        "{err}"
+    );
+    assert!(err.contains("No space left on device"), "{err}");
+    assert!(!err.contains("unsafe or unreadable FMU archive"), "{err}");
+    assert!(left.is_empty(), "temporary folders left: {left:?}");
+}
+
+#[test]
+fn with_a_process_per_fmu_a_crashing_fmu_fails_the_run_cleanly() {
+    require_gcc!();
+    for (label, ended) in [("segv", "killed by signal 11"), ("exit", "exit code 0")] {
+        let dir = tempfile::tempdir().unwrap();
+        let tmp = dir.path().join("tmp");
+        fs::create_dir(&tmp).unwrap();
+        let sys = labelled_folder(dir.path(), label, 0.9);
+        let out = dir.path().join("out");
+        let o = Command::new(BIN)
+            .args([
+                "run",
+                sys.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--process-per-fmu",
+            ])
+            .env("TMPDIR", &tmp)
+            .output()
+            .unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(4), "{label}: {err}");
+        assert!(
+            err.contains(
+                "simulation failed at t = 0.9 s in component 'plant': fmi2DoStep returned fmi2Fatal"
+            ),
+            "{err}"
+        );
+        assert!(
+            err.contains(&format!(
+                "the FMU process of component 'plant' ended ({ended})"
+            )),
+            "{err}"
+        );
+        let (_, rows) = read_csv(&out.join("results.csv"));
+        assert_eq!(rows.len(), 91, "{label}: rows 0 .. 0.9 s kept");
+        assert!(
+            temp_folders_of(&tmp).is_empty(),
+            "{label}: left {:?}",
+            temp_folders_of(&tmp)
+        );
+    }
+    // The same system without a crash gives the same rows as in one process.
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let o = orchestrator(&[
+        "run",
+        sys.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+        "--process-per-fmu",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = orchestrator(&["run", sys.to_str().unwrap(), "--out", b.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        fs::read_to_string(a.join("results.csv")).unwrap(),
+        fs::read_to_string(b.join("results.csv")).unwrap()
+    );
+}
+
+#[test]
+fn check_instantiates_every_component() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let sys = feedback_folder(dir.path(), &[]);
+    let so = {
+        let d = tempfile::tempdir().unwrap();
+        build_fmu(d.path(), "Gain", true, false, &[]);
+        fs::read(d.path().join("Gain.so")).unwrap()
+    };
+    // The binary refuses this modelDescription's GUID.
+    let fmu = sys.join("resources/Gain.fmu");
+    let mut zip = zip::ZipWriter::new(fs::File::create(&fmu).unwrap());
+    let options = zip::write::SimpleFileOptions::default();
+    zip.start_file("modelDescription.xml", options).unwrap();
+    zip.write_all(
+        model_description("Gain", true)
+            .replace("guid=\"{Gain}\"", "guid=\"{refuse}\"")
+            .as_bytes(),
+    )
+    .unwrap();
+    zip.start_file("binaries/linux64/Gain.so", options).unwrap();
+    zip.write_all(&so).unwrap();
+    zip.finish().unwrap();
+    expect_input_error(
+        &["check", sys.to_str().unwrap()],
+        &["SystemStructure.ssd:", "component ctrl", "fmi2Instantiate"],
+    );
+}

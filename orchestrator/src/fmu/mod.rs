@@ -5,6 +5,7 @@ pub mod instance;
 pub mod library;
 pub mod logger;
 pub mod model_description;
+pub mod proxy;
 
 pub use instance::FmuInstance;
 pub use model_description::{Causality, ModelDescription, ScalarVariable, Variability};
