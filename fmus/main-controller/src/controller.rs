@@ -26,6 +26,9 @@ pub mod stop_code {
     pub const LEADER_DEVIATION: i32 = 1;
     /// The follower's reference deviates, policy stop.
     pub const FOLLOWER_DEVIATION: i32 = 2;
+    /// A robot did not reach its target waypoint within the stall timeout after its reference
+    /// got there: the switching rule (eq. 4.3) would wait for ever.
+    pub const STALLED: i32 = 3;
 }
 
 /// Settings of the controller.
@@ -35,6 +38,9 @@ pub struct ControllerConfig {
     pub relation: FollowerRelation,
     /// Waypoint switching tolerance (m); thesis 1 mm.
     pub tolerance_m: f64,
+    /// Time (s) a robot may stay farther than `tolerance_m` from its target waypoint after its
+    /// segment ended before the scan counts as stalled.
+    pub stall_timeout_s: f64,
     pub sender: Sender,
     pub deviation_policy: DeviationPolicy,
     pub deviation_limits: DeviationLimits,
@@ -252,7 +258,7 @@ impl MainController {
             self.publish();
             return;
         }
-        if self.check_deviation(inputs) {
+        if self.check_deviation(inputs) || self.check_stall(t_s, inputs) {
             self.publish();
             return;
         }
@@ -347,6 +353,45 @@ impl MainController {
             }
         }
         false
+    }
+
+    /// Returns true when a robot stalls: its reference has rested at (or passed) the target for
+    /// longer than the stall timeout, yet the robot is not within the tolerance of it.
+    fn check_stall(&mut self, t_s: f64, inputs: &Inputs) -> bool {
+        let plan = &self.plans[self.phase_index];
+        let timeout = self.config.stall_timeout_s;
+        let stalled = [
+            ("leader", &self.leader, &plan.leader, &inputs.leader),
+            ("follower", &self.follower, &plan.follower, &inputs.follower),
+        ]
+        .into_iter()
+        .find_map(|(name, run, track, input)| {
+            let segment_end = run.segment.t0_s + run.segment.duration_s;
+            (run.reached < run.target && t_s - segment_end > timeout).then(|| {
+                let distance = (input.tool.translation.vector
+                    - track.waypoints[run.target].translation.vector)
+                    .norm();
+                format!(
+                    "{name}: stalled on the way to waypoint {} of {} in phase '{}': {:.3} mm from it {:.3} s after its segment ended (tolerance {:.3} mm, stall_timeout {} s)",
+                    run.target,
+                    plan.last(),
+                    plan.name,
+                    distance * 1e3,
+                    t_s - segment_end,
+                    self.config.tolerance_m * 1e3,
+                    timeout
+                )
+            })
+        });
+        let Some(m) = stalled else {
+            return false;
+        };
+        self.warnings
+            .push(format!("{m}; holding both robots at their measured poses"));
+        self.outputs.stop_reason = m;
+        self.outputs.stop_code = stop_code::STALLED;
+        self.outputs.stopped = true;
+        self.hold_both(inputs)
     }
 
     fn hold_both(&mut self, inputs: &Inputs) -> bool {
@@ -784,6 +829,7 @@ mod tests {
                 pose_from_p_rpy([0.0, 0.0, 0.2], [PI, 0.0, 0.0]),
             ),
             tolerance_m: 1e-3,
+            stall_timeout_s: 1.0,
             sender: Sender::Leader,
             deviation_policy: DeviationPolicy::Stop,
             deviation_limits: DeviationLimits::default(),
@@ -830,6 +876,51 @@ mod tests {
         assert_eq!(o.follower.segment.start, o.follower.segment.end);
         assert_eq!(o.follower.segment.end_v.norm(), 0.0);
         assert_eq!(mc.drain_warnings().count(), 1);
+    }
+
+    #[test]
+    fn a_robot_that_never_reaches_its_waypoint_stalls_the_scan_by_name() {
+        let mut mc = MainController::new(config(Algorithm::PerfectTransformation), 0.0).unwrap();
+        let start_l = mc.plans()[0].leader.waypoints[0];
+        let start_f = mc.plans()[0].follower.waypoints[0];
+        // The leader follows its reference ideally; the follower sits at its start for ever.
+        let mut t = 0.0;
+        let h = 1e-3;
+        let mut stopped_at = None;
+        for _ in 0..5000 {
+            let inputs = Inputs {
+                leader: RobotInputs::ideal(mc.outputs().leader.segment.end),
+                follower: RobotInputs::ideal(start_f),
+            };
+            mc.step(t, h, &inputs);
+            t += h;
+            if mc.outputs().stopped {
+                stopped_at = Some(t);
+                break;
+            }
+        }
+        let t_stop = stopped_at.expect("the stall is detected");
+        let o = mc.outputs();
+        assert_eq!(o.stop_code, stop_code::STALLED);
+        assert!(
+            o.stop_reason
+                .starts_with("follower: stalled on the way to waypoint 1 of 4 in phase 'line'"),
+            "{}",
+            o.stop_reason
+        );
+        assert!(
+            o.stop_reason.contains("stall_timeout 1 s"),
+            "{}",
+            o.stop_reason
+        );
+        // detected just after the first segment's end plus the timeout, not before
+        let first_end = mc.outputs().follower.segment.t0_s;
+        assert!(
+            t_stop > 1.0 && t_stop < 1.0 + 0.2,
+            "stopped at {t_stop} (hold from {first_end})"
+        );
+        assert_eq!(o.follower.segment.start, o.follower.segment.end);
+        let _ = start_l;
     }
 
     #[test]

@@ -223,8 +223,8 @@ impl Block for MainControllerFmu {
             let t_end = time_s + step_s;
             if o.stopped {
                 ctx.log.warning(format_args!(
-                    "t = {t_end} s: stopped by the deviation policy (stop_code {}): {}; asking \
-                     the master to terminate (terminate_at_end)",
+                    "t = {t_end} s: stopped (stop_code {}): {}; asking the master to terminate \
+                     (terminate_at_end)",
                     o.stop_code, o.stop_reason
                 ));
             } else {
@@ -365,6 +365,7 @@ fn config_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<ControllerCon
     };
     let spacing_m = positive(vars, vr::WAYPOINT_SPACING, "waypoint_spacing")?;
     let tolerance_m = positive(vars, vr::WAYPOINT_TOLERANCE, "waypoint_tolerance")?;
+    let stall_timeout_s = positive(vars, vr::STALL_TIMEOUT, "stall_timeout")?;
     let relation = FollowerRelation::from_world_bases(
         &pose_from_p_rpy(
             vars.reals(&vr::LEADER_BASE_P_WORLD),
@@ -409,6 +410,7 @@ fn config_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<ControllerCon
         phases,
         relation,
         tolerance_m,
+        stall_timeout_s,
         sender,
         deviation_policy,
         deviation_limits: DeviationLimits {

@@ -65,6 +65,7 @@ fn config(phases: Vec<Phase>) -> ControllerConfig {
         phases,
         relation: relation(),
         tolerance_m: 1e-3,
+        stall_timeout_s: 1.0,
         sender: Sender::Leader,
         deviation_policy: DeviationPolicy::Stop,
         deviation_limits: DeviationLimits::default(),
