@@ -264,15 +264,12 @@ fn sweep_command(a: SweepArgs) -> Result<(), Error> {
         return Ok(());
     }
     if let Some(key) = a.case {
-        let row = sweep::run_one_json(&source, &key, a.run_dir.as_deref(), &exe)
-            .map_err(input)?;
+        let row = sweep::run_one_json(&source, &key, a.run_dir.as_deref(), &exe).map_err(input)?;
         out(&format!("{row}\n"));
         return Ok(());
     }
     if a.table {
-        for p in
-            sweep::add_rows_and_write(&source, a.add_rows.as_deref()).map_err(input)?
-        {
+        for p in sweep::add_rows_and_write(&source, a.add_rows.as_deref()).map_err(input)? {
             out(&format!("wrote {}\n", p.display()));
         }
         return Ok(());

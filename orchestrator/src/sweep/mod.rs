@@ -163,7 +163,10 @@ impl Plan {
         for (axis, value) in self.axes.iter().zip(&case.values) {
             if axis.target == Target::System {
                 let toml::Value::String(path) = value else {
-                    return Err(format!("system axis '{}': {value} is not a path", axis.name));
+                    return Err(format!(
+                        "system axis '{}': {value} is not a path",
+                        axis.name
+                    ));
                 };
                 let dir = self.sweep.file.parent().unwrap_or(Path::new("."));
                 return Ok(dir.join(path));

@@ -2,10 +2,10 @@
 
 use super::Plan;
 use super::spec::{HeatmapSpec, PlotSpec};
-use plotters::prelude::*;
 use super::table::Row;
 use crate::results::Series;
 use crate::results::plot::write_xy_plot;
+use plotters::prelude::*;
 use std::path::PathBuf;
 
 /// Writes `<out>/<name>.png` and `.svg`; returns their paths.
@@ -99,12 +99,22 @@ pub fn write(plan: &Plan, spec: &PlotSpec, rows: &[Row]) -> Result<Vec<PathBuf>,
 
 fn file_name(name: &str) -> String {
     name.chars()
-        .map(|c| if c.is_alphanumeric() || c == '_' || c == '-' { c } else { '_' })
+        .map(|c| {
+            if c.is_alphanumeric() || c == '_' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect()
 }
 
 /// Writes one heat map per combination of the axes other than x and y.
-pub fn write_heatmap(plan: &Plan, spec: &HeatmapSpec, rows: &[Row]) -> Result<Vec<PathBuf>, String> {
+pub fn write_heatmap(
+    plan: &Plan,
+    spec: &HeatmapSpec,
+    rows: &[Row],
+) -> Result<Vec<PathBuf>, String> {
     let names = plan.axis_names();
     for axis in [&spec.x, &spec.y] {
         if !names.contains(axis) {
@@ -118,10 +128,16 @@ pub fn write_heatmap(plan: &Plan, spec: &HeatmapSpec, rows: &[Row]) -> Result<Ve
     let number = |r: &Row, axis: &str| -> Result<f64, String> {
         let text = r.values.get(axis).cloned().unwrap_or_default();
         text.parse::<f64>().map_err(|_| {
-            format!("{}: heatmap over '{axis}': '{text}' is not a number", plan.sweep.file.display())
+            format!(
+                "{}: heatmap over '{axis}': '{text}' is not a number",
+                plan.sweep.file.display()
+            )
         })
     };
-    let others: Vec<&String> = names.iter().filter(|n| **n != spec.x && **n != spec.y).collect();
+    let others: Vec<&String> = names
+        .iter()
+        .filter(|n| **n != spec.x && **n != spec.y)
+        .collect();
     let group_of = |r: &Row| -> String {
         others
             .iter()
@@ -148,7 +164,12 @@ pub fn write_heatmap(plan: &Plan, spec: &HeatmapSpec, rows: &[Row]) -> Result<Ve
         let mut status: Vec<&'static str> = Vec::new();
         for r in rows.iter().filter(|r| group_of(r) == *g) {
             let z = match r.status {
-                super::table::Status::Ok => r.metrics.get(&spec.z).copied().flatten().unwrap_or(f64::NAN),
+                super::table::Status::Ok => r
+                    .metrics
+                    .get(&spec.z)
+                    .copied()
+                    .flatten()
+                    .unwrap_or(f64::NAN),
                 _ => f64::NAN,
             };
             cells.push((number(r, &spec.x)?, number(r, &spec.y)?, z));
@@ -160,8 +181,16 @@ pub fn write_heatmap(plan: &Plan, spec: &HeatmapSpec, rows: &[Row]) -> Result<Ve
             v.sort_by(f64::total_cmp);
             v.dedup();
         }
-        let name = if groups.len() == 1 { file_name(&base) } else { format!("{}_{}", file_name(&base), gi + 1) };
-        let title = if g.is_empty() { spec.z.clone() } else { format!("{} ({g})", spec.z) };
+        let name = if groups.len() == 1 {
+            file_name(&base)
+        } else {
+            format!("{}_{}", file_name(&base), gi + 1)
+        };
+        let title = if g.is_empty() {
+            spec.z.clone()
+        } else {
+            format!("{} ({g})", spec.z)
+        };
         let out = plan.out_dir();
         let png = out.join(format!("{name}.png"));
         let svg = out.join(format!("{name}.svg"));
@@ -169,13 +198,15 @@ pub fn write_heatmap(plan: &Plan, spec: &HeatmapSpec, rows: &[Row]) -> Result<Ve
             let root = BitMapBackend::new(&png, (900, 700)).into_drawing_area();
             draw_heatmap(&root, &title, spec, &xs, &ys, &cells, &status)
                 .map_err(|e| format!("{}: {e}", png.display()))?;
-            root.present().map_err(|e| format!("{}: {e}", png.display()))?;
+            root.present()
+                .map_err(|e| format!("{}: {e}", png.display()))?;
         }
         {
             let root = SVGBackend::new(&svg, (900, 700)).into_drawing_area();
             draw_heatmap(&root, &title, spec, &xs, &ys, &cells, &status)
                 .map_err(|e| format!("{}: {e}", svg.display()))?;
-            root.present().map_err(|e| format!("{}: {e}", svg.display()))?;
+            root.present()
+                .map_err(|e| format!("{}: {e}", svg.display()))?;
         }
         written.push(png);
         written.push(svg);
@@ -198,13 +229,23 @@ where
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     crate::results::plot::register_font();
     root.fill(&WHITE).map_err(e)?;
-    let finite: Vec<f64> = cells.iter().map(|c| c.2).filter(|z| z.is_finite()).collect();
+    let finite: Vec<f64> = cells
+        .iter()
+        .map(|c| c.2)
+        .filter(|z| z.is_finite())
+        .collect();
     let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let best = cells
         .iter()
         .filter(|c| c.2.is_finite())
-        .max_by(|a, b| if spec.best == "min" { b.2.total_cmp(&a.2) } else { a.2.total_cmp(&b.2) })
+        .max_by(|a, b| {
+            if spec.best == "min" {
+                b.2.total_cmp(&a.2)
+            } else {
+                a.2.total_cmp(&b.2)
+            }
+        })
         .copied();
     let (nx, ny) = (xs.len().max(1), ys.len().max(1));
     let mut chart = ChartBuilder::on(root)
@@ -252,16 +293,34 @@ where
             RGBColor(200, 200, 200)
         };
         chart
-            .draw_series(std::iter::once(Rectangle::new([(i, j), (i + 1.0, j + 1.0)], color.filled())))
+            .draw_series(std::iter::once(Rectangle::new(
+                [(i, j), (i + 1.0, j + 1.0)],
+                color.filled(),
+            )))
             .map_err(e)?;
-        let label = if z.is_finite() { format!("{z:.3}") } else { status[k].to_string() };
-        let text_color = if z.is_finite() && hi > lo && (z - lo) / (hi - lo) > 0.6 { BLACK } else { WHITE };
+        let label = if z.is_finite() {
+            format!("{z:.3}")
+        } else {
+            status[k].to_string()
+        };
+        let text_color = if z.is_finite() && hi > lo && (z - lo) / (hi - lo) > 0.6 {
+            BLACK
+        } else {
+            WHITE
+        };
         chart
-            .draw_series(std::iter::once(Text::new(label, (i + 0.3, j + 0.55), ("sans-serif", 15).into_font().color(&text_color))))
+            .draw_series(std::iter::once(Text::new(
+                label,
+                (i + 0.3, j + 0.55),
+                ("sans-serif", 15).into_font().color(&text_color),
+            )))
             .map_err(e)?;
         if best == Some((x, y, z)) {
             chart
-                .draw_series(std::iter::once(Rectangle::new([(i + 0.03, j + 0.03), (i + 0.97, j + 0.97)], RED.stroke_width(4))))
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(i + 0.03, j + 0.03), (i + 0.97, j + 0.97)],
+                    RED.stroke_width(4),
+                )))
                 .map_err(e)?;
         }
     }
@@ -270,7 +329,11 @@ where
 
 /// Dark violet (low) through teal to yellow (high), readable in grey scale too.
 fn ramp(f: f64) -> RGBColor {
-    const STOPS: [(f64, f64, f64); 3] = [(68.0, 1.0, 84.0), (33.0, 145.0, 140.0), (253.0, 231.0, 37.0)];
+    const STOPS: [(f64, f64, f64); 3] = [
+        (68.0, 1.0, 84.0),
+        (33.0, 145.0, 140.0),
+        (253.0, 231.0, 37.0),
+    ];
     let f = f.clamp(0.0, 1.0) * 2.0;
     let k = (f.floor() as usize).min(1);
     let t = f - k as f64;

@@ -46,7 +46,10 @@ pub fn run_case(orchestrator: &Path, args: &[String]) -> Outcome {
     };
     // Read both streams to their end (so the child never blocks on a full pipe), keep the tails:
     // stdout carries the summary and the "run ended at ..." line, stderr warnings and errors.
-    let stdout = child.stdout.take().map(|out| std::thread::spawn(move || tail_of(out)));
+    let stdout = child
+        .stdout
+        .take()
+        .map(|out| std::thread::spawn(move || tail_of(out)));
     let tail = child.stderr.take().map(tail_of).unwrap_or_default();
     let out_tail = stdout.and_then(|t| t.join().ok()).unwrap_or_default();
     let status = child.wait();
@@ -70,7 +73,8 @@ pub fn run_case(orchestrator: &Path, args: &[String]) -> Outcome {
             exit_code: Some(0),
             // A run no component ended ran to the stop time: say so, since a scenario that
             // never finished (a stalled controller) looks the same otherwise.
-            message: ended.unwrap_or_else(|| "ran to the stop time (no component ended the run)".into()),
+            message: ended
+                .unwrap_or_else(|| "ran to the stop time (no component ended the run)".into()),
             wall_time_s,
         },
         Ok(s) => match s.code() {

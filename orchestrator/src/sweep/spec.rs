@@ -290,10 +290,16 @@ pub fn read(file: &Path) -> Result<Sweep, String> {
     }
     for h in &spec.heatmaps {
         if !names.contains(&h.z.as_str()) {
-            return Err(here(format!("heatmap of '{}': no metric named '{}'", h.x, h.z)));
+            return Err(here(format!(
+                "heatmap of '{}': no metric named '{}'",
+                h.x, h.z
+            )));
         }
         if !["max", "min"].contains(&h.best.as_str()) {
-            return Err(here(format!("heatmap of '{}': best = \"{}\" is neither max nor min", h.z, h.best)));
+            return Err(here(format!(
+                "heatmap of '{}': best = \"{}\" is neither max nor min",
+                h.z, h.best
+            )));
         }
     }
     for p in &spec.plots {
