@@ -95,37 +95,7 @@ enum Command {
     },
     /// Run a system over axes of parameter and scenario values: a table of metrics per run
     /// (sweep.csv, sweep.md) and plots; re-running skips what is done. Format: README, "Sweeps".
-    Sweep {
-        /// The sweep file (TOML).
-        file: PathBuf,
-        /// Parallel runs (default: the file's `workers`, else the core count).
-        #[arg(long)]
-        workers: Option<usize>,
-        /// Run again the cases whose stored row failed.
-        #[arg(long)]
-        retry_failed: bool,
-        /// Output folder (default: the file's `out`, else `<file stem>.results` beside it).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// Print the pending cases as JSON lines and run nothing (for a distributed runner).
-        #[arg(long, conflicts_with_all = ["case", "table"])]
-        plan: bool,
-        /// Run only the case with this key and print its row as JSON (stores nothing).
-        #[arg(long)]
-        case: Option<String>,
-        /// With --case: the folder the run writes to (default: its folder in the sweep output).
-        #[arg(long, requires = "case")]
-        run_dir: Option<PathBuf>,
-        /// Write the table and plots from the stored rows (after adding --add-rows), run nothing.
-        #[arg(long, conflicts_with = "case")]
-        table: bool,
-        /// With --table: rows (JSON lines from --case) to store first.
-        #[arg(long, requires = "table")]
-        add_rows: Option<PathBuf>,
-    },
+    Sweep(SweepArgs),
     /// Internal: serves one FMU instance to a master over stdin/stdout (--process-per-fmu).
     #[command(hide = true)]
     ProxyFmu {
@@ -212,30 +182,7 @@ fn main() {
                 stop_code = report.exit_code();
             })
         }
-        Command::Sweep {
-            file,
-            workers,
-            retry_failed,
-            out,
-            quiet,
-            plan,
-            case,
-            run_dir,
-            table,
-            add_rows,
-        } => sweep_command(SweepArgs {
-            file,
-            workers,
-            retry_failed,
-            out,
-            quiet,
-            plan,
-            case,
-            run_dir,
-            table,
-            add_rows,
-            fmu_dirs: fmu_dirs.clone(),
-        }),
+        Command::Sweep(args) => sweep_command(args, fmu_dirs.clone()),
         Command::ProxyFmu {
             fmu,
             instance_name,
@@ -273,28 +220,48 @@ fn main() {
     std::process::exit(stop_code);
 }
 
+/// `orchestrator sweep` options.
+#[derive(clap::Args)]
 struct SweepArgs {
+    /// The sweep file (TOML).
     file: PathBuf,
+    /// Parallel runs (default: the file's `workers`, else the core count).
+    #[arg(long)]
     workers: Option<usize>,
+    /// Run again the cases whose stored row failed.
+    #[arg(long)]
     retry_failed: bool,
+    /// Output folder (default: the file's `out`, else `<file stem>.results` beside it).
+    #[arg(long)]
     out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
     quiet: bool,
+    /// Print the pending cases as JSON lines and run nothing (for a distributed runner).
+    #[arg(long, conflicts_with_all = ["case", "table"])]
     plan: bool,
+    /// Run only the case with this key and print its row as JSON (stores nothing).
+    #[arg(long)]
     case: Option<String>,
+    /// With --case: the folder the run writes to (default: its folder in the sweep output).
+    #[arg(long, requires = "case")]
     run_dir: Option<PathBuf>,
+    /// Write the table and plots from the stored rows (after adding --add-rows), run nothing.
+    #[arg(long, conflicts_with = "case")]
     table: bool,
+    /// With --table: rows (JSON lines from --case) to store first.
+    #[arg(long, requires = "table")]
     add_rows: Option<PathBuf>,
-    fmu_dirs: Vec<PathBuf>,
 }
 
 /// `orchestrator sweep` in its four forms; sweep errors are input errors (exit 3).
-fn sweep_command(a: SweepArgs) -> Result<(), Error> {
+fn sweep_command(a: SweepArgs, fmu_dirs: Vec<PathBuf>) -> Result<(), Error> {
     use orchestrator::sweep;
     let input = |e: String| Error::Input(vec![orchestrator::error::Problem::new(None, e)]);
     let exe = sweep::runner::this_orchestrator().map_err(input)?;
     let source = sweep::Source {
         file: a.file,
-        fmu_dirs: a.fmu_dirs,
+        fmu_dirs,
         out: a.out,
     };
     if a.plan {

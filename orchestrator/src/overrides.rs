@@ -2,7 +2,6 @@
 //! over the SSD's and SSV's bindings: the way a sweep varies one system without editing it.
 
 use crate::error::{Error, Location, Problem, Result};
-use crate::fmu::{Causality, Variability};
 use crate::system::{Port, ResolvedBinding, ResolvedSystem};
 use crate::value::{ScalarType, Value, parse_xs_boolean, parse_xs_double};
 use std::path::Path;
@@ -98,9 +97,7 @@ pub fn apply(system: &mut ResolvedSystem, overrides: &[Override]) -> Result<()> 
             ));
             continue;
         };
-        let settable = matches!(var.causality, Causality::Parameter | Causality::Input)
-            && var.variability != Variability::Constant;
-        if !settable {
+        if !var.is_settable() {
             problems.push(Problem::at(
                 origin.clone(),
                 format!(

@@ -381,9 +381,7 @@ pub fn resolve(
             problems.push(Problem::at(location.clone(), format!("parameter binding {cname}.{name}: type mismatch: the value {value} is {} but the variable is {}", value.scalar_type(), var.ty)));
             return;
         }
-        let settable = matches!(var.causality, Causality::Parameter | Causality::Input)
-            && var.variability != Variability::Constant;
-        if !settable {
+        if !var.is_settable() {
             problems.push(Problem::at(
                 location.clone(),
                 format!(

@@ -78,6 +78,15 @@ pub struct ScalarVariable {
     pub line: u32,
 }
 
+impl ScalarVariable {
+    /// Whether a master may give it a value before the run (a parameter binding, `--set`):
+    /// a parameter or an input, not a constant.
+    pub fn is_settable(&self) -> bool {
+        matches!(self.causality, Causality::Parameter | Causality::Input)
+            && self.variability != Variability::Constant
+    }
+}
+
 /// One `ModelStructure/Outputs/Unknown`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct OutputDependencies {

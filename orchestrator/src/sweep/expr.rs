@@ -511,40 +511,24 @@ fn eval(node: &Node, columns: &dyn Columns) -> Result<Vec<Vec<f64>>, String> {
 mod tests {
     use super::*;
 
-    struct Table {
-        names: Vec<String>,
-        data: Vec<Vec<f64>>,
-        time: Vec<f64>,
-    }
+    use crate::sweep::metrics::Recorded;
 
-    impl Columns for Table {
-        fn names(&self) -> &[String] {
-            &self.names
-        }
-        fn column(&self, index: usize) -> &[f64] {
-            &self.data[index]
-        }
-        fn time(&self) -> &[f64] {
-            &self.time
-        }
-    }
-
-    fn table() -> Table {
-        Table {
-            names: vec![
+    fn table() -> Recorded {
+        Recorded::from_columns(
+            vec![
                 "jc.tau[1]".into(),
                 "jc.tau[2]".into(),
                 "main.phase".into(),
                 "a.x".into(),
             ],
-            data: vec![
+            vec![
                 vec![1.0, -4.0],
                 vec![-2.0, 3.0],
                 vec![1.0, 2.0],
                 vec![3.0, 4.0],
             ],
-            time: vec![0.0, 0.5],
-        }
+            vec![0.0, 0.5],
+        )
     }
 
     fn eval_text(text: &str) -> Vec<Vec<f64>> {
@@ -611,14 +595,15 @@ mod tests {
         assert!(err.contains("no recorded signal matches 'nope.y'"), "{err}");
         // `main.*` is no glob outside brackets: '*' there is multiplication, missing its operand.
         assert!(Expr::parse("jc.tau[*] - main.*").is_err());
-        let mut t = table();
-        t.names[3] = "jc.tau[3]".into();
-        let err = Expr::parse("jc.tau[*] - jc.tau[1]").unwrap().evaluate(&t);
-        assert!(err.is_ok(), "one lane pairs with any number");
-        t.names[2] = "jc.q[1]".into();
-        t.names[3] = "jc.q[2]".into();
-        t.names.push("jc.q[3]".into());
-        t.data.push(vec![0.0, 0.0]);
+        let t = Recorded::from_columns(
+            ["jc.tau[1]", "jc.tau[2]", "jc.q[1]", "jc.q[2]", "jc.q[3]"]
+                .map(String::from)
+                .to_vec(),
+            vec![vec![0.0]; 5],
+            vec![0.0],
+        );
+        let one = Expr::parse("jc.tau[*] - jc.q[1]").unwrap().evaluate(&t);
+        assert!(one.is_ok(), "one lane pairs with any number");
         let err = Expr::parse("jc.tau[*] - jc.q[*]")
             .unwrap()
             .evaluate(&t)

@@ -8,6 +8,34 @@ use crate::results::plot::write_xy_plot;
 use plotters::prelude::*;
 use std::path::PathBuf;
 
+/// The rows grouped by the values of every axis but `shown`: a row's label (`a=1, b=2`) and
+/// the labels in order of first appearance.
+fn grouping<'a>(
+    names: &'a [String],
+    shown: &[&str],
+    rows: &[Row],
+) -> (impl Fn(&Row) -> String + 'a, Vec<String>) {
+    let others: Vec<&'a String> = names
+        .iter()
+        .filter(|n| !shown.contains(&n.as_str()))
+        .collect();
+    let group_of = move |r: &Row| -> String {
+        others
+            .iter()
+            .map(|n| format!("{n}={}", r.values.get(*n).map(String::as_str).unwrap_or("")))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut groups: Vec<String> = Vec::new();
+    for r in rows {
+        let g = group_of(r);
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    (group_of, groups)
+}
+
 /// Writes `<out>/<name>.png` and `.svg`; returns their paths.
 pub fn write(plan: &Plan, spec: &PlotSpec, rows: &[Row]) -> Result<Vec<PathBuf>, String> {
     let names = plan.axis_names();
@@ -38,21 +66,7 @@ pub fn write(plan: &Plan, spec: &PlotSpec, rows: &[Row]) -> Result<Vec<PathBuf>,
     }
     xs.sort_by(f64::total_cmp);
     // One curve per metric and per combination of the other axes.
-    let others: Vec<&String> = names.iter().filter(|n| **n != spec.x).collect();
-    let group_of = |r: &Row| -> String {
-        others
-            .iter()
-            .map(|n| format!("{n}={}", r.values.get(*n).map(String::as_str).unwrap_or("")))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let mut groups: Vec<String> = Vec::new();
-    for r in rows {
-        let g = group_of(r);
-        if !groups.contains(&g) {
-            groups.push(g);
-        }
-    }
+    let (group_of, groups) = grouping(&names, &[spec.x.as_str()], rows);
     let mut series = Vec::new();
     for y in &spec.y {
         for g in &groups {
@@ -134,24 +148,7 @@ pub fn write_heatmap(
             )
         })
     };
-    let others: Vec<&String> = names
-        .iter()
-        .filter(|n| **n != spec.x && **n != spec.y)
-        .collect();
-    let group_of = |r: &Row| -> String {
-        others
-            .iter()
-            .map(|n| format!("{n}={}", r.values.get(*n).map(String::as_str).unwrap_or("")))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let mut groups: Vec<String> = Vec::new();
-    for r in rows {
-        let g = group_of(r);
-        if !groups.contains(&g) {
-            groups.push(g);
-        }
-    }
+    let (group_of, groups) = grouping(&names, &[spec.x.as_str(), spec.y.as_str()], rows);
     let base = spec
         .name
         .clone()
