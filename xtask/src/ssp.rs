@@ -323,7 +323,7 @@ mod tests {
         for bad in [
             "/abs/A.fmu",
             "../A.fmu",
-            "file:///tmp/A.fmu",
+            "file:///elsewhere/A.fmu",
             "resources/../../A.fmu",
         ] {
             let dir = tempfile::tempdir().unwrap();
