@@ -339,17 +339,22 @@ fn runs_an_ssp_archive_with_output_interval_and_a_system_level_binding() {
     );
 }
 
-fn expect_input_error(args: &[&str], needles: &[&str]) {
+/// Runs the orchestrator and asserts its exit code and that stderr names every needle.
+fn expect_exit(args: &[&str], code: i32, what: &str, needles: &[&str]) {
     let o = orchestrator(args);
     let err = stderr(&o);
     assert_eq!(
         o.status.code(),
-        Some(3),
-        "exit code 3 (input error); stderr: {err}"
+        Some(code),
+        "exit code {code} ({what}); stderr: {err}"
     );
     for n in needles {
         assert!(err.contains(n), "'{n}' not in: {err}");
     }
+}
+
+fn expect_input_error(args: &[&str], needles: &[&str]) {
+    expect_exit(args, 3, "input error", needles);
 }
 
 #[test]
@@ -610,16 +615,7 @@ fn labelled_folder(dir: &Path, label: &str, fail_time: f64) -> PathBuf {
 }
 
 fn expect_usage_error(args: &[&str], needles: &[&str]) {
-    let o = orchestrator(args);
-    let err = stderr(&o);
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "exit code 2 (usage); stderr: {err}"
-    );
-    for n in needles {
-        assert!(err.contains(n), "'{n}' not in: {err}");
-    }
+    expect_exit(args, 2, "usage", needles);
 }
 
 #[test]

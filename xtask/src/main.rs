@@ -110,6 +110,18 @@ fn run(args: Vec<String>) -> Result<()> {
     }
 }
 
+/// Builds and packs every FMU into `<target-dir>/fmus` and returns that folder.
+fn all_fmus(root: &Path) -> Result<PathBuf> {
+    fmus(
+        root,
+        &Options {
+            only: Vec::new(),
+            out: None,
+        },
+    )?;
+    Ok(build::target_dir(root)?.join("fmus"))
+}
+
 fn fmus(root: &Path, options: &Options) -> Result<()> {
     for id in &options.only {
         if !BLOCKS.iter().any(|(known, _, _)| known == id) {
@@ -201,14 +213,7 @@ fn run_example(root: &Path, args: &[String]) -> Result<()> {
         known.sort();
         bail!("no example '{example}' (known: {})", known.join(", "));
     }
-    fmus(
-        root,
-        &Options {
-            only: Vec::new(),
-            out: None,
-        },
-    )?;
-    let fmu_dir = build::target_dir(root)?.join("fmus");
+    let fmu_dir = all_fmus(root)?;
     let out = out.unwrap_or_else(|| PathBuf::from("results").join(&example));
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     // From the repository root: the examples name their scenario files relative to it.
@@ -257,14 +262,7 @@ fn pack_ssps(root: &Path, args: &[String]) -> Result<()> {
     }
     let target_dir = build::target_dir(root)?;
     if fmu_dirs.is_empty() {
-        fmus(
-            root,
-            &Options {
-                only: Vec::new(),
-                out: None,
-            },
-        )?;
-        fmu_dirs.push(target_dir.join("fmus"));
+        fmu_dirs.push(all_fmus(root)?);
     }
     let out = out.unwrap_or_else(|| target_dir.join("ssp"));
     for name in &names {
