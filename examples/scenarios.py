@@ -34,6 +34,32 @@ SOURCE_DETECTOR_DISTANCE = 0.60  # leader tool to follower tool, along the beam
 SCAN_HALF_ANGLE = math.radians(25.0)  # the orbit about the table axis: -25 deg -> +25 deg
 PARK_LIFT = 0.15  # towards/away: straight down from / up to a parked pose this far above
 PEDESTAL_Z = 0.75  # robot bases on pedestals beside the table
+# The scene every X-ray scenario carries in its [environment] section (format: fmus/scene):
+# a 2.0 m x 0.60 m table top 0.10 m thick, a patient lying on it as a capsule along the table
+# (radius 0.15 m, 1.60 m long overall) whose axis is 0.10 m below the isocentre, the floor.
+TABLE_LENGTH = 2.0
+TABLE_THICKNESS = 0.10
+PATIENT_RADIUS = 0.15
+PATIENT_AXIS_HALF_LENGTH = 0.65
+XRAY_ENVIRONMENT = {
+    "isocentre": list(ISOCENTRE),
+    "floor_z": 0.0,
+    "box": [
+        {
+            "name": "table",
+            "center": [0.0, 0.0, TABLE_TOP_Z - TABLE_THICKNESS / 2],
+            "size": [TABLE_LENGTH, TABLE_WIDTH, TABLE_THICKNESS],
+        }
+    ],
+    "capsule": [
+        {
+            "name": "patient",
+            "a": [-PATIENT_AXIS_HALF_LENGTH, 0.0, TABLE_TOP_Z + PATIENT_RADIUS],
+            "b": [PATIENT_AXIS_HALF_LENGTH, 0.0, TABLE_TOP_Z + PATIENT_RADIUS],
+            "radius": PATIENT_RADIUS,
+        }
+    ],
+}
 
 # Thesis defaults (sections 4.1.2, 4.2, 4.5, 5.1).
 SPEED = 0.5
@@ -184,6 +210,8 @@ class Scenario:
     main: dict = field(default_factory=dict)
     # Parameter values (Component.variable -> value) that replace the thesis defaults.
     overrides: dict = field(default_factory=dict)
+    # The scenario's [environment] section (world frame), None for none.
+    environment: dict | None = None
 
 
 def xray_phases(leader: Robot, towards="leaderless", around="perfect_transformation", away="leaderless"):
@@ -321,7 +349,9 @@ def scenarios() -> list[Scenario]:
         ("panda_kinova_xray", "kinova_gen3", "Panda leader, Kinova Gen3 follower: the X-ray scan"),
         ("panda_ur10_xray", "ur10", "Panda leader, UR10 follower: the X-ray scan"),
     ]:
-        out.append(Scenario(name, title, lead, follower(robot), xray_phases(lead)))
+        out.append(
+            Scenario(name, title, lead, follower(robot), xray_phases(lead), environment=XRAY_ENVIRONMENT)
+        )
     out.append(time_scaling_scenario())
     return out
 
@@ -609,6 +639,16 @@ def toml_text(s: Scenario, phases=None) -> str:
         lines.append("[[phase]]")
         for k, v in ph.items():
             lines.append(f"{k} = {toml_value(v)}")
+    if s.environment is not None:
+        lines += ["", "# The scene, world frame (m): isocentre, floor, table, patient.", "[environment]"]
+        tables = {k: v for k, v in s.environment.items() if isinstance(v, list) and v and isinstance(v[0], dict)}
+        for k, v in s.environment.items():
+            if k not in tables:
+                lines.append(f"{k} = {toml_value(v)}")
+        for k, entries in tables.items():
+            for entry in entries:
+                lines += ["", f"[[environment.{k}]]"]
+                lines += [f"{ek} = {toml_value(ev)}" for ek, ev in entry.items()]
     return "\n".join(lines) + "\n"
 
 

@@ -24,6 +24,9 @@
 //! [[phase]]
 //! shape = "waypoints"
 //! file = "away.csv"              # relative to this file; CSV format of path::parse_waypoint_csv
+//!
+//! [environment]                  # optional, world frame: isocentre, floor, table, patient
+//! isocentre = [0.0, 0.0, 1.05]   # format: the `scene` crate
 //! ```
 
 use crate::leader_follower::Algorithm;
@@ -40,6 +43,9 @@ use std::path::Path;
 struct ScenarioFile {
     spacing: Option<f64>,
     phase: Vec<PhaseEntry>,
+    /// The scan's surroundings, world frame: read and checked by the `scene` crate.
+    #[allow(dead_code)]
+    environment: Option<toml::Value>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -88,6 +94,9 @@ pub fn parse_scenario(
     defaults: &ScenarioDefaults,
 ) -> Result<Vec<Phase>, String> {
     let file: ScenarioFile = toml::from_str(text).map_err(|e| format!("{source}: {e}"))?;
+    // Refuse a malformed [environment] here too, so a scenario that reaches the MainController
+    // is one every reader of the scene accepts.
+    scene::environment_from_scenario(text, source)?;
     let spacing = file.spacing.unwrap_or(defaults.spacing_m);
     let mut phases: Vec<Phase> = Vec::with_capacity(file.phase.len());
     for (k, entry) in file.phase.iter().enumerate() {
@@ -277,6 +286,26 @@ file = "away.csv"
         assert!(
             ((end_arc.translation.vector - Vector3::new(0.45, 0.0, 0.3)).norm() - 0.2).abs()
                 < 1e-12
+        );
+    }
+
+    #[test]
+    fn the_environment_section_is_accepted_and_checked() {
+        let line =
+            "[[phase]]\nshape = \"line\"\nstart_p = [0.45, 0.0, 0.7]\nend_p = [0.45, 0.0, 0.5]\n";
+        let scene = "[environment]\nisocentre = [0.0, 0.0, 1.05]\n[[environment.capsule]]\nname = \"patient\"\na = [-0.6, 0, 0.95]\nb = [0.6, 0, 0.95]\nradius = 0.15\n";
+        let ok = format!("{line}{scene}");
+        assert_eq!(
+            parse_scenario(&ok, "s.toml", None, &defaults())
+                .unwrap()
+                .len(),
+            1
+        );
+        let misspelled = ok.replace("radius = 0.15", "radus = 0.15");
+        let e = parse_scenario(&misspelled, "s.toml", None, &defaults()).unwrap_err();
+        assert!(
+            e.starts_with("s.toml: [environment]") && e.contains("radus"),
+            "{e}"
         );
     }
 

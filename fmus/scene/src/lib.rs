@@ -1,0 +1,314 @@
+//! The scan's environment: the isocentre, the floor, and obstacles (the patient table as a box,
+//! the patient as a capsule), read from the `[environment]` section of a scenario's TOML text.
+//! Everything is in the world frame (x along the patient table, y across it, z up), in m and
+//! rad. The MainController, the Safety FMU and the orchestrator's 3-D view read the same section
+//! through this crate, so they cannot disagree about where the table is.
+//!
+//! ```toml
+//! [environment]
+//! isocentre = [0.0, 0.0, 1.05]   # optional: the point the beam must pass through (m)
+//! floor_z = 0.0                  # optional: the floor plane z = floor_z (m)
+//!
+//! [[environment.box]]
+//! name = "table"                 # unique among all obstacles; names the obstacle in messages
+//! center = [0.0, 0.0, 0.75]      # box centre (m)
+//! size = [2.0, 0.6, 0.1]         # full edge lengths along the box's own x, y, z (m), > 0
+//! rpy = [0.0, 0.0, 0.0]          # optional orientation, URDF roll-pitch-yaw (rad)
+//!
+//! [[environment.capsule]]
+//! name = "patient"
+//! a = [-0.6, 0.0, 0.95]          # the two end points of the axis segment (m)
+//! b = [0.6, 0.0, 0.95]
+//! radius = 0.15                  # m, > 0
+//! ```
+//!
+//! Unknown keys inside `[environment]` are refused with their line, so a misspelled obstacle
+//! never vanishes. Keys outside it are the MainController's business and are not checked here.
+
+use serde::Deserialize;
+
+/// Most obstacles (boxes and capsules together) one environment may hold: every one of them is
+/// checked against every robot link each step, so the bound keeps that work small.
+pub const MAX_OBSTACLES: usize = 64;
+
+/// The environment of a scan, world frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Environment {
+    /// The point the beam must pass through, world frame (m).
+    pub isocentre_world_m: Option<[f64; 3]>,
+    /// Height of the floor plane z = floor_z, world frame (m).
+    pub floor_z_world_m: Option<f64>,
+    pub boxes: Vec<BoxObstacle>,
+    pub capsules: Vec<CapsuleObstacle>,
+}
+
+/// An oriented box: centre and orientation in the world frame, full edge lengths along its own
+/// axes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoxObstacle {
+    pub name: String,
+    pub center_world_m: [f64; 3],
+    /// Full edge lengths along the box's x, y, z axes (m).
+    pub size_m: [f64; 3],
+    /// Orientation of the box axes in the world frame, URDF roll-pitch-yaw (rad).
+    pub rpy_world_rad: [f64; 3],
+}
+
+/// A capsule: the points within `radius_m` of the segment a–b, world frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CapsuleObstacle {
+    pub name: String,
+    pub a_world_m: [f64; 3],
+    pub b_world_m: [f64; 3],
+    pub radius_m: f64,
+}
+
+impl Environment {
+    /// Names of every obstacle, boxes first, in file order.
+    pub fn obstacle_names(&self) -> impl Iterator<Item = &str> {
+        self.boxes
+            .iter()
+            .map(|b| b.name.as_str())
+            .chain(self.capsules.iter().map(|c| c.name.as_str()))
+    }
+}
+
+#[derive(Deserialize)]
+struct Document {
+    // Only this section is read; the rest of the scenario is parsed by its owner.
+    environment: Option<EnvironmentEntry>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EnvironmentEntry {
+    isocentre: Option<[f64; 3]>,
+    floor_z: Option<f64>,
+    #[serde(rename = "box", default)]
+    boxes: Vec<BoxEntry>,
+    #[serde(rename = "capsule", default)]
+    capsules: Vec<CapsuleEntry>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BoxEntry {
+    name: String,
+    center: [f64; 3],
+    size: [f64; 3],
+    rpy: Option<[f64; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CapsuleEntry {
+    name: String,
+    a: [f64; 3],
+    b: [f64; 3],
+    radius: f64,
+}
+
+/// Reads the `[environment]` section of a scenario's TOML text; `source` names the scenario in
+/// errors. `Ok(None)` when the scenario has no such section.
+pub fn environment_from_scenario(text: &str, source: &str) -> Result<Option<Environment>, String> {
+    let document: Document =
+        toml::from_str(text).map_err(|e| format!("{source}: [environment]: {e}"))?;
+    let Some(entry) = document.environment else {
+        return Ok(None);
+    };
+    let err = |m: String| format!("{source}: [environment]: {m}");
+    let count = entry.boxes.len() + entry.capsules.len();
+    if count > MAX_OBSTACLES {
+        return Err(err(format!(
+            "{count} obstacles; at most MAX_OBSTACLES = {MAX_OBSTACLES}"
+        )));
+    }
+    if let Some(p) = entry.isocentre {
+        finite(&p, "isocentre").map_err(err)?;
+    }
+    if let Some(z) = entry.floor_z {
+        finite(&[z], "floor_z").map_err(err)?;
+    }
+    let mut names: Vec<&str> = Vec::with_capacity(count);
+    for b in &entry.boxes {
+        check_name(&mut names, &b.name, "box").map_err(err)?;
+        let what = |field: &str| format!("box '{}': {field}", b.name);
+        finite(&b.center, &what("center")).map_err(err)?;
+        finite(&b.size, &what("size")).map_err(err)?;
+        if b.size.iter().any(|&s| s <= 0.0) {
+            return Err(err(format!(
+                "{} = {:?} m must be > 0",
+                what("size"),
+                b.size
+            )));
+        }
+        if let Some(r) = b.rpy {
+            finite(&r, &what("rpy")).map_err(err)?;
+        }
+    }
+    for c in &entry.capsules {
+        check_name(&mut names, &c.name, "capsule").map_err(err)?;
+        let what = |field: &str| format!("capsule '{}': {field}", c.name);
+        finite(&c.a, &what("a")).map_err(err)?;
+        finite(&c.b, &what("b")).map_err(err)?;
+        finite(&[c.radius], &what("radius")).map_err(err)?;
+        if c.radius <= 0.0 {
+            return Err(err(format!(
+                "{} = {} m must be > 0",
+                what("radius"),
+                c.radius
+            )));
+        }
+    }
+    Ok(Some(Environment {
+        isocentre_world_m: entry.isocentre,
+        floor_z_world_m: entry.floor_z,
+        boxes: entry
+            .boxes
+            .into_iter()
+            .map(|b| BoxObstacle {
+                name: b.name,
+                center_world_m: b.center,
+                size_m: b.size,
+                rpy_world_rad: b.rpy.unwrap_or([0.0; 3]),
+            })
+            .collect(),
+        capsules: entry
+            .capsules
+            .into_iter()
+            .map(|c| CapsuleObstacle {
+                name: c.name,
+                a_world_m: c.a,
+                b_world_m: c.b,
+                radius_m: c.radius,
+            })
+            .collect(),
+    }))
+}
+
+fn check_name<'a>(names: &mut Vec<&'a str>, name: &'a str, kind: &str) -> Result<(), String> {
+    if name.trim().is_empty() {
+        return Err(format!("a {kind} without a name"));
+    }
+    if names.contains(&name) {
+        return Err(format!("two obstacles named '{name}'"));
+    }
+    names.push(name);
+    Ok(())
+}
+
+fn finite(values: &[f64], what: &str) -> Result<(), String> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(format!("{what} = {values:?} must be finite"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SCAN: &str = r#"
+spacing = 0.03
+[[phase]]
+shape = "line"
+
+[environment]
+isocentre = [0.0, 0.0, 1.05]
+floor_z = 0.0
+
+[[environment.box]]
+name = "table"
+center = [0.0, 0.0, 0.75]
+size = [2.0, 0.6, 0.1]
+
+[[environment.capsule]]
+name = "patient"
+a = [-0.6, 0.0, 0.95]
+b = [0.6, 0.0, 0.95]
+radius = 0.15
+"#;
+
+    #[test]
+    fn reads_every_field_and_leaves_the_rest_of_the_scenario_alone() {
+        let env = environment_from_scenario(SCAN, "scan.toml")
+            .unwrap()
+            .unwrap();
+        assert_eq!(env.isocentre_world_m, Some([0.0, 0.0, 1.05]));
+        assert_eq!(env.floor_z_world_m, Some(0.0));
+        assert_eq!(env.boxes[0].name, "table");
+        assert_eq!(env.boxes[0].size_m, [2.0, 0.6, 0.1]);
+        assert_eq!(env.boxes[0].rpy_world_rad, [0.0; 3]);
+        assert_eq!(env.capsules[0].radius_m, 0.15);
+        assert_eq!(
+            env.obstacle_names().collect::<Vec<_>>(),
+            ["table", "patient"]
+        );
+    }
+
+    #[test]
+    fn no_section_is_none() {
+        assert_eq!(
+            environment_from_scenario("[[phase]]\nshape = 'line'\n", "s").unwrap(),
+            None
+        );
+    }
+
+    #[test]
+    fn a_misspelled_key_is_refused_with_its_line() {
+        let text = SCAN.replace("radius = 0.15", "raduis = 0.15");
+        let e = environment_from_scenario(&text, "scan.toml").unwrap_err();
+        assert!(e.contains("scan.toml") && e.contains("raduis"), "{e}");
+        assert!(e.contains("line 19"), "{e}");
+        let text = SCAN.replace("[[environment.box]]", "[[environment.boxes]]");
+        let e = environment_from_scenario(&text, "scan.toml").unwrap_err();
+        assert!(e.contains("boxes"), "{e}");
+    }
+
+    #[test]
+    fn bad_values_are_refused_by_name() {
+        for (from, to, needle) in [
+            (
+                "size = [2.0, 0.6, 0.1]",
+                "size = [2.0, 0.0, 0.1]",
+                "box 'table': size",
+            ),
+            (
+                "radius = 0.15",
+                "radius = -0.15",
+                "capsule 'patient': radius",
+            ),
+            (
+                "isocentre = [0.0, 0.0, 1.05]",
+                "isocentre = [0.0, nan, 1.05]",
+                "isocentre",
+            ),
+            (
+                "name = \"patient\"",
+                "name = \"table\"",
+                "two obstacles named 'table'",
+            ),
+            (
+                "name = \"patient\"",
+                "name = \" \"",
+                "capsule without a name",
+            ),
+        ] {
+            let e = environment_from_scenario(&SCAN.replace(from, to), "scan.toml").unwrap_err();
+            assert!(e.contains(needle), "{needle}: {e}");
+        }
+    }
+
+    #[test]
+    fn the_obstacle_count_is_bounded() {
+        let mut text = String::from("[environment]\n");
+        for k in 0..=MAX_OBSTACLES {
+            text.push_str(&format!(
+                "[[environment.capsule]]\nname = \"c{k}\"\na = [0,0,0]\nb = [1,0,0]\nradius = 0.1\n"
+            ));
+        }
+        let e = environment_from_scenario(&text, "s").unwrap_err();
+        assert!(e.contains("MAX_OBSTACLES = 64"), "{e}");
+    }
+}
