@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="RobotPlant" guid="{9c4e1a7b-2f6d-4b8e-a3c5-7d1e0f2b6a94}"
-  description="Robot simulator (thesis 3.8, 4.6): forward dynamics (articulated-body algorithm) of the robot with its true base mounting, payload and mass multiplier, integrated by classical RK4 with a fixed internal step inside each communication step, torque held constant over the step and clamped to the effort limits; outputs joint state and flange/tool poses; no direct feedthrough except ddq and tau_applied"
+  description="Robot simulator (thesis 3.8, 4.6): forward dynamics (articulated-body algorithm) of the robot with its true base mounting, payload and mass multiplier, integrated inside each communication step by Dormand-Prince 5(4) with step-size control to integration_tolerance (default) or by classical RK4 with a fixed internal step (integrator = rk4), torque held constant over the step and clamped to the effort limits; outputs joint state and flange/tool poses; no direct feedthrough except ddq and tau_applied"
   generationTool="hand-written" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="RobotPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -52,7 +52,7 @@
     <!-- 26 --><ScalarVariable name="tool_rpy_flange[2]" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="tool frame orientation in the flange frame, URDF roll-pitch-yaw, angle 2"><Real unit="rad" start="0.0"/></ScalarVariable>
     <!-- 27 --><ScalarVariable name="tool_rpy_flange[3]" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="tool frame orientation in the flange frame, URDF roll-pitch-yaw, angle 3"><Real unit="rad" start="0.0"/></ScalarVariable>
     <!-- 28 --><ScalarVariable name="effort_limits" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="torque limits: thesis (Table B.1, default) or urdf (the description's upstream limits; for a user URDF both mean its own limits); none: no limits at all (for a URDF whose effort=&quot;0&quot; is a placeholder; the RobotPlant warns)"><String start="thesis"/></ScalarVariable>
-    <!-- 29 --><ScalarVariable name="integration_step" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="largest internal RK4 step: each communication step h is split into ceil(h / integration_step) equal substeps"><Real unit="s" start="0.0001"/></ScalarVariable>
+    <!-- 29 --><ScalarVariable name="integration_step" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="integrator = rk4: the largest internal RK4 step, each communication step h is split into ceil(h / integration_step) equal substeps; integrator = dopri5: the first trial step (later steps start from the last accepted step size, at most 0.01 s)"><Real unit="s" start="0.0001"/></ScalarVariable>
     <!-- 30 --><ScalarVariable name="joint_damping[1]" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 1: the joint moves under tau_applied[1] - joint_damping[1] dq[1] (the damping torque is not part of the output tau_applied)"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
     <!-- 31 --><ScalarVariable name="joint_damping[2]" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 2: the joint moves under tau_applied[2] - joint_damping[2] dq[2] (the damping torque is not part of the output tau_applied)"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
     <!-- 32 --><ScalarVariable name="joint_damping[3]" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="viscous damping of joint 3: the joint moves under tau_applied[3] - joint_damping[3] dq[3] (the damping torque is not part of the output tau_applied)"><Real unit="N.m.s/rad" start="0.0"/></ScalarVariable>
@@ -146,6 +146,10 @@
     <!-- 120 --><ScalarVariable name="q_init[5]" valueReference="120" causality="input" variability="continuous" description="initial joint position, joint 5, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="0.0"/></ScalarVariable>
     <!-- 121 --><ScalarVariable name="q_init[6]" valueReference="121" causality="input" variability="continuous" description="initial joint position, joint 6, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="1.5707963267948966"/></ScalarVariable>
     <!-- 122 --><ScalarVariable name="q_init[7]" valueReference="122" causality="input" variability="continuous" description="initial joint position, joint 7, when q_init_from_input is true: taken as the state until the first doStep, ignored afterwards (default: Panda ready pose)"><Real unit="rad" start="0.7853981633974483"/></ScalarVariable>
+    <!-- 123 --><ScalarVariable name="integrator" valueReference="123" causality="parameter" variability="fixed" initial="exact" description="dopri5 (default): Dormand-Prince 5(4) with FSAL and step-size control, local error within integration_tolerance, each communication step starting from the last accepted step size; rk4: classical RK4 in ceil(h / integration_step) equal substeps of each communication step h"><String start="dopri5"/></ScalarVariable>
+    <!-- 124 --><ScalarVariable name="integration_tolerance" valueReference="124" causality="parameter" variability="fixed" initial="exact" description="integrator = dopri5: local error bound per internal step on every joint position (rad) and velocity (rad/s), (a number: rad for positions, rad/s for velocities), mixed absolute/relative: |error| &lt;= integration_tolerance (1 + |value|); within [1e-14, 1e-2]; the default 1e-9 keeps the dual scan's tool positions within 1e-9 m of a 1e-6 s RK4 reference (README, Plant integrator)"><Real unit="1" start="1e-09"/></ScalarVariable>
+    <!-- 125 --><ScalarVariable name="integrator_steps" valueReference="125" causality="output" variability="discrete" initial="calculated" description="internal steps accepted in the last communication step (rk4: its substeps; 0 before the first step)"><Integer/></ScalarVariable>
+    <!-- 126 --><ScalarVariable name="integrator_rejected_steps" valueReference="126" causality="output" variability="discrete" initial="calculated" description="integrator = dopri5: internal steps rejected by the error control (and retried smaller) in the last communication step"><Integer/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -205,6 +209,8 @@
       <Unknown index="112" dependencies=""/>
       <Unknown index="113" dependencies=""/>
       <Unknown index="114" dependencies=""/>
+      <Unknown index="125" dependencies=""/>
+      <Unknown index="126" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="59" dependencies="37 115 116"/>
@@ -263,6 +269,8 @@
       <Unknown index="112" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
       <Unknown index="113" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
       <Unknown index="114" dependencies="1 2 3 4 5 6 7 8 9 10 22 23 24 25 26 27 37 38 39 40 41 42 43 115 116 117 118 119 120 121 122"/>
+      <Unknown index="125" dependencies=""/>
+      <Unknown index="126" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

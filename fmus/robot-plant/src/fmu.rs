@@ -15,7 +15,11 @@ use fmi2_export::{
 use rigid_body::nalgebra::{Isometry3, UnitQuaternion};
 use rigid_body::{EffortLimitSet, MAX_JOINTS, RobotSpec};
 
-use crate::plant::{JointState, MAX_SUBSTEPS_PER_STEP, PlantDynamics};
+use crate::integrator::{
+    IntegratorKind, IntegratorMemory, IntegratorSettings, MAX_ADAPTIVE_STEP_S,
+    MAX_SUBSTEPS_PER_STEP, MIN_ADAPTIVE_STEP_S, StepError,
+};
+use crate::plant::{JointState, PlantDynamics};
 
 mod generated {
     // The q0 start values (Panda ready pose) are multiples of π/4 written as decimals.
@@ -202,11 +206,13 @@ impl Block for RobotPlant {
             model.moving_mass_kg(),
             model.gravity_in_base_m_s2().as_slice()
         ));
-        let dynamics = PlantDynamics::new(
-            Arc::new(model),
-            vars.reals(&vr::JOINT_DAMPING),
-            vars.real(vr::INTEGRATION_STEP),
-        )?;
+        let settings = IntegratorSettings {
+            kind: IntegratorKind::parse(vars.string(vr::INTEGRATOR))?,
+            integration_step_s: vars.real(vr::INTEGRATION_STEP),
+            tolerance: vars.real(vr::INTEGRATION_TOLERANCE),
+        };
+        let dynamics =
+            PlantDynamics::new(Arc::new(model), vars.reals(&vr::JOINT_DAMPING), settings)?;
         let tolerance = vars.real(vr::POSITION_LIMIT_TOLERANCE);
         if !(tolerance.is_finite() && tolerance >= 0.0) {
             return Err(BlockError::new(format!(
@@ -257,6 +263,10 @@ impl Block for RobotPlant {
         vars.set_reals(&vr::DQ, &state.dq_rad_s);
         vars.set_reals(&vr::DDQ, &ddq);
         vars.set_reals(&vr::TAU_APPLIED, &tau_applied);
+        let memory = dynamics.integrator_memory();
+        // Counts are at most MAX_SUBSTEPS_PER_STEP = 10^6 (checked on restore), within i32.
+        vars.set_integer(vr::INTEGRATOR_STEPS, memory.accepted_steps as i32);
+        vars.set_integer(vr::INTEGRATOR_REJECTED_STEPS, memory.rejected_steps as i32);
         let [flange, flange_world, tool, tool_world] = &mut self.quat_signs;
         write_pose(
             vars,
@@ -298,28 +308,54 @@ impl Block for RobotPlant {
         let tau_applied = self.applied_torque(vars)?;
         let mut state = self.state;
         let dynamics = self.dynamics()?;
-        let substeps = step_s / dynamics.integration_step_s();
-        if substeps.is_nan() || substeps > MAX_SUBSTEPS_PER_STEP as f64 {
+        let settings = *dynamics.settings();
+        if let Some(needed) = settings.excess_work(step_s) {
+            let smallest = match settings.kind {
+                IntegratorKind::Rk4 => {
+                    format!("integration_step = {} s", settings.integration_step_s)
+                }
+                IntegratorKind::DormandPrince54 => {
+                    format!("the largest dopri5 step MAX_ADAPTIVE_STEP_S = {MAX_ADAPTIVE_STEP_S} s")
+                }
+            };
             return Err(BlockError::new(format!(
-                "a communication step of {step_s} s needs {substeps:.3e} RK4 substeps of \
-                 integration_step = {} s, more than MAX_SUBSTEPS_PER_STEP = {MAX_SUBSTEPS_PER_STEP}",
-                dynamics.integration_step_s()
+                "a communication step of {step_s} s needs at least {needed:.3e} internal steps \
+                 of {smallest} ({}), more than MAX_SUBSTEPS_PER_STEP = {MAX_SUBSTEPS_PER_STEP}",
+                settings.kind.name()
             )));
         }
         if let Err(e) = dynamics.step(&mut state, &tau_applied, time_s, step_s) {
-            let i = e.joint_index;
-            return Err(BlockError::new(format!(
-                "non-finite state of joint {} (q[{}] = {}, dq[{}] = {}) at t = {} s, in the step \
-                 from t = {time_s} s of {step_s} s; tau_applied[{}] = {} N m",
-                dynamics.model().joint_names()[i],
-                i + 1,
-                state.q_rad[i],
-                i + 1,
-                state.dq_rad_s[i],
-                e.time_s,
-                i + 1,
-                tau_applied[i]
-            )));
+            let context = format!("in the step from t = {time_s} s of {step_s} s");
+            let message = match e {
+                StepError::NonFinite {
+                    joint_index: i,
+                    time_s: at,
+                } => format!(
+                    "non-finite state of joint {} (q[{}] = {}, dq[{}] = {}) at t = {at} s, \
+                     {context}; tau_applied[{}] = {} N m",
+                    dynamics.model().joint_names()[i],
+                    i + 1,
+                    state.q_rad[i],
+                    i + 1,
+                    state.dq_rad_s[i],
+                    i + 1,
+                    tau_applied[i]
+                ),
+                StepError::StepSizeUnderflow {
+                    time_s: at,
+                    step_s: h,
+                } => format!(
+                    "dopri5: integration_tolerance = {} needs a step of {h:e} s at t = {at} s, \
+                     below MIN_ADAPTIVE_STEP_S = {MIN_ADAPTIVE_STEP_S:e} s, {context}",
+                    settings.tolerance
+                ),
+                StepError::TooManySteps { time_s: at } => format!(
+                    "{}: MAX_SUBSTEPS_PER_STEP = {MAX_SUBSTEPS_PER_STEP} internal steps ended at \
+                     t = {at} s, short of the end of the step, {context}",
+                    settings.kind.name()
+                ),
+            };
+            return Err(BlockError::new(message));
         }
         self.state = state;
         self.check_position_limits(time_s + step_s, ctx);
@@ -337,6 +373,17 @@ impl Block for RobotPlant {
             out.bool(sign.previous.is_some());
             out.f64s(&sign.previous.unwrap_or([0.0; 4]));
         }
+        // What the integrator carries across steps (the dopri5 step size) and the statistics
+        // outputs; before initialisation there is no integrator: a default that is not read.
+        let memory = self.dynamics.as_ref().map_or(
+            IntegratorMemory::new(&IntegratorSettings::dopri5(
+                IntegratorSettings::DEFAULT_TOLERANCE,
+            )),
+            |d| d.integrator_memory(),
+        );
+        out.f64(memory.proposed_step_s);
+        out.u32(memory.accepted_steps);
+        out.u32(memory.rejected_steps);
     }
 
     fn load_state(&mut self, input: &mut StateReader<'_>) -> BlockResult<()> {
@@ -351,6 +398,16 @@ impl Block for RobotPlant {
             let mut previous = [0.0; 4];
             input.f64s_into(&mut previous)?;
             sign.previous = published.then_some(previous);
+        }
+        let memory = IntegratorMemory {
+            proposed_step_s: input.f64()?,
+            accepted_steps: input.u32()?,
+            rejected_steps: input.u32()?,
+        };
+        if let Some(dynamics) = &mut self.dynamics {
+            dynamics
+                .set_integrator_memory(memory)
+                .map_err(|e| BlockError::new(format!("RobotPlant state: {e}")))?;
         }
         Ok(())
     }

@@ -1,0 +1,455 @@
+//! Integrators of the plant's second-order system x = (q, q̇), ẋ = (q̇, q̈(q, q̇)), over one
+//! communication step with the torque held: classical RK4 with equal substeps, and the
+//! Dormand–Prince 5(4) embedded pair (FSAL) with step-size control.
+//!
+//! Both end exactly at the end of the communication step, bound their work by
+//! [`MAX_SUBSTEPS_PER_STEP`] and stop at a non-finite state; neither allocates (stages are
+//! fixed-size arrays on the stack). The acceleration q̈(q, q̇) is a closure, so this module knows
+//! nothing of the robot.
+
+use rigid_body::MAX_JOINTS;
+
+/// Joint vector, rad (or rad/s, rad/s²); entries beyond the robot's joints stay 0.
+pub type JointVector = [f64; MAX_JOINTS];
+
+/// Most internal steps (RK4 substeps, or Dormand–Prince steps accepted plus rejected) one
+/// communication step may take: 10^6 RK4 substeps are a 100 s step at the default
+/// integration_step of 0.1 ms and take seconds of CPU; a longer step (e.g. h = 10^7 s) is
+/// refused by fmi2DoStep instead of hanging the importer.
+pub const MAX_SUBSTEPS_PER_STEP: usize = 1_000_000;
+
+/// Largest Dormand–Prince step, s. The torque is held only over one communication step, so
+/// larger steps help only a master with very long communication steps; the cap keeps the error
+/// estimate in its small-step regime and gives the work bound for such steps up front
+/// (a step longer than MAX_SUBSTEPS_PER_STEP × this is refused before any work).
+pub const MAX_ADAPTIVE_STEP_S: f64 = 0.01;
+
+/// Smallest Dormand–Prince step, s: a step that must shrink below it to meet the tolerance (or
+/// to stay finite) ends the communication step with an error instead of creeping on.
+pub const MIN_ADAPTIVE_STEP_S: f64 = 1e-12;
+
+/// Bounds of `integration_tolerance`: below 1e-14 the error estimate is rounding noise of
+/// states of order 1 (ε ≈ 2.2e-16 times the ~35 flops of a stage sum); above 1e-2 the estimate
+/// is no longer asymptotic.
+pub const MIN_INTEGRATION_TOLERANCE: f64 = 1e-14;
+pub const MAX_INTEGRATION_TOLERANCE: f64 = 1e-2;
+
+/// Which integrator advances the plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum IntegratorKind {
+    /// Dormand–Prince 5(4), error-controlled; the default.
+    DormandPrince54,
+    /// Classical RK4, ⌈h / integration_step⌉ equal substeps per communication step h.
+    Rk4,
+}
+
+impl IntegratorKind {
+    /// The value of the `integrator` parameter: "dopri5" or "rk4".
+    pub fn parse(name: &str) -> Result<Self, String> {
+        match name {
+            "dopri5" => Ok(Self::DormandPrince54),
+            "rk4" => Ok(Self::Rk4),
+            other => Err(format!(
+                "parameter integrator = \"{other}\": expected \"dopri5\" (Dormand-Prince 5(4), \
+                 error-controlled) or \"rk4\" (classical RK4, fixed substep integration_step)"
+            )),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::DormandPrince54 => "dopri5",
+            Self::Rk4 => "rk4",
+        }
+    }
+}
+
+/// The integrator and its settings (the `integrator`, `integration_step` and
+/// `integration_tolerance` parameters).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntegratorSettings {
+    pub kind: IntegratorKind,
+    /// RK4: the largest substep, s. Dormand–Prince: the first trial step, s (later steps start
+    /// from the last accepted step size).
+    pub integration_step_s: f64,
+    /// Dormand–Prince: the local error bound per step, in rad for q and rad/s for q̇, mixed
+    /// absolute/relative: |error_i| ≤ tolerance · (1 + |x_i|) for every entry of (q, q̇).
+    pub tolerance: f64,
+}
+
+impl IntegratorSettings {
+    /// The default tolerance of `integration_tolerance` (rad, rad/s), chosen from the measured
+    /// error-vs-cost table in the README ("Plant integrator").
+    pub const DEFAULT_TOLERANCE: f64 = 1e-9;
+
+    pub fn rk4(integration_step_s: f64) -> Self {
+        Self {
+            kind: IntegratorKind::Rk4,
+            integration_step_s,
+            tolerance: Self::DEFAULT_TOLERANCE,
+        }
+    }
+
+    pub fn dopri5(tolerance: f64) -> Self {
+        Self {
+            kind: IntegratorKind::DormandPrince54,
+            integration_step_s: 1e-4,
+            tolerance,
+        }
+    }
+
+    /// Refuses settings outside their bounds, naming the parameter.
+    pub fn validate(&self) -> Result<(), String> {
+        let step = self.integration_step_s;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(format!(
+                "parameter integration_step = {step} s must be finite and > 0"
+            ));
+        }
+        let tol = self.tolerance;
+        if !(MIN_INTEGRATION_TOLERANCE..=MAX_INTEGRATION_TOLERANCE).contains(&tol) {
+            return Err(format!(
+                "parameter integration_tolerance = {tol} (rad, rad/s) must be within \
+                 [{MIN_INTEGRATION_TOLERANCE:e}, {MAX_INTEGRATION_TOLERANCE:e}]"
+            ));
+        }
+        Ok(())
+    }
+
+    /// The number of internal steps a communication step `step_s` needs at least, when it
+    /// exceeds [`MAX_SUBSTEPS_PER_STEP`] (or `step_s` is NaN): then it is refused up front.
+    pub fn excess_work(&self, step_s: f64) -> Option<f64> {
+        let smallest_count = match self.kind {
+            IntegratorKind::Rk4 => step_s / self.integration_step_s,
+            IntegratorKind::DormandPrince54 => step_s / MAX_ADAPTIVE_STEP_S,
+        };
+        (smallest_count.is_nan() || smallest_count > MAX_SUBSTEPS_PER_STEP as f64)
+            .then_some(smallest_count)
+    }
+}
+
+/// What the integrator carries from one communication step to the next (part of the FMU
+/// state), and the last step's statistics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntegratorMemory {
+    /// Dormand–Prince: the step size the next communication step starts from, s.
+    pub proposed_step_s: f64,
+    /// Internal steps accepted in the last communication step (RK4: its substeps).
+    pub accepted_steps: u32,
+    /// Dormand–Prince steps rejected (and retried smaller) in the last communication step.
+    pub rejected_steps: u32,
+}
+
+impl IntegratorMemory {
+    pub fn new(settings: &IntegratorSettings) -> Self {
+        Self {
+            proposed_step_s: settings
+                .integration_step_s
+                .clamp(MIN_ADAPTIVE_STEP_S, MAX_ADAPTIVE_STEP_S),
+            accepted_steps: 0,
+            rejected_steps: 0,
+        }
+    }
+
+    /// Refuses a restored memory that the integrator could not have produced.
+    pub fn validate(&self) -> Result<(), String> {
+        let h = self.proposed_step_s;
+        if !(MIN_ADAPTIVE_STEP_S..=MAX_ADAPTIVE_STEP_S).contains(&h) {
+            return Err(format!(
+                "integrator step size {h} s outside [{MIN_ADAPTIVE_STEP_S:e}, \
+                 {MAX_ADAPTIVE_STEP_S:e}] s"
+            ));
+        }
+        let bound = MAX_SUBSTEPS_PER_STEP as u64;
+        if self.accepted_steps as u64 + self.rejected_steps as u64 > bound {
+            return Err(format!(
+                "integrator step counts {} + {} above MAX_SUBSTEPS_PER_STEP = {bound}",
+                self.accepted_steps, self.rejected_steps
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Why a communication step could not be completed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepError {
+    /// The state of joint `joint_index` became NaN or infinite at `time_s` (the state passed
+    /// in is left at that non-finite value, for the message).
+    NonFinite { joint_index: usize, time_s: f64 },
+    /// The tolerance needed a step below [`MIN_ADAPTIVE_STEP_S`] at `time_s`.
+    StepSizeUnderflow { time_s: f64, step_s: f64 },
+    /// [`MAX_SUBSTEPS_PER_STEP`] internal steps did not reach the end; stopped at `time_s`.
+    TooManySteps { time_s: f64 },
+}
+
+/// Number of equal RK4 substeps for a communication step `step_s` with largest substep
+/// `integration_step_s` (both > 0). h / δ within 1e-9 of an integer counts as that integer,
+/// so that h = 10 δ computed in floating point does not become 11 substeps.
+pub fn substep_count(step_s: f64, integration_step_s: f64) -> usize {
+    let ratio = step_s / integration_step_s;
+    let n = (ratio - 1e-9 * ratio.max(1.0)).ceil();
+    n.max(1.0) as usize
+}
+
+fn first_non_finite(q: &JointVector, dq: &JointVector, dof: usize) -> Option<usize> {
+    (0..dof).find(|&i| !(q[i].is_finite() && dq[i].is_finite()))
+}
+
+/// `x + Σ_j h a_j k_j` over the first `dof` entries.
+#[inline(always)]
+fn combine<const S: usize>(
+    x: &JointVector,
+    h: f64,
+    a: &[f64; S],
+    k: &[JointVector; S],
+    dof: usize,
+) -> JointVector {
+    let mut out = *x;
+    for i in 0..dof {
+        let mut sum = 0.0;
+        for j in 0..S {
+            sum += a[j] * k[j][i];
+        }
+        out[i] += h * sum;
+    }
+    out
+}
+
+/// Classical RK4 in ⌈step_s / integration_step_s⌉ equal substeps from `time_s`;
+/// `acceleration(q, q̇)` is q̈ (rad/s²). Returns the substep count.
+pub fn advance_rk4(
+    acceleration: &mut impl FnMut(&JointVector, &JointVector) -> JointVector,
+    q: &mut JointVector,
+    dq: &mut JointVector,
+    dof: usize,
+    integration_step_s: f64,
+    time_s: f64,
+    step_s: f64,
+) -> Result<u32, StepError> {
+    let n_sub = substep_count(step_s, integration_step_s);
+    if n_sub > MAX_SUBSTEPS_PER_STEP {
+        return Err(StepError::TooManySteps { time_s });
+    }
+    let h = step_s / n_sub as f64;
+    for k in 0..n_sub {
+        let (q0, v0) = (*q, *dq);
+        // k1..k4 of q are the velocities, of q̇ the accelerations.
+        let a1 = acceleration(&q0, &v0);
+        let (q2, v2) = (
+            combine(&q0, h / 2.0, &[1.0], &[v0], dof),
+            combine(&v0, h / 2.0, &[1.0], &[a1], dof),
+        );
+        let a2 = acceleration(&q2, &v2);
+        let (q3, v3) = (
+            combine(&q0, h / 2.0, &[1.0], &[v2], dof),
+            combine(&v0, h / 2.0, &[1.0], &[a2], dof),
+        );
+        let a3 = acceleration(&q3, &v3);
+        let (q4, v4) = (
+            combine(&q0, h, &[1.0], &[v3], dof),
+            combine(&v0, h, &[1.0], &[a3], dof),
+        );
+        let a4 = acceleration(&q4, &v4);
+        for i in 0..dof {
+            q[i] = q0[i] + h / 6.0 * (v0[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+            dq[i] = v0[i] + h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+        }
+        if let Some(joint_index) = first_non_finite(q, dq, dof) {
+            return Err(StepError::NonFinite {
+                joint_index,
+                time_s: time_s + (k + 1) as f64 * h,
+            });
+        }
+    }
+    Ok(n_sub as u32)
+}
+
+/// Dormand & Prince (1980), "A family of embedded Runge-Kutta formulae", RK5(4)7M: stage
+/// coefficients, 5th-order weights (= the last stage row: first same as last) and the
+/// differences to the embedded 4th-order weights, which estimate the local error. The nodes
+/// c_i are not needed: with the torque held the system is autonomous.
+mod dopri5 {
+    pub const A2: [f64; 1] = [1.0 / 5.0];
+    pub const A3: [f64; 2] = [3.0 / 40.0, 9.0 / 40.0];
+    pub const A4: [f64; 3] = [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0];
+    pub const A5: [f64; 4] = [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+    ];
+    pub const A6: [f64; 5] = [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+    ];
+    pub const B: [f64; 6] = [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ];
+    /// b − b̂ (5th minus embedded 4th order weights), stages 1..7.
+    pub const E: [f64; 7] = [
+        71.0 / 57600.0,
+        0.0,
+        -71.0 / 16695.0,
+        71.0 / 1920.0,
+        -17253.0 / 339200.0,
+        22.0 / 525.0,
+        -1.0 / 40.0,
+    ];
+    /// Step-size controller: safety factor, bounds of the change per step, and the exponent
+    /// 1/(order of the estimate + 1).
+    pub const SAFETY: f64 = 0.9;
+    pub const MIN_FACTOR: f64 = 0.2;
+    pub const MAX_FACTOR: f64 = 5.0;
+    pub const EXPONENT: f64 = 1.0 / 5.0;
+    /// A last step up to 1 % longer than the proposal ends the communication step instead of
+    /// leaving a sliver (Hairer's DOPRI5 does the same).
+    pub const STRETCH: f64 = 1.01;
+}
+
+/// Dormand–Prince 5(4) over one communication step from `time_s` to `time_s + step_s`,
+/// with local error |e_i| ≤ tolerance · (1 + max(|x_i|, |x_i new|)) on every entry of (q, q̇),
+/// starting from `memory.proposed_step_s` and leaving there the proposal for the next step.
+/// The last stage of an accepted step is the first of the next (FSAL), so an accepted step
+/// costs six evaluations of `acceleration`, and the last one is at the final state.
+pub fn advance_dopri5(
+    acceleration: &mut impl FnMut(&JointVector, &JointVector) -> JointVector,
+    q: &mut JointVector,
+    dq: &mut JointVector,
+    dof: usize,
+    tolerance: f64,
+    memory: &mut IntegratorMemory,
+    time_s: f64,
+    step_s: f64,
+) -> Result<(), StepError> {
+    use dopri5::*;
+    memory.accepted_steps = 0;
+    memory.rejected_steps = 0;
+    // Time within the communication step, s, so the end is hit exactly whatever time_s is.
+    let mut elapsed_s = 0.0;
+    let mut h = memory.proposed_step_s;
+    let mut a_first = acceleration(q, dq);
+    let mut rejected_since_accept = false;
+    loop {
+        if memory.accepted_steps as usize + memory.rejected_steps as usize >= MAX_SUBSTEPS_PER_STEP
+        {
+            return Err(StepError::TooManySteps {
+                time_s: time_s + elapsed_s,
+            });
+        }
+        let remaining_s = step_s - elapsed_s;
+        let last = h * STRETCH >= remaining_s;
+        let h_try = if last { remaining_s } else { h };
+        // Stages: positions advance with the stage velocities, velocities with the stage
+        // accelerations.
+        let (q0, v0) = (*q, *dq);
+        let mut v = [[0.0; MAX_JOINTS]; 7];
+        let mut a = [[0.0; MAX_JOINTS]; 7];
+        v[0] = v0;
+        a[0] = a_first;
+        macro_rules! stage {
+            ($s:literal, $coef:expr) => {{
+                let k_v: [JointVector; $s] = std::array::from_fn(|j| v[j]);
+                let k_a: [JointVector; $s] = std::array::from_fn(|j| a[j]);
+                let qs = combine(&q0, h_try, &$coef, &k_v, dof);
+                let vs = combine(&v0, h_try, &$coef, &k_a, dof);
+                v[$s] = vs;
+                a[$s] = acceleration(&qs, &vs);
+            }};
+        }
+        stage!(1, A2);
+        stage!(2, A3);
+        stage!(3, A4);
+        stage!(4, A5);
+        stage!(5, A6);
+        let k_v: [JointVector; 6] = std::array::from_fn(|j| v[j]);
+        let k_a: [JointVector; 6] = std::array::from_fn(|j| a[j]);
+        let q_new = combine(&q0, h_try, &B, &k_v, dof);
+        let v_new = combine(&v0, h_try, &B, &k_a, dof);
+        v[6] = v_new;
+        a[6] = acceleration(&q_new, &v_new);
+        // Error estimate h Σ (b_j − b̂_j) k_j, scaled entry by entry; NaN counts as too large.
+        let mut err: f64 = 0.0;
+        for i in 0..dof {
+            let (mut e_q, mut e_v) = (0.0, 0.0);
+            for j in 0..7 {
+                e_q += E[j] * v[j][i];
+                e_v += E[j] * a[j][i];
+            }
+            let scale_q = tolerance * (1.0 + q0[i].abs().max(q_new[i].abs()));
+            let scale_v = tolerance * (1.0 + v0[i].abs().max(v_new[i].abs()));
+            let e = ((h_try * e_q).abs() / scale_q).max((h_try * e_v).abs() / scale_v);
+            err = if e.is_nan() {
+                f64::INFINITY
+            } else {
+                err.max(e)
+            };
+        }
+        let finite = err.is_finite() && a[6][..dof].iter().all(|x| x.is_finite());
+        if !finite {
+            // A non-finite first stage does not depend on h: the state itself is beyond repair.
+            let hopeless = !a_first[..dof].iter().all(|x| x.is_finite());
+            if hopeless || h_try * MIN_FACTOR < MIN_ADAPTIVE_STEP_S {
+                *q = q_new;
+                *dq = v_new;
+                let joint_index = first_non_finite(&q_new, &v_new, dof)
+                    .or_else(|| (0..dof).find(|&i| !a[6][i].is_finite()))
+                    .unwrap_or(0);
+                return Err(StepError::NonFinite {
+                    joint_index,
+                    time_s: time_s + elapsed_s + h_try,
+                });
+            }
+            memory.rejected_steps += 1;
+            rejected_since_accept = true;
+            h = h_try * MIN_FACTOR;
+            continue;
+        }
+        let factor = if err == 0.0 {
+            MAX_FACTOR
+        } else {
+            (SAFETY * err.powf(-EXPONENT)).clamp(MIN_FACTOR, MAX_FACTOR)
+        };
+        if err <= 1.0 {
+            memory.accepted_steps += 1;
+            *q = q_new;
+            *dq = v_new;
+            a_first = a[6];
+            // After a rejection, do not grow again at once (Hairer's DOPRI5 rule).
+            let grow = if rejected_since_accept {
+                factor.min(1.0)
+            } else {
+                factor
+            };
+            rejected_since_accept = false;
+            let proposal = (h_try * grow).clamp(MIN_ADAPTIVE_STEP_S, MAX_ADAPTIVE_STEP_S);
+            if last {
+                // A last step cut short to hit the end says little about the next step size:
+                // keep the longer of its own proposal and the one it was cut from.
+                memory.proposed_step_s = proposal.max(h.min(MAX_ADAPTIVE_STEP_S));
+                return Ok(());
+            }
+            elapsed_s += h_try;
+            h = proposal;
+        } else {
+            memory.rejected_steps += 1;
+            rejected_since_accept = true;
+            let smaller = h_try * factor.min(1.0);
+            if smaller < MIN_ADAPTIVE_STEP_S {
+                return Err(StepError::StepSizeUnderflow {
+                    time_s: time_s + elapsed_s,
+                    step_s: smaller,
+                });
+            }
+            h = smaller;
+        }
+    }
+}
