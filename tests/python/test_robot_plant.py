@@ -3,6 +3,8 @@
 `jcplant_reference.RobotReference.simulate_plant` is the contract written independently in
 numpy: the torque sampled at each communication point, clamped to the thesis limits and held;
 n = ceil(h / integration_step) equal classical RK4 substeps of q̈ = pin.aba(q, q̇, τ − D q̇).
+The FMU runs that contract with integrator = "rk4"; its default (Dormand-Prince 5(4) with error
+control) is checked against the same reference at a fine substep, to a bound from its tolerance.
 fmpy.simulate_fmu sets the inputs of t_k before doStep(t_k, h), so the row at t_{k+1} holds the
 state after the step driven by τ(t_k); its ddq and tau_applied still answer τ(t_k).
 `pytest -s` prints the measured deviations.
@@ -28,6 +30,7 @@ from jcplant_reference import READY, RobotReference, comm_times, joint_names, pa
 
 MODEL_IDENTIFIER = "RobotPlant"
 Q, DQ, DDQ, TAU_APPLIED = joint_names("q"), joint_names("dq"), joint_names("ddq"), joint_names("tau_applied")
+INTEGRATOR_STATISTICS = ["integrator_steps", "integrator_rejected_steps"]
 POSE_OUTPUTS = [f"{frame}_{kind}{suffix}[{i}]" for frame in ("flange", "tool") for suffix in ("", "_world")
                 for kind, n in (("p", 3), ("quat", 4)) for i in range(1, n + 1)]
 
@@ -69,7 +72,7 @@ def test_model_structure_feedthrough_only_for_ddq_and_tau_applied(rp_fmu):
     inputs = {v.name for v in md.modelVariables if v.causality == "input"}
     assert inputs == set(taus) | set(joint_names("q_init")), "q_init only matters before the first step"
     deps = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs}
-    assert set(deps) == set(Q + DQ + DDQ + TAU_APPLIED + POSE_OUTPUTS)
+    assert set(deps) == set(Q + DQ + DDQ + TAU_APPLIED + POSE_OUTPUTS + INTEGRATOR_STATISTICS)
     for name, d in deps.items():
         if name.startswith("ddq"):
             assert d == taus, name
@@ -118,7 +121,7 @@ def test_trajectory_matches_pinocchio_aba_with_the_same_rk4(rp_fmu, case):
     reference = RobotReference(**ref_lib.RP_PLANT)
     times = comm_times(0.5, c["step"])
     taus = ref_lib.rp_torque_profile(reference, times)
-    extra = {"integration_step": c["integration_step"]}
+    extra = {"integrator": "rk4", "integration_step": c["integration_step"]}
     if c["damping"]:
         extra.update({f"joint_damping[{i + 1}]": d for i, d in enumerate(c["damping"])})
     result = simulate(rp_fmu, reference, times, taus, c["step"], extra)
@@ -150,6 +153,27 @@ def test_trajectory_matches_pinocchio_aba_with_the_same_rk4(rp_fmu, case):
     assert dev_q < 1e-9 and dev_dq < 1e-9 and dev_ddq < 1e-9 and dev_pose < 1e-9
 
 
+@pytest.mark.parametrize("tolerance", [1e-9, 1e-6])
+def test_default_dopri5_matches_pinocchio_aba_within_its_tolerance(rp_fmu, tolerance):
+    """The profile above (torques saturating, 0.5 s) with the default integrator, against the
+    numpy/Pinocchio RK4 at a 1e-5 s substep, whose own error (~1e-13 rad: 1e-4 of the RK4
+    error at 1e-4 s, itself below 1e-9) is negligible. Dormand-Prince bounds its local error
+    per step by tolerance (1 + |x|) (|x| < 10 here); over the ~500 steps they add up to at
+    most ~5000 tolerance, and the measured deviation stays far below that bound."""
+    reference = RobotReference(**ref_lib.RP_PLANT)
+    times = comm_times(0.5, 1e-3)
+    taus = ref_lib.rp_torque_profile(reference, times)
+    extra = {"integration_tolerance": tolerance}
+    result = simulate(rp_fmu, reference, times, taus, 1e-3, extra, outputs=Q + DQ + INTEGRATOR_STATISTICS)
+    q_ref, dq_ref = reference.simulate_plant(times, taus, READY, integration_step=1e-5)
+    dev = max(np.max(np.abs(matrix(result, Q) - q_ref)), np.max(np.abs(matrix(result, DQ) - dq_ref)))
+    steps = np.asarray(result["integrator_steps"][1:])
+    print(f"\ndopri5 at {tolerance:g}: max deviation {dev:.3e} (rad, rad/s); internal steps per 1 ms: "
+          f"mean {steps.mean():.2f}, max {steps.max()}; rejected {np.sum(result['integrator_rejected_steps'])}")
+    assert dev < 100 * tolerance
+    assert steps.min() >= 1
+
+
 def test_reference_csv_matches_pinocchio_and_the_fmu(rp_fmu):
     header, data = ref_lib.read_csv(ref_lib.RP_REF)
     reference, rows = ref_lib.rp_reference_rows()
@@ -160,7 +184,8 @@ def test_reference_csv_matches_pinocchio_and_the_fmu(rp_fmu):
         assert_close(np.array(rows)[:, j], data[:, j], 1e-10, floor=1.0,
                      what=f"CSV column {header[j]} is stale: rerun jcplant_reference.py")
     times, taus = data[:, 0], data[:, 1:8]
-    result = simulate(rp_fmu, reference, times, taus, ref_lib.RP_STEP, outputs=ref_lib.RP_OUTPUTS)
+    result = simulate(rp_fmu, reference, times, taus, ref_lib.RP_STEP, extra={"integrator": "rk4"},
+                      outputs=ref_lib.RP_OUTPUTS)
     got = matrix(result, ref_lib.RP_OUTPUTS)
     want = data[:, 8:]
     # Quaternion columns up to sign (q and -q are one rotation): the CSV has w >= 0, the FMU keeps

@@ -314,8 +314,10 @@ impl Block for RobotPlant {
                 IntegratorKind::Rk4 => {
                     format!("integration_step = {} s", settings.integration_step_s)
                 }
-                IntegratorKind::DormandPrince54 => {
-                    format!("the largest dopri5 step MAX_ADAPTIVE_STEP_S = {MAX_ADAPTIVE_STEP_S} s")
+                IntegratorKind::DormandPrince54 | IntegratorKind::BogackiShampine32 => {
+                    format!(
+                        "the largest adaptive step MAX_ADAPTIVE_STEP_S = {MAX_ADAPTIVE_STEP_S} s"
+                    )
                 }
             };
             return Err(BlockError::new(format!(
@@ -345,8 +347,9 @@ impl Block for RobotPlant {
                     time_s: at,
                     step_s: h,
                 } => format!(
-                    "dopri5: integration_tolerance = {} needs a step of {h:e} s at t = {at} s, \
+                    "{}: integration_tolerance = {} needs a step of {h:e} s at t = {at} s, \
                      below MIN_ADAPTIVE_STEP_S = {MIN_ADAPTIVE_STEP_S:e} s, {context}",
+                    settings.kind.name(),
                     settings.tolerance
                 ),
                 StepError::TooManySteps { time_s: at } => format!(

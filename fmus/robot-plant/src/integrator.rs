@@ -39,6 +39,8 @@ pub const MAX_INTEGRATION_TOLERANCE: f64 = 1e-2;
 pub enum IntegratorKind {
     /// Dormand–Prince 5(4), error-controlled; the default.
     DormandPrince54,
+    /// Bogacki–Shampine 3(2), error-controlled: fewer evaluations per step, lower order.
+    BogackiShampine32,
     /// Classical RK4, ⌈h / integration_step⌉ equal substeps per communication step h.
     Rk4,
 }
@@ -48,10 +50,11 @@ impl IntegratorKind {
     pub fn parse(name: &str) -> Result<Self, String> {
         match name {
             "dopri5" => Ok(Self::DormandPrince54),
+            "bs3" => Ok(Self::BogackiShampine32),
             "rk4" => Ok(Self::Rk4),
             other => Err(format!(
                 "parameter integrator = \"{other}\": expected \"dopri5\" (Dormand-Prince 5(4), \
-                 error-controlled) or \"rk4\" (classical RK4, fixed substep integration_step)"
+                 error-controlled), \"bs3\" (Bogacki-Shampine 3(2), error-controlled) or \"rk4\" (classical RK4, fixed substep integration_step)"
             )),
         }
     }
@@ -59,6 +62,7 @@ impl IntegratorKind {
     pub fn name(self) -> &'static str {
         match self {
             Self::DormandPrince54 => "dopri5",
+            Self::BogackiShampine32 => "bs3",
             Self::Rk4 => "rk4",
         }
     }
@@ -98,6 +102,13 @@ impl IntegratorSettings {
         }
     }
 
+    pub fn bs3(tolerance: f64) -> Self {
+        Self {
+            kind: IntegratorKind::BogackiShampine32,
+            ..Self::dopri5(tolerance)
+        }
+    }
+
     /// Refuses settings outside their bounds, naming the parameter.
     pub fn validate(&self) -> Result<(), String> {
         let step = self.integration_step_s;
@@ -121,7 +132,9 @@ impl IntegratorSettings {
     pub fn excess_work(&self, step_s: f64) -> Option<f64> {
         let smallest_count = match self.kind {
             IntegratorKind::Rk4 => step_s / self.integration_step_s,
-            IntegratorKind::DormandPrince54 => step_s / MAX_ADAPTIVE_STEP_S,
+            IntegratorKind::DormandPrince54 | IntegratorKind::BogackiShampine32 => {
+                step_s / MAX_ADAPTIVE_STEP_S
+            }
         };
         (smallest_count.is_nan() || smallest_count > MAX_SUBSTEPS_PER_STEP as f64)
             .then_some(smallest_count)
@@ -265,37 +278,58 @@ pub fn advance_rk4(
     Ok(n_sub as u32)
 }
 
-/// Dormand & Prince (1980), "A family of embedded Runge-Kutta formulae", RK5(4)7M: stage
-/// coefficients, 5th-order weights (= the last stage row: first same as last) and the
-/// differences to the embedded 4th-order weights, which estimate the local error. The nodes
+/// An explicit embedded Runge–Kutta pair whose last stage is at the new state (first same as
+/// last): `a[s]` the coefficients of stage s (0-based; stage 0 is the start), the last row the
+/// weights of the propagated solution; `e` = b − b̂, the weights of the local error estimate.
+#[derive(Debug)]
+pub struct EmbeddedPair {
+    pub name: &'static str,
+    /// Stages, the FSAL stage included (at most [`MAX_STAGES`]).
+    pub stages: usize,
+    pub a: [[f64; MAX_STAGES - 1]; MAX_STAGES],
+    pub e: [f64; MAX_STAGES],
+    /// 1 / (order of the error estimate + 1), for the step-size controller.
+    pub error_exponent: f64,
+}
+
+pub const MAX_STAGES: usize = 7;
+
+/// Dormand & Prince (1980), "A family of embedded Runge-Kutta formulae", RK5(4)7M. The nodes
 /// c_i are not needed: with the torque held the system is autonomous.
-mod dopri5 {
-    pub const A2: [f64; 1] = [1.0 / 5.0];
-    pub const A3: [f64; 2] = [3.0 / 40.0, 9.0 / 40.0];
-    pub const A4: [f64; 3] = [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0];
-    pub const A5: [f64; 4] = [
-        19372.0 / 6561.0,
-        -25360.0 / 2187.0,
-        64448.0 / 6561.0,
-        -212.0 / 729.0,
-    ];
-    pub const A6: [f64; 5] = [
-        9017.0 / 3168.0,
-        -355.0 / 33.0,
-        46732.0 / 5247.0,
-        49.0 / 176.0,
-        -5103.0 / 18656.0,
-    ];
-    pub const B: [f64; 6] = [
-        35.0 / 384.0,
-        0.0,
-        500.0 / 1113.0,
-        125.0 / 192.0,
-        -2187.0 / 6784.0,
-        11.0 / 84.0,
-    ];
-    /// b − b̂ (5th minus embedded 4th order weights), stages 1..7.
-    pub const E: [f64; 7] = [
+pub const DORMAND_PRINCE_54: EmbeddedPair = EmbeddedPair {
+    name: "dopri5",
+    stages: 7,
+    a: [
+        [0.0; 6],
+        [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+        [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+        [
+            19372.0 / 6561.0,
+            -25360.0 / 2187.0,
+            64448.0 / 6561.0,
+            -212.0 / 729.0,
+            0.0,
+            0.0,
+        ],
+        [
+            9017.0 / 3168.0,
+            -355.0 / 33.0,
+            46732.0 / 5247.0,
+            49.0 / 176.0,
+            -5103.0 / 18656.0,
+            0.0,
+        ],
+        [
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+        ],
+    ],
+    e: [
         71.0 / 57600.0,
         0.0,
         -71.0 / 16695.0,
@@ -303,24 +337,72 @@ mod dopri5 {
         -17253.0 / 339200.0,
         22.0 / 525.0,
         -1.0 / 40.0,
-    ];
-    /// Step-size controller: safety factor, bounds of the change per step, and the exponent
-    /// 1/(order of the estimate + 1).
-    pub const SAFETY: f64 = 0.9;
-    pub const MIN_FACTOR: f64 = 0.2;
-    pub const MAX_FACTOR: f64 = 5.0;
-    pub const EXPONENT: f64 = 1.0 / 5.0;
-    /// A last step up to 1 % longer than the proposal ends the communication step instead of
-    /// leaving a sliver (Hairer's DOPRI5 does the same).
-    pub const STRETCH: f64 = 1.01;
+    ],
+    error_exponent: 1.0 / 5.0,
+};
+
+/// Bogacki & Shampine (1989), "A 3(2) pair of Runge-Kutta formulas": four stages, three
+/// new evaluations per accepted step.
+pub const BOGACKI_SHAMPINE_32: EmbeddedPair = EmbeddedPair {
+    name: "bs3",
+    stages: 4,
+    a: [
+        [0.0; 6],
+        [1.0 / 2.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 3.0 / 4.0, 0.0, 0.0, 0.0, 0.0],
+        [2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0, 0.0, 0.0, 0.0],
+        [0.0; 6],
+        [0.0; 6],
+        [0.0; 6],
+    ],
+    e: [
+        -5.0 / 72.0,
+        1.0 / 12.0,
+        1.0 / 9.0,
+        -1.0 / 8.0,
+        0.0,
+        0.0,
+        0.0,
+    ],
+    error_exponent: 1.0 / 3.0,
+};
+
+/// Step-size controller: safety factor and bounds of the change per step.
+const SAFETY: f64 = 0.9;
+const MIN_FACTOR: f64 = 0.2;
+const MAX_FACTOR: f64 = 5.0;
+/// A last step up to 1 % longer than the proposal ends the communication step instead of
+/// leaving a sliver (Hairer's DOPRI5 does the same).
+const STRETCH: f64 = 1.01;
+
+/// `x + h Σ_j a_j k_j` over the first `dof` entries and the first `stages` of `k`.
+#[inline(always)]
+fn combine_stages(
+    x: &JointVector,
+    h: f64,
+    a: &[f64],
+    k: &[JointVector; MAX_STAGES],
+    dof: usize,
+) -> JointVector {
+    let mut out = *x;
+    for i in 0..dof {
+        let mut sum = 0.0;
+        for (j, coefficient) in a.iter().enumerate() {
+            sum += coefficient * k[j][i];
+        }
+        out[i] += h * sum;
+    }
+    out
 }
 
-/// Dormand–Prince 5(4) over one communication step from `time_s` to `time_s + step_s`,
+/// The embedded pair `pair` over one communication step from `time_s` to `time_s + step_s`,
 /// with local error |e_i| ≤ tolerance · (1 + max(|x_i|, |x_i new|)) on every entry of (q, q̇),
 /// starting from `memory.proposed_step_s` and leaving there the proposal for the next step.
 /// The last stage of an accepted step is the first of the next (FSAL), so an accepted step
-/// costs six evaluations of `acceleration`, and the last one is at the final state.
-pub fn advance_dopri5(
+/// costs `stages − 1` evaluations of `acceleration`, and the last one is at the final state.
+#[allow(clippy::too_many_arguments)]
+pub fn advance_embedded(
+    pair: &EmbeddedPair,
     acceleration: &mut impl FnMut(&JointVector, &JointVector) -> JointVector,
     q: &mut JointVector,
     dq: &mut JointVector,
@@ -330,7 +412,7 @@ pub fn advance_dopri5(
     time_s: f64,
     step_s: f64,
 ) -> Result<(), StepError> {
-    use dopri5::*;
+    let last_stage = pair.stages - 1;
     memory.accepted_steps = 0;
     memory.rejected_steps = 0;
     // Time within the communication step, s, so the end is hit exactly whatever time_s is.
@@ -349,40 +431,28 @@ pub fn advance_dopri5(
         let last = h * STRETCH >= remaining_s;
         let h_try = if last { remaining_s } else { h };
         // Stages: positions advance with the stage velocities, velocities with the stage
-        // accelerations.
+        // accelerations; the last stage is at the new state.
         let (q0, v0) = (*q, *dq);
-        let mut v = [[0.0; MAX_JOINTS]; 7];
-        let mut a = [[0.0; MAX_JOINTS]; 7];
+        let mut v = [[0.0; MAX_JOINTS]; MAX_STAGES];
+        let mut a = [[0.0; MAX_JOINTS]; MAX_STAGES];
         v[0] = v0;
         a[0] = a_first;
-        macro_rules! stage {
-            ($s:literal, $coef:expr) => {{
-                let k_v: [JointVector; $s] = std::array::from_fn(|j| v[j]);
-                let k_a: [JointVector; $s] = std::array::from_fn(|j| a[j]);
-                let qs = combine(&q0, h_try, &$coef, &k_v, dof);
-                let vs = combine(&v0, h_try, &$coef, &k_a, dof);
-                v[$s] = vs;
-                a[$s] = acceleration(&qs, &vs);
-            }};
+        let (mut q_new, mut v_new) = (q0, v0);
+        for s in 1..=last_stage {
+            let coefficients = &pair.a[s][..s];
+            let qs = combine_stages(&q0, h_try, coefficients, &v, dof);
+            let vs = combine_stages(&v0, h_try, coefficients, &a, dof);
+            v[s] = vs;
+            a[s] = acceleration(&qs, &vs);
+            (q_new, v_new) = (qs, vs);
         }
-        stage!(1, A2);
-        stage!(2, A3);
-        stage!(3, A4);
-        stage!(4, A5);
-        stage!(5, A6);
-        let k_v: [JointVector; 6] = std::array::from_fn(|j| v[j]);
-        let k_a: [JointVector; 6] = std::array::from_fn(|j| a[j]);
-        let q_new = combine(&q0, h_try, &B, &k_v, dof);
-        let v_new = combine(&v0, h_try, &B, &k_a, dof);
-        v[6] = v_new;
-        a[6] = acceleration(&q_new, &v_new);
         // Error estimate h Σ (b_j − b̂_j) k_j, scaled entry by entry; NaN counts as too large.
         let mut err: f64 = 0.0;
         for i in 0..dof {
             let (mut e_q, mut e_v) = (0.0, 0.0);
-            for j in 0..7 {
-                e_q += E[j] * v[j][i];
-                e_v += E[j] * a[j][i];
+            for j in 0..pair.stages {
+                e_q += pair.e[j] * v[j][i];
+                e_v += pair.e[j] * a[j][i];
             }
             let scale_q = tolerance * (1.0 + q0[i].abs().max(q_new[i].abs()));
             let scale_v = tolerance * (1.0 + v0[i].abs().max(v_new[i].abs()));
@@ -393,7 +463,7 @@ pub fn advance_dopri5(
                 err.max(e)
             };
         }
-        let finite = err.is_finite() && a[6][..dof].iter().all(|x| x.is_finite());
+        let finite = err.is_finite() && a[last_stage][..dof].iter().all(|x| x.is_finite());
         if !finite {
             // A non-finite first stage does not depend on h: the state itself is beyond repair.
             let hopeless = !a_first[..dof].iter().all(|x| x.is_finite());
@@ -401,7 +471,7 @@ pub fn advance_dopri5(
                 *q = q_new;
                 *dq = v_new;
                 let joint_index = first_non_finite(&q_new, &v_new, dof)
-                    .or_else(|| (0..dof).find(|&i| !a[6][i].is_finite()))
+                    .or_else(|| (0..dof).find(|&i| !a[last_stage][i].is_finite()))
                     .unwrap_or(0);
                 return Err(StepError::NonFinite {
                     joint_index,
@@ -416,13 +486,13 @@ pub fn advance_dopri5(
         let factor = if err == 0.0 {
             MAX_FACTOR
         } else {
-            (SAFETY * err.powf(-EXPONENT)).clamp(MIN_FACTOR, MAX_FACTOR)
+            (SAFETY * err.powf(-pair.error_exponent)).clamp(MIN_FACTOR, MAX_FACTOR)
         };
         if err <= 1.0 {
             memory.accepted_steps += 1;
             *q = q_new;
             *dq = v_new;
-            a_first = a[6];
+            a_first = a[last_stage];
             // After a rejection, do not grow again at once (Hairer's DOPRI5 rule).
             let grow = if rejected_since_accept {
                 factor.min(1.0)
