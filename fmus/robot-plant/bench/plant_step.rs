@@ -1,5 +1,7 @@
-//! Cost of one RobotPlant communication step per integrator: ns per 1 ms step (the step and the
-//! outputs read after it: q̈ and the frame poses), and internal steps per communication step,
+//! Cost and accuracy of one RobotPlant communication step per integrator: ns per step (the step
+//! and the outputs read after it: q̈ and the frame poses), internal steps per communication
+//! step and the largest tool position deviation from RK4 at 1e-6 s on the same torques, at 1 ms
+//! and 10 ms communication steps,
 //! on a Panda tracking a smooth joint-space motion under a PD law plus gravity (the torque the
 //! JointController gives: smooth between steps, held over each). The best (minimum) of
 //! <repeats> timed runs, robust against other processes on a shared machine. Not a timed test.
@@ -14,6 +16,7 @@ use std::hint::black_box;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use rigid_body::nalgebra::Vector3;
 use rigid_body::test_support::{PANDA_READY_RAD, repo_robots_dir};
 use rigid_body::{RobotModel, RobotSpec, gravity_torques};
 use robot_plant::integrator::IntegratorSettings;
@@ -100,7 +103,7 @@ fn main() {
         .skip(1)
         .filter(|a| a != "--bench")
         .collect();
-    let (replay, rest) = match args.first().map(String::as_str) {
+    let (recording, rest) = match args.first().map(String::as_str) {
         Some("--replay") => (Some((args[1].clone(), args[2].clone())), &args[3..]),
         _ => (None, &args[..]),
     };
@@ -116,7 +119,7 @@ fn main() {
         .build(Some(&repo_robots_dir()))
         .expect("panda"),
     );
-    let (torques, start) = match &replay {
+    let (torques, start) = match &recording {
         Some((csv, component)) => recorded_profile(csv, component),
         None => (
             torque_profile(&model),
@@ -135,39 +138,77 @@ fn main() {
             "rk4, integration_step 1e-3 s",
             IntegratorSettings::rk4(1e-3),
         ),
+        ("dopri5, tolerance 1e-2", IntegratorSettings::dopri5(1e-2)),
         ("dopri5, tolerance 1e-6", IntegratorSettings::dopri5(1e-6)),
-        ("dopri5, tolerance 1e-9", IntegratorSettings::dopri5(1e-9)),
+        (
+            "dopri5, tolerance 1e-9 (default)",
+            IntegratorSettings::dopri5(1e-9),
+        ),
         ("dopri5, tolerance 1e-12", IntegratorSettings::dopri5(1e-12)),
+        ("dopri5, tolerance 1e-14", IntegratorSettings::dopri5(1e-14)),
         ("bs3, tolerance 1e-6", IntegratorSettings::bs3(1e-6)),
         ("bs3, tolerance 1e-9", IntegratorSettings::bs3(1e-9)),
         ("bs3, tolerance 1e-12", IntegratorSettings::bs3(1e-12)),
     ];
-    println!("| integrator | internal steps per 1 ms step | ns per plant step (step + outputs) |");
-    println!("|---|---:|---:|");
-    for (label, settings) in configs {
-        let mut best = Duration::MAX;
-        let mut internal_steps = 0u64;
-        for _ in 0..repeats {
-            let mut plant = PlantDynamics::new(model.clone(), [0.0; 7], settings).expect("plant");
-            let mut state = start;
-            internal_steps = 0;
-            let t0 = Instant::now();
-            for (k, tau) in torques.iter().enumerate() {
-                plant
-                    .step(&mut state, black_box(tau), k as f64 * STEP_S, STEP_S)
-                    .expect("step");
-                let ddq = plant.acceleration(&state, tau);
-                let poses = plant.frame_poses(&state);
-                black_box((ddq, poses.tool_in_world));
-                let m = plant.integrator_memory();
-                internal_steps += u64::from(m.accepted_steps + m.rejected_steps);
-            }
-            best = best.min(t0.elapsed());
-        }
+    for hold in [1, 10] {
+        // Every `hold`-th torque held over `hold` ms: a master with a longer communication step.
+        let held: Vec<[f64; 7]> = torques.iter().step_by(hold).copied().collect();
+        let step_s = hold as f64 * STEP_S;
+        let (reference, _) = replay(&model, IntegratorSettings::rk4(1e-6), &held, start, step_s);
         println!(
-            "| {label} | {:.2} | {:.0} |",
-            internal_steps as f64 / torques.len() as f64,
-            best.as_nanos() as f64 / torques.len() as f64
+            "\ncommunication step {step_s} s, {} steps; deviation: largest tool position \
+             difference from RK4 at 1e-6 s on the same torques (open loop)",
+            held.len()
         );
+        println!(
+            "| integrator | internal steps per communication step | largest tool position deviation (m) | ns per plant step (step + outputs) |"
+        );
+        println!("|---|---:|---:|---:|");
+        for (label, settings) in configs {
+            let mut best = Duration::MAX;
+            let (mut tool, mut internal_steps) = (Vec::new(), 0);
+            for _ in 0..repeats {
+                let t0 = Instant::now();
+                (tool, internal_steps) = replay(&model, settings, &held, start, step_s);
+                best = best.min(t0.elapsed());
+            }
+            let deviation = tool
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            println!(
+                "| {label} | {:.2} | {deviation:.1e} | {:.0} |",
+                internal_steps as f64 / held.len() as f64,
+                best.as_nanos() as f64 / held.len() as f64
+            );
+        }
     }
+}
+
+/// The plant driven by `torques` (one per communication step of `step_s`) from `start`: the
+/// tool positions (world frame, m) after each step and the internal steps taken.
+fn replay(
+    model: &Arc<RobotModel>,
+    settings: IntegratorSettings,
+    torques: &[[f64; 7]],
+    start: JointState,
+    step_s: f64,
+) -> (Vec<Vector3<f64>>, u64) {
+    let mut plant = PlantDynamics::new(model.clone(), [0.0; 7], settings).expect("plant");
+    let mut state = start;
+    let mut internal_steps = 0u64;
+    let mut tool = Vec::with_capacity(torques.len());
+    for (k, tau) in torques.iter().enumerate() {
+        plant
+            .step(&mut state, black_box(tau), k as f64 * step_s, step_s)
+            .expect("step");
+        let ddq = plant.acceleration(&state, tau);
+        let poses = plant.frame_poses(&state);
+        black_box(ddq);
+        tool.push(poses.tool_in_world.translation.vector);
+        let m = plant.integrator_memory();
+        internal_steps += u64::from(m.accepted_steps + m.rejected_steps);
+    }
+    (tool, internal_steps)
 }
