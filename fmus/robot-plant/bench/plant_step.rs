@@ -154,22 +154,25 @@ fn main() {
         // Every `hold`-th torque held over `hold` ms: a master with a longer communication step.
         let held: Vec<[f64; 7]> = torques.iter().step_by(hold).copied().collect();
         let step_s = hold as f64 * STEP_S;
-        let (reference, _) = replay(&model, IntegratorSettings::rk4(1e-6), &held, start, step_s);
+        let (reference, _, _) = replay(&model, IntegratorSettings::rk4(1e-6), &held, start, step_s);
         println!(
             "\ncommunication step {step_s} s, {} steps; deviation: largest tool position \
              difference from RK4 at 1e-6 s on the same torques (open loop)",
             held.len()
         );
         println!(
-            "| integrator | internal steps per communication step | largest tool position deviation (m) | ns per plant step (step + outputs) |"
+            "| integrator | internal steps per communication step | ABA evaluations per \
+             communication step | largest tool position deviation (m) | ns per plant step \
+             (step + outputs) |"
         );
-        println!("|---|---:|---:|---:|");
+        println!("|---|---:|---:|---:|---:|");
         for (label, settings) in configs {
             let mut best = Duration::MAX;
-            let (mut tool, mut internal_steps) = (Vec::new(), 0);
+            let (mut tool, mut internal_steps, mut evaluations) = (Vec::new(), 0, 0);
             for _ in 0..repeats {
                 let t0 = Instant::now();
-                (tool, internal_steps) = replay(&model, settings, &held, start, step_s);
+                (tool, internal_steps, evaluations) =
+                    replay(&model, settings, &held, start, step_s);
                 best = best.min(t0.elapsed());
             }
             let deviation = tool
@@ -178,8 +181,9 @@ fn main() {
                 .map(|(a, b)| (a - b).norm())
                 .fold(0.0, f64::max);
             println!(
-                "| {label} | {:.2} | {deviation:.1e} | {:.0} |",
+                "| {label} | {:.2} | {:.2} | {deviation:.1e} | {:.0} |",
                 internal_steps as f64 / held.len() as f64,
+                evaluations as f64 / held.len() as f64,
                 best.as_nanos() as f64 / held.len() as f64
             );
         }
@@ -194,7 +198,7 @@ fn replay(
     torques: &[[f64; 7]],
     start: JointState,
     step_s: f64,
-) -> (Vec<Vector3<f64>>, u64) {
+) -> (Vec<Vector3<f64>>, u64, u64) {
     let mut plant = PlantDynamics::new(model.clone(), [0.0; 7], settings).expect("plant");
     let mut state = start;
     let mut internal_steps = 0u64;
@@ -210,5 +214,5 @@ fn replay(
         let m = plant.integrator_memory();
         internal_steps += u64::from(m.accepted_steps + m.rejected_steps);
     }
-    (tool, internal_steps)
+    (tool, internal_steps, plant.forward_dynamics_evaluations())
 }

@@ -62,6 +62,8 @@ pub struct PlantDynamics {
     last_evaluation: Option<LastEvaluation>,
     /// Joint positions (rad) of the workspace's last kinematics pass.
     workspace_q_rad: Option<JointVector>,
+    /// ABA evaluations so far (the cost measure of the benchmark; not part of the FMU state).
+    forward_dynamics_evaluations: u64,
 }
 
 impl PlantDynamics {
@@ -96,6 +98,7 @@ impl PlantDynamics {
             memory: IntegratorMemory::new(&settings),
             last_evaluation: None,
             workspace_q_rad: None,
+            forward_dynamics_evaluations: 0,
         })
     }
 
@@ -117,6 +120,12 @@ impl PlantDynamics {
         memory.validate()?;
         self.memory = memory;
         Ok(())
+    }
+
+    /// Forward-dynamics (ABA) evaluations since construction, those answered by the last
+    /// evaluation not counted.
+    pub fn forward_dynamics_evaluations(&self) -> u64 {
+        self.forward_dynamics_evaluations
     }
 
     /// τ clamped to the effort limits, N m; entries beyond the robot's joints are 0.
@@ -180,6 +189,7 @@ impl PlantDynamics {
             dq,
             tau_applied,
         );
+        self.forward_dynamics_evaluations += 1;
         self.workspace_q_rad = Some(*q);
         self.last_evaluation = Some(LastEvaluation {
             q_rad: *q,
