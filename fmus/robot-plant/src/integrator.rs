@@ -1,9 +1,10 @@
 //! Integrators of the plant's second-order system x = (q, q̇), ẋ = (q̇, q̈(q, q̇)), over one
-//! communication step with the torque held: classical RK4 with equal substeps, and the
-//! Dormand–Prince 5(4) embedded pair (FSAL) with step-size control.
+//! communication step with the torque held: classical RK4 with equal substeps, and embedded
+//! Runge–Kutta pairs with first-same-as-last stages and step-size control (Dormand–Prince 5(4),
+//! the default, and Bogacki–Shampine 3(2)).
 //!
-//! Both end exactly at the end of the communication step, bound their work by
-//! [`MAX_SUBSTEPS_PER_STEP`] and stop at a non-finite state; neither allocates (stages are
+//! All end exactly at the end of the communication step, bound their work by
+//! [`MAX_SUBSTEPS_PER_STEP`] and stop at a non-finite state; none allocates (stages are
 //! fixed-size arrays on the stack). The acceleration q̈(q, q̇) is a closure, so this module knows
 //! nothing of the robot.
 
