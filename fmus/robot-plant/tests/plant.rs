@@ -263,11 +263,17 @@ fn swing(settings: IntegratorSettings, step_s: f64) -> (JointState, u32) {
     (state, steps)
 }
 
+/// The swing by RK4 at 10 µs, computed once for the tests that compare with it.
+fn swing_reference() -> JointState {
+    static REFERENCE: std::sync::OnceLock<JointState> = std::sync::OnceLock::new();
+    *REFERENCE.get_or_init(|| swing(rk4(1e-5), 0.05).0)
+}
+
 #[test]
 fn dopri5_keeps_its_tolerance_and_works_less_for_a_looser_one() {
     // Reference: RK4 at 10 µs, whose error (~1e-12 rad, from the fourth-power law of the test
     // above) is far below the tolerances checked.
-    let (reference, _) = swing(rk4(1e-5), 0.05);
+    let reference = swing_reference();
     let mut previous_steps = u32::MAX;
     for tolerance in [1e-11, 1e-9, 1e-7] {
         // One communication step of 0.05 s: the controller alone picks the step sizes.
@@ -289,7 +295,7 @@ fn dopri5_keeps_its_tolerance_and_works_less_for_a_looser_one() {
 
 #[test]
 fn dopri5_ends_exactly_at_the_step_end_for_any_step_and_carries_its_step_size() {
-    let (reference, _) = swing(rk4(1e-5), 0.05);
+    let reference = swing_reference();
     // 0.2 s in 7 uneven communication steps (not multiples of anything).
     let steps = [0.013, 0.0377, 0.001, 0.05, 0.0093, 0.06, 0.029];
     assert!((steps.iter().sum::<f64>() - 0.2).abs() < 1e-15);
