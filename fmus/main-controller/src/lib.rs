@@ -11,15 +11,20 @@
 //! - [`deviation`]: reference deviation from the IK residual (§4.2.6)
 //! - [`time_scaling`]: eq. 4.11 with its conditions (§4.2.7)
 //! - [`leader_follower`]: conventional, leaderless, perfect transformation (§4.2.9)
+//! - [`intended_path`], [`beam`], [`path_quality`]: each tool's distance from its intended
+//!   continuous path and the X-ray beam figures, every step
 //! - [`controller`]: the state machine tying them together
 
+pub mod beam;
 pub mod controller;
 pub mod deviation;
 pub mod errors;
 pub mod fmu;
 pub mod follower;
+pub mod intended_path;
 pub mod leader_follower;
 pub mod path;
+pub mod path_quality;
 pub mod phases;
 pub mod pose;
 pub mod reference_model;
