@@ -7,8 +7,12 @@ use crate::deviation::{DeviationLimits, DeviationPolicy};
 use crate::errors::Sender;
 use crate::follower::FollowerRelation;
 use crate::leader_follower::Algorithm;
+use crate::path::PathShape;
+use crate::path_quality::{PathQuality, QualityOutputs};
 use crate::pose::{Pose, pose_from_p_quat, pose_from_p_rpy, quat_wxyz};
-use crate::scenario::{ScenarioDefaults, parse_scenario, read_scenario};
+use crate::scenario::{
+    ParsedScenario, ScenarioDefaults, parse_scenario_with_paths, read_scenario_with_paths,
+};
 use crate::schedule::{MotionLimits, Profile};
 use crate::time_scaling::TimeScalingConfig;
 use fmi2_export::{
@@ -131,6 +135,10 @@ pub struct MainControllerFmu {
     published_reason: usize,
     /// Parameter terminate_at_end: ask the master to end the run when done or stopped.
     terminate_at_end: bool,
+    /// Path deviations and beam figures of the measured tools (module path_quality).
+    quality: Option<PathQuality>,
+    /// Revision of the summary last written to the output (written only when it changes).
+    published_summary: u64,
 }
 
 impl Block for MainControllerFmu {
@@ -139,11 +147,25 @@ impl Block for MainControllerFmu {
             controller: None,
             published_reason: usize::MAX,
             terminate_at_end: false,
+            quality: None,
+            published_summary: u64::MAX,
         })
     }
 
     fn initialize(&mut self, vars: &mut Variables, ctx: &Context<'_>) -> BlockResult<()> {
-        let config = config_from(vars, ctx)?;
+        let Setup {
+            config,
+            paths,
+            leader_base_world,
+            isocentre_world_m,
+        } = setup_from(vars, ctx)?;
+        self.quality = Some(PathQuality::new(
+            &paths,
+            &config.relation,
+            &leader_base_world,
+            isocentre_world_m,
+        ));
+        self.published_summary = u64::MAX;
         let mc = MainController::new(config, ctx.start_time_s).map_err(BlockError::new)?;
         let plans = mc.plans();
         ctx.log.event(format_args!(
@@ -183,6 +205,15 @@ impl Block for MainControllerFmu {
             vars.set_string(vr::STOP_REASON, &o.stop_reason);
             self.published_reason = o.stop_reason.len();
         }
+        if let Some(q) = &self.quality {
+            write_quality(vars, q.outputs());
+            if self.published_summary != q.summary_revision() {
+                // Allocates (a C string): only when the text changed, as the largest values
+                // grow, not every step.
+                vars.set_string(vr::SUMMARY, q.summary());
+                self.published_summary = q.summary_revision();
+            }
+        }
         Ok(())
     }
 
@@ -204,6 +235,10 @@ impl Block for MainControllerFmu {
         // Copy-on-write: an FMU state snapshot may share the controller.
         let mc = Arc::make_mut(arc);
         let phase_before = mc.phase_index();
+        if let Some(q) = self.quality.as_mut() {
+            // The tools at time_s against the phase they were in at time_s.
+            q.update(phase_before, &inputs.leader.tool, &inputs.follower.tool);
+        }
         mc.step(time_s, step_s, &inputs);
         for w in mc.drain_warnings() {
             ctx.log.warning(format_args!("t = {time_s} s: {w}"));
@@ -248,6 +283,9 @@ impl Block for MainControllerFmu {
         out.u32(numbers.len() as u32);
         out.f64s(&numbers);
         out.bytes(mc.stop_reason().as_bytes());
+        if let Some(q) = &self.quality {
+            out.f64s(&q.save_state());
+        }
     }
 
     fn load_state(&mut self, input: &mut StateReader<'_>) -> BlockResult<()> {
@@ -272,6 +310,12 @@ impl Block for MainControllerFmu {
             .load_state(&numbers, &reason)
             .map_err(BlockError::new)?;
         self.published_reason = usize::MAX;
+        if let Some(q) = self.quality.as_mut() {
+            let mut x = [0.0; PathQuality::STATE_NUMBERS];
+            input.f64s_into(&mut x)?;
+            q.load_state(&x);
+            self.published_summary = u64::MAX;
+        }
         Ok(())
     }
 }
@@ -329,6 +373,29 @@ fn write_robot(vars: &mut Variables, ports: &RobotPorts, o: &RobotOutputs) {
     vars.set_real(ports.speed_target, o.speed_target_m_s);
 }
 
+fn write_quality(vars: &mut Variables, o: &QualityOutputs) {
+    let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+    vars.set_real(vr::LEADER_PATH_DEVIATION, o.leader_path_deviation_m);
+    vars.set_real(vr::FOLLOWER_PATH_DEVIATION, o.follower_path_deviation_m);
+    vars.set_reals(
+        &vr::LEADER_PATH_POINT_WORLD,
+        &v3(&o.leader_path_point_world_m),
+    );
+    vars.set_reals(
+        &vr::FOLLOWER_PATH_POINT_WORLD,
+        &v3(&o.follower_path_point_world_m),
+    );
+    vars.set_boolean(vr::BEAM_DEFINED, o.beam_defined);
+    vars.set_real(vr::BEAM_DISTANCE, o.beam.distance_m);
+    vars.set_real(vr::BEAM_DISTANCE_ERROR, o.beam.distance_error_m);
+    vars.set_real(vr::BEAM_AXIS_ANGLE_ERROR, o.beam.axis_angle_error_rad);
+    vars.set_real(vr::BEAM_ISOCENTRE_OFFSET, o.beam.isocentre_offset_m);
+    vars.set_real(
+        vr::BEAM_ISOCENTRE_OFFSET_PLANNED,
+        o.beam_isocentre_offset_planned_m,
+    );
+}
+
 /// The values of parameter vector `name` if all are finite numbers; else an error naming the
 /// element.
 fn finite<const N: usize>(
@@ -358,7 +425,17 @@ fn positive(vars: &Variables, r: fmi2_export::RealRef, name: &str) -> BlockResul
     }
 }
 
-fn config_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<ControllerConfig> {
+/// The controller's configuration and what the path-quality outputs need beside it.
+struct Setup {
+    config: ControllerConfig,
+    /// One per phase: the continuous leader path (leader base frame).
+    paths: Vec<PathShape>,
+    leader_base_world: Pose,
+    /// The scenario's `[environment] isocentre` (m, world frame).
+    isocentre_world_m: Option<[f64; 3]>,
+}
+
+fn setup_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<Setup> {
     let algorithm_name = vars.string(vr::ALGORITHM);
     let algorithm = Algorithm::parse(algorithm_name).ok_or_else(|| BlockError::new(format!("parameter algorithm = '{algorithm_name}': expected conventional, leaderless or perfect_transformation")))?;
     let sender_name = vars.string(vr::SENDER);
@@ -390,11 +467,12 @@ fn config_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<ControllerCon
     let spacing_m = positive(vars, vr::WAYPOINT_SPACING, "waypoint_spacing")?;
     let tolerance_m = positive(vars, vr::WAYPOINT_TOLERANCE, "waypoint_tolerance")?;
     let stall_timeout_s = positive(vars, vr::STALL_TIMEOUT, "stall_timeout")?;
+    let leader_base_world = pose_from_p_rpy(
+        finite(vars, &vr::LEADER_BASE_P_WORLD, "leader_base_p_world")?,
+        finite(vars, &vr::LEADER_BASE_RPY_WORLD, "leader_base_rpy_world")?,
+    );
     let relation = FollowerRelation::from_world_bases(
-        &pose_from_p_rpy(
-            finite(vars, &vr::LEADER_BASE_P_WORLD, "leader_base_p_world")?,
-            finite(vars, &vr::LEADER_BASE_RPY_WORLD, "leader_base_rpy_world")?,
-        ),
+        &leader_base_world,
         &pose_from_p_rpy(
             finite(vars, &vr::FOLLOWER_BASE_P_WORLD, "follower_base_p_world")?,
             finite(
@@ -414,14 +492,18 @@ fn config_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<ControllerCon
         leader,
         follower,
     };
-    let phases = match scenario_source(vars.string(vr::SCENARIO), ctx.resources_dir)? {
-        ScenarioSource::Text(text) => parse_scenario(
+    let ParsedScenario {
+        phases,
+        paths,
+        environment,
+    } = match scenario_source(vars.string(vr::SCENARIO), ctx.resources_dir)? {
+        ScenarioSource::Text(text) => parse_scenario_with_paths(
             text,
             "parameter scenario (TOML text)",
             ctx.resources_dir,
             &defaults,
         ),
-        ScenarioSource::File(path) => read_scenario(&path, &defaults),
+        ScenarioSource::File(path) => read_scenario_with_paths(&path, &defaults),
     }
     .map_err(BlockError::new)?;
     let time_scaling = if vars.boolean(vr::TIME_SCALING) {
@@ -434,7 +516,7 @@ fn config_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<ControllerCon
     } else {
         None
     };
-    Ok(ControllerConfig {
+    let config = ControllerConfig {
         phases,
         relation,
         tolerance_m,
@@ -455,6 +537,12 @@ fn config_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<ControllerCon
         },
         time_scaling,
         profile,
+    };
+    Ok(Setup {
+        config,
+        paths,
+        leader_base_world,
+        isocentre_world_m: environment.and_then(|e| e.isocentre_world_m),
     })
 }
 

@@ -77,11 +77,30 @@ pub struct ScenarioDefaults {
     pub follower: MotionLimits,
 }
 
+/// A parsed scenario with what the path-quality outputs measure against.
+#[derive(Debug, Clone)]
+pub struct ParsedScenario {
+    pub phases: Vec<Phase>,
+    /// One per phase: the continuous leader path its waypoints were resampled from (leader
+    /// base frame).
+    pub paths: Vec<PathShape>,
+    /// The `[environment]` section (world frame), if any.
+    pub environment: Option<scene::Environment>,
+}
+
 /// Reads a scenario file.
 pub fn read_scenario(path: &Path, defaults: &ScenarioDefaults) -> Result<Vec<Phase>, String> {
+    read_scenario_with_paths(path, defaults).map(|s| s.phases)
+}
+
+/// Reads a scenario file, keeping each phase's continuous path and the environment.
+pub fn read_scenario_with_paths(
+    path: &Path,
+    defaults: &ScenarioDefaults,
+) -> Result<ParsedScenario, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read scenario {}: {e}", path.display()))?;
-    parse_scenario(&text, &path.display().to_string(), path.parent(), defaults)
+    parse_scenario_with_paths(&text, &path.display().to_string(), path.parent(), defaults)
 }
 
 /// Parses a scenario; `source` names it in errors, `base_dir` resolves relative waypoint files
@@ -93,12 +112,23 @@ pub fn parse_scenario(
     base_dir: Option<&Path>,
     defaults: &ScenarioDefaults,
 ) -> Result<Vec<Phase>, String> {
+    parse_scenario_with_paths(text, source, base_dir, defaults).map(|s| s.phases)
+}
+
+/// [`parse_scenario`], keeping each phase's continuous path and the environment.
+pub fn parse_scenario_with_paths(
+    text: &str,
+    source: &str,
+    base_dir: Option<&Path>,
+    defaults: &ScenarioDefaults,
+) -> Result<ParsedScenario, String> {
     let file: ScenarioFile = toml::from_str(text).map_err(|e| format!("{source}: {e}"))?;
     // Refuse a malformed [environment] here too, so a scenario that reaches the MainController
     // is one every reader of the scene accepts.
-    scene::environment_from_scenario(text, source)?;
+    let environment = scene::environment_from_scenario(text, source)?;
     let spacing = file.spacing.unwrap_or(defaults.spacing_m);
     let mut phases: Vec<Phase> = Vec::with_capacity(file.phase.len());
+    let mut paths: Vec<PathShape> = Vec::with_capacity(file.phase.len());
     for (k, entry) in file.phase.iter().enumerate() {
         let name = entry
             .name
@@ -149,11 +179,16 @@ pub fn parse_scenario(
             )?,
             leader_waypoints,
         });
+        paths.push(shape);
     }
     if phases.is_empty() {
         return Err(format!("{source}: no [[phase]]"));
     }
-    Ok(phases)
+    Ok(ParsedScenario {
+        phases,
+        paths,
+        environment,
+    })
 }
 
 fn shape_of(
@@ -306,6 +341,30 @@ file = "away.csv"
         assert!(
             e.starts_with("s.toml: [environment]") && e.contains("radus"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn each_phase_keeps_its_continuous_path_and_the_isocentre_is_read() {
+        let text = "[[phase]]\nshape = \"line\"\nstart_p = [0.45, 0.0, 0.7]\nend_p = [0.45, 0.0, 0.5]\n\
+                    [[phase]]\nshape = \"arc\"\ncenter = [0.45, 0.0, 0.3]\naxis = [1.0, 0.0, 0.0]\nangle = 1.0\n\
+                    [environment]\nisocentre = [0.0, 0.0, 1.05]\n";
+        let s = parse_scenario_with_paths(text, "s.toml", None, &defaults()).unwrap();
+        assert_eq!(s.paths.len(), s.phases.len());
+        assert!(matches!(s.paths[0], PathShape::Line { .. }));
+        // The arc starts where the line ended, as its waypoints do.
+        match &s.paths[1] {
+            PathShape::Arc {
+                start, angle_rad, ..
+            } => {
+                assert_eq!(*start, s.phases[1].leader_waypoints[0]);
+                assert_eq!(*angle_rad, 1.0);
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(
+            s.environment.unwrap().isocentre_world_m,
+            Some([0.0, 0.0, 1.05])
         );
     }
 
