@@ -62,8 +62,13 @@ impl RunReport {
         } else {
             format!(" ({})", e.message)
         };
+        let summary = if e.summary.is_empty() {
+            String::new()
+        } else {
+            format!("; its summary: {}", e.summary)
+        };
         Some(format!(
-            "run ended at t = {} s: component '{}' asked to terminate (fmi2DoStep returned fmi2Discard, fmi2Terminated = true); {what}{message}",
+            "run ended at t = {} s: component '{}' asked to terminate (fmi2DoStep returned fmi2Discard, fmi2Terminated = true); {what}{message}{summary}",
             rounded(e.time),
             e.component
         ))
@@ -799,5 +804,46 @@ impl Progress {
         if let Some(bar) = self.bar.take() {
             bar.finish_and_clear();
         }
+    }
+}
+
+#[cfg(test)]
+mod end_line_tests {
+    use super::*;
+    use crate::master::{EndRequest, Summary};
+
+    fn report(summary: &str) -> RunReport {
+        RunReport {
+            summary: Summary {
+                steps: 1040,
+                simulated_time: 1.04,
+                wall_time: std::time::Duration::from_secs(1),
+                ended_by: Some(EndRequest {
+                    component: "main".into(),
+                    time: 1.04,
+                    stopped: Some(false),
+                    message: String::new(),
+                    summary: summary.into(),
+                }),
+            },
+            step_size: 1e-3,
+            csv: PathBuf::from("results.csv"),
+            plots: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_end_line_carries_the_terminating_components_summary() {
+        let line = report("largest path deviation leader 0.053 mm")
+            .end_line()
+            .unwrap();
+        assert!(
+            line.ends_with(
+                "it finished (output stopped = false); its summary: largest path deviation leader 0.053 mm"
+            ),
+            "{line}"
+        );
+        let line = report("").end_line().unwrap();
+        assert!(line.ends_with("(output stopped = false)"), "{line}");
     }
 }

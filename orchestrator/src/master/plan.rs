@@ -84,6 +84,9 @@ pub struct Plan {
     /// Per component, the value reference of a String output named `stop_reason`, read with
     /// `stopped` when it ends the run (the why of the stop, for the end message).
     pub stop_reasons: Vec<Option<u32>>,
+    /// Per component, the value reference of a String output named `summary`, read when it
+    /// ends the run (its figures of the run, for the end message).
+    pub summaries: Vec<Option<u32>>,
     /// The initialization pass when connections end at parameters: its own order (those
     /// connections included), ops and arrays, used with buffers of its own in initialization
     /// mode only. `None`: the initialization pass uses this plan's ops.
@@ -201,6 +204,7 @@ impl Builder {
             bindings: Vec::new(),
             stopped_flags: Vec::new(),
             stop_reasons: Vec::new(),
+            summaries: Vec::new(),
             init: None,
         }
     }
@@ -375,15 +379,19 @@ pub fn build(
                 .map(|(_, v)| v.value_reference)
         })
         .collect();
-    plan.stop_reasons = (0..system.components.len())
-        .map(|c| {
-            system
-                .model_description(c)
-                .variable("stop_reason")
-                .filter(|(_, v)| v.causality == Causality::Output && v.ty == ScalarType::String)
-                .map(|(_, v)| v.value_reference)
-        })
-        .collect();
+    let string_outputs = |name: &str| -> Vec<Option<u32>> {
+        (0..system.components.len())
+            .map(|c| {
+                system
+                    .model_description(c)
+                    .variable(name)
+                    .filter(|(_, v)| v.causality == Causality::Output && v.ty == ScalarType::String)
+                    .map(|(_, v)| v.value_reference)
+            })
+            .collect()
+    };
+    plan.stop_reasons = string_outputs("stop_reason");
+    plan.summaries = string_outputs("summary");
     plan.init = init;
     Ok(plan)
 }

@@ -83,6 +83,8 @@ pub struct EndRequest {
     pub stopped: Option<bool>,
     /// The message the component logged with the request, if any.
     pub message: String,
+    /// The component's String output `summary` at that time, if it has one (else empty).
+    pub summary: String,
 }
 
 impl Summary {
@@ -181,11 +183,18 @@ pub fn simulate(
                             message = reason;
                         }
                     }
+                    let mut summary = String::new();
+                    if let Some(vr) = plan.summaries.get(e.component).copied().flatten()
+                        && slaves[e.component].get_string(vr, &mut summary).is_err()
+                    {
+                        summary.clear();
+                    }
                     Some(EndRequest {
                         component: plan.component_names[e.component].clone(),
                         time: e.time,
                         stopped,
                         message,
+                        summary,
                     })
                 }
                 None => None,
