@@ -188,6 +188,9 @@ def source_pose_world(theta: float, lift: float = 0.0):
     return p, rot
 
 
+# Plotted limit of the angle between the tool axes (rad): a 0.1 deg tilt of the source moves the
+# central ray by 1.05 mm on the detector 0.60 m away, the order of the 1 mm position tolerance.
+BEAM_AXIS_ANGLE_LIMIT = math.radians(0.1)
 EE_RELATION_P = (0.0, 0.0, SOURCE_DETECTOR_DISTANCE)  # follower tool in the leader tool frame
 EE_RELATION_RPY = (math.pi, 0.0, 0.0)  # turned about x by pi: the tools point at each other
 
@@ -459,6 +462,14 @@ def plots(s: Scenario):
         p.append((f"{r}_tool_position_world", f"{r}_plant.tool_p_world[*]"))
     p.append(("ik_residual", ",".join(f"{r}_ik.residual_position" for r in robots)))
     p.append(("manipulability", ",".join(f"{r}_ik.manipulability" for r in robots)))
+    # Against the intended continuous path (the scenario's line or arc), not the reference.
+    devs = ",".join(f"main.{r}_path_deviation" for r in robots)
+    p.append(("path_deviation", f"{devs},const:{fmt(TOLERANCE)}"))
+    if s.follower and s.environment and "isocentre" in s.environment:
+        # The isocentre offset beyond the plan's (the approach aims the beam off the isocentre).
+        iso = "main.beam_isocentre_offset - main.beam_isocentre_offset_planned"
+        p.append(("beam", f"main.beam_distance_error,{iso},const:{fmt(TOLERANCE)},const:-{fmt(TOLERANCE)}"))
+        p.append(("beam_axis_angle", f"main.beam_axis_angle_error,const:{fmt(BEAM_AXIS_ANGLE_LIMIT)}"))
     return p
 
 
