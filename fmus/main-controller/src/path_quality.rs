@@ -94,7 +94,7 @@ impl Largest {
 }
 
 /// The per-step monitor.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct PathQuality {
     /// Per phase, shared by FMU-state snapshots.
     paths: Arc<[PhasePaths]>,
@@ -107,6 +107,29 @@ pub struct PathQuality {
     scratch: String,
     /// Counts the changes of `summary` (the FMU writes the String output only when it changed).
     summary_revision: u64,
+}
+
+/// A clone (an FMU-state snapshot) keeps the summary buffers' full capacity, so stepping on from
+/// a restored state allocates nothing either.
+impl Clone for PathQuality {
+    fn clone(&self) -> Self {
+        let buffer = |text: &str| {
+            let mut b = String::with_capacity(SUMMARY_CAPACITY.max(text.len()));
+            b.push_str(text);
+            b
+        };
+        Self {
+            paths: Arc::clone(&self.paths),
+            leader_base_world: self.leader_base_world,
+            follower_base_world: self.follower_base_world,
+            beam: self.beam,
+            outputs: self.outputs,
+            largest: self.largest,
+            summary: buffer(&self.summary),
+            scratch: buffer(""),
+            summary_revision: self.summary_revision,
+        }
+    }
 }
 
 impl PathQuality {

@@ -77,6 +77,15 @@ fn update_allocates_nothing() {
         checksum += q.outputs().leader_path_deviation_m + q.summary().len() as f64;
     }
     COUNTING.with(|c| c.set(false));
+    // From a clone (an FMU-state snapshot restored) stepping on allocates nothing either.
+    let mut restored = q.clone();
+    COUNTING.with(|c| c.set(true));
+    for k in 3000..3100 {
+        let drift = Pose::translation(1e-7 * k as f64, 0.0, 2e-8 * k as f64);
+        restored.update(k % 3, &(drift * start), &(drift * follower));
+        checksum += restored.summary().len() as f64;
+    }
+    COUNTING.with(|c| c.set(false));
     assert!(checksum > 0.0);
     assert!(
         q.summary_revision() > 100,
