@@ -37,6 +37,8 @@ pub struct RunOptions {
     /// Run each component's FMU in its own process (`orchestrator proxy-fmu`), so a crashing
     /// FMU cannot take the master down.
     pub process_per_fmu: bool,
+    /// Write the 3-D view (`view.html`, with `view-input.json`) after the run.
+    pub view: bool,
 }
 
 /// Outcome of a successful run.
@@ -46,6 +48,8 @@ pub struct RunReport {
     pub step_size: f64,
     pub csv: PathBuf,
     pub plots: Vec<PathBuf>,
+    /// The 3-D view, when written.
+    pub view: Option<PathBuf>,
 }
 
 impl RunReport {
@@ -207,6 +211,7 @@ pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
             default_plots: true,
             overrides: Vec::new(),
             process_per_fmu: false,
+            view: false,
         };
         settings(&system, &defaults)?;
     }
@@ -589,6 +594,21 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         }
     }
     let signal = crate::interrupt::received();
+    // The view after the plots, also after a failure (what was simulated is worth seeing); a
+    // problem with it is a warning: the results themselves are complete.
+    let view = if options.view && signal == 0 && writer.rows > 0 {
+        // The rows on disk before the view reads them (flushing again is harmless).
+        let _ = crate::master::Observer::finish(&mut writer);
+        match write_view_of_run(&system, &options.out_dir) {
+            Ok(path) => Some(path),
+            Err(m) => {
+                log::warn(&format!("no 3-D view: {m} (skip it with --no-view)"));
+                None
+            }
+        }
+    } else {
+        None
+    };
     if signal != 0 {
         let last = writer.times.last().copied();
         return Err(Error::Interrupted(
@@ -614,7 +634,22 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         step_size: settings.step_size,
         csv,
         plots,
+        view,
     })
+}
+
+/// `view-input.json` from the system, then `view.html`, in `out_dir`.
+fn write_view_of_run(system: &ResolvedSystem, out_dir: &Path) -> std::result::Result<PathBuf, String> {
+    let input = crate::results::view::view_input(system)?;
+    crate::results::view::write_view_input(out_dir, &input)?;
+    crate::results::view::write_view_from(out_dir, &input)
+}
+
+/// `orchestrator view DIR`: writes `DIR/view.html` again from `DIR/results.csv` and
+/// `DIR/view-input.json` (written by the run).
+pub fn view(results_dir: &Path) -> Result<PathBuf> {
+    crate::results::view::write_view(results_dir)
+        .map_err(|m| Error::Input(vec![Problem::new(None, m)]))
 }
 
 /// Most communication steps one run may have: 10^8 steps are 28 simulated hours at 1 ms (the

@@ -92,6 +92,15 @@ enum Command {
         /// only its process and the run fails cleanly (exit 4) with its rows kept.
         #[arg(long)]
         process_per_fmu: bool,
+        /// Do not write the 3-D view (view.html and view-input.json).
+        #[arg(long)]
+        no_view: bool,
+    },
+    /// Write the 3-D view (view.html) of an existing results folder again, from its
+    /// results.csv and the view-input.json the run wrote.
+    View {
+        /// The results folder (a run's --out).
+        results: PathBuf,
     },
     /// Run a system over axes of parameter and scenario values: a table of metrics per run
     /// (sweep.csv, sweep.md) and plots; re-running skips what is done. Format: README, "Sweeps".
@@ -155,6 +164,7 @@ fn main() {
             no_default_plots,
             set,
             process_per_fmu,
+            no_view,
         } => {
             let options = RunOptions {
                 input,
@@ -170,6 +180,7 @@ fn main() {
                 default_plots: !no_default_plots,
                 overrides: set,
                 process_per_fmu,
+                view: !no_view,
             };
             app::run(&options).map(|report| {
                 if let Some(line) = report.end_line() {
@@ -178,6 +189,9 @@ fn main() {
                 println!("{}", report.summary_line());
                 for p in &report.plots {
                     println!("plot: {}", p.display());
+                }
+                if let Some(v) = &report.view {
+                    println!("view: {}", v.display());
                 }
                 stop_code = report.exit_code();
             })
@@ -192,6 +206,9 @@ fn main() {
             &instance_name,
             logging,
         )),
+        Command::View { results } => {
+            app::view(&results).map(|path| println!("view: {}", path.display()))
+        }
         Command::Check { input } => app::check(&input, &fmu_dirs).map(|s| println!("{s}")),
         Command::Info { input, algorithm } => {
             app::info(&input, &fmu_dirs, algorithm.into()).map(|s| print!("{s}"))

@@ -3,6 +3,7 @@
 pub mod csv;
 pub mod plot;
 pub mod select;
+pub mod view;
 
 pub use csv::ResultsWriter;
 pub use plot::{PlotEntry, PlotSpec, Series, resolve_plot, write_plot};

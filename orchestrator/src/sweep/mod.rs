@@ -186,6 +186,7 @@ impl Plan {
             run_dir.display().to_string(),
             "--quiet".into(),
             "--no-default-plots".into(),
+            "--no-view".into(),
         ];
         for d in &self.fmu_dirs {
             args.push(format!("--fmu-dir={}", d.display()));
