@@ -19,6 +19,22 @@ if [ ! -x "$venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; 
     echo "$want" > "$stamp"
 fi
 
+# Chromium (Debian package) for the headless test of the 3-D view (tests/python/test_view.py),
+# installed when missing and we may (root, apt-get present). Once it is there the test must run:
+# REQUIRE_CHROMIUM makes its absence a failure instead of a skip.
+if ! command -v chromium >/dev/null 2>&1 && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "== installing chromium (apt) for the 3-D view test"
+    chromium_log=$(mktemp)
+    if ! { DEBIAN_FRONTEND=noninteractive apt-get update -qq &&
+           DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium; } \
+           >"$chromium_log" 2>&1; then
+        echo "warning: could not install chromium (see $chromium_log); test_view.py will skip"
+    fi
+fi
+if command -v chromium >/dev/null 2>&1; then
+    export REQUIRE_CHROMIUM=1
+fi
+
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy"

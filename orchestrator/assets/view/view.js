@@ -1,7 +1,9 @@
 // The 3-D view of one run. Everything it shows was computed by the orchestrator
 // (orchestrator/src/results/view): arm points per frame, paths, curves. Units: m, s, world
-// frame (x along the table, y across, z up). URL hash: #t=<s> shows that time, #play plays from
-// the start, #speed=<factor> sets the playback speed (simulated s per real s).
+// frame (x along the table, y across, z up). URL hash (joined by &): t=<s> shows that time, play
+// plays from the start, speed=<factor> sets the playback speed (simulated s per real s),
+// size=<w>x<h> gives the 3-D canvas a fixed size in CSS px (screenshots of the same framing at
+// any window size).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
@@ -284,6 +286,9 @@ function showFrame(f) {
 
 function render() {
   renderer.render(scene, camera);
+  const rect = renderer.domElement.getBoundingClientRect();
+  status.viewport = [window.innerWidth, window.innerHeight];
+  status.canvas = [rect.left, rect.top, rect.width, rect.height];
   status.points = projectedPoints();
   statusElement.textContent = JSON.stringify(status);
 }
@@ -297,7 +302,12 @@ function resize() {
 }
 
 // Playback at `speed` simulated seconds per real second, from the current frame.
-let speed = 1, playing = false, playStartReal = 0, playStartSim = 0;
+let speed = 1, playing = false, playStartReal = 0, playStartSim = 0, timer = null;
+// One pending tick at most (a speed change restarts playback without a second timer chain).
+function schedule(ms) {
+  clearTimeout(timer);
+  timer = setTimeout(tick, ms);
+}
 function setPlaying(on) {
   playing = on;
   status.playing = on;
@@ -306,11 +316,13 @@ function setPlaying(on) {
     if (frame >= data.frame_count - 1) showFrame(0);
     playStartReal = performance.now();
     playStartSim = frameTimes[frame];
-    requestAnimationFrame(tick);
+    schedule(0);
   }
 }
-function tick(now) {
+// Timers rather than requestAnimationFrame: they also run in a headless browser's virtual time.
+function tick() {
   if (!playing) return;
+  const now = performance.now();
   const tSim = playStartSim + (now - playStartReal) / 1000 * speed;
   let f = frame;
   while (f + 1 < data.frame_count && frameTimes[f + 1] <= tSim) f++;
@@ -321,7 +333,7 @@ function tick(now) {
     render();
     return;
   }
-  requestAnimationFrame(tick);
+  schedule(1000 / 60);
 }
 
 function frameAt(t) {
@@ -359,6 +371,12 @@ for (const n of data.notes) notes.append(n, document.createElement('br'));
 
 for (const ch of charts) drawChartBackground(ch);
 const hash = new URLSearchParams(location.hash.slice(1));
+const fixedSize = /^(\d+)x(\d+)$/.exec(hash.get('size') || '');
+if (fixedSize) {
+  sceneDiv.style.flex = 'none';
+  sceneDiv.style.width = fixedSize[1] + 'px';
+  sceneDiv.style.height = fixedSize[2] + 'px';
+}
 if (hash.has('speed')) speed = Number(hash.get('speed')) || 1;
 document.getElementById('speed').value = String(speed);
 resize();
