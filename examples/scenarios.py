@@ -22,6 +22,7 @@ import math
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+from xml.sax.saxutils import quoteattr
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -441,24 +442,43 @@ def ideal_follower_connections():
     return out
 
 
+def joint_ranges(joints: list[int]) -> str:
+    """[1, 2, 3, 4] -> "1-4", [5, 7] -> "5, 7" (1-based joint numbers)."""
+    if joints == list(range(joints[0], joints[-1] + 1)) and len(joints) > 1:
+        return f"{joints[0]}-{joints[-1]}"
+    return " ".join(str(j) for j in joints)
+
+
 def plots(s: Scenario):
+    """The default plots: (name, signals[, title[, ylabel]]). Signals are patterns, `A - B` or
+    `limit:V:label` (a dashed labelled line); the title and the y-axis quantity are in words (the
+    orchestrator adds the signals' units)."""
     robots = ["leader"] + (["follower"] if s.follower else [])
     p = []
     errs = ",".join(f"main.{r}_position_error" for r in robots)
     if s.follower:
         errs += ",main.total_error"
-    p.append(("errors", errs + ",const:0.001"))
-    p.append(("speed_targets", ",".join(f"main.{r}_speed_target" for r in robots)))
-    p.append(("progress", ",".join(f"main.{r}_progress" for r in robots)))
+    p.append(("errors", errs + ",limit:0.001:tolerance 1 mm", "Tool position errors", "position error"))
+    p.append(("speed_targets", ",".join(f"main.{r}_speed_target" for r in robots),
+              "Tool speed targets", "speed"))
+    p.append(("progress", ",".join(f"main.{r}_progress" for r in robots), "Progress along the path", "progress"))
     for r in robots:
         lim = (s.leader if r == "leader" else s.follower).limits
-        consts = ",".join(f"const:{v},const:-{v}" for v in sorted(set(lim)))
-        p.append((f"{r}_velocity", f"{r}_tg.ref_v[*]"))
-        p.append((f"{r}_acceleration", f"{r}_tg.ref_a[*]"))
-        p.append((f"{r}_joint_torques", f"{r}_jc.tau[*],{consts}"))
-        p.append((f"{r}_tool_position_world", f"{r}_plant.tool_p_world[*]"))
-    p.append(("ik_residual", ",".join(f"{r}_ik.residual_position" for r in robots)))
-    p.append(("manipulability", ",".join(f"{r}_ik.manipulability" for r in robots)))
+        consts = ",".join(
+            f"limit:{v}:+{v} N.m (joints {joint_ranges(js)}),limit:-{v}:-{v} N.m (joints {joint_ranges(js)})"
+            for v in sorted(set(lim))
+            for js in [[i + 1 for i, x in enumerate(lim) if x == v]])
+        R = r.capitalize()
+        p.append((f"{r}_velocity", f"{r}_tg.ref_v[*]", f"{R} reference tool velocity (base frame)", "velocity"))
+        p.append((f"{r}_acceleration", f"{r}_tg.ref_a[*]", f"{R} reference tool acceleration (base frame)",
+                  "acceleration"))
+        p.append((f"{r}_joint_torques", f"{r}_jc.tau[*],{consts}", f"{R} joint torques and their limits", "torque"))
+        p.append((f"{r}_tool_position_world", f"{r}_plant.tool_p_world[*]", f"{R} tool position (world frame)",
+                  "position"))
+    p.append(("ik_residual", ",".join(f"{r}_ik.residual_position" for r in robots),
+              "Inverse kinematics position residual", "residual"))
+    p.append(("manipulability", ",".join(f"{r}_ik.manipulability" for r in robots),
+              "Manipulability det(J J^T)", "manipulability"))
     return p
 
 
@@ -514,8 +534,10 @@ def ssd_text(s: Scenario) -> str:
     lines.append("    <ssd:Annotations>")
     lines.append('      <ssc:Annotation type="dual-arm-xray.orchestrator">')
     lines.append('        <o:Orchestrator xmlns:o="urn:dual-arm-xray:orchestrator" stepSize="0.001">')
-    for name, signals in plots(s):
-        lines.append(f'          <o:Plot name="{name}" signals="{signals}"/>')
+    for name, signals, *words in plots(s):
+        # Optional title and ylabel (older entries have neither).
+        extra = "".join(f" {k}={quoteattr(v)}" for k, v in zip(("title", "ylabel"), words))
+        lines.append(f'          <o:Plot name="{name}" signals="{signals}"{extra}/>')
     lines.append("        </o:Orchestrator>")
     lines.append("      </ssc:Annotation>")
     lines.append("    </ssd:Annotations>")

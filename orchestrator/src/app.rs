@@ -4,9 +4,8 @@ use crate::error::{Error, Location, Problem, Result};
 use crate::fmu::{self, Causality, LoadedFmu};
 use crate::log;
 use crate::master::{self, Algorithm, Node, Settings, Slave, Summary};
-use crate::results::{
-    PlotEntry, PlotSpec, ResultsWriter, Series, resolve_plot, select_signals, write_plot,
-};
+use crate::results::plot::{Figure, Limit, title_from_name, write_figures, y_label};
+use crate::results::{PlotEntry, PlotSpec, ResultsWriter, Series, resolve_plot, select_signals};
 use crate::ssp::{self, SystemStructure};
 use crate::system::{self, Port, ResolvedSystem};
 use std::io::IsTerminal;
@@ -447,6 +446,8 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         .map(|p| PlotSpec {
             name: p.name.clone(),
             patterns: p.patterns.clone(),
+            title: p.title.clone(),
+            y_label: p.y_label.clone(),
         })
         .collect();
     plot_specs.extend(options.plots.iter().cloned());
@@ -457,7 +458,7 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
             let ports = match *e {
                 PlotEntry::Signal(p) => vec![p],
                 PlotEntry::Difference(p, q) => vec![p, q],
-                PlotEntry::Constant(_) => vec![],
+                PlotEntry::Limit(..) => vec![],
             };
             for p in ports {
                 if !recorded.contains(&p) {
@@ -507,7 +508,7 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
             .flat_map(|e| match *e {
                 PlotEntry::Signal(p) => vec![p],
                 PlotEntry::Difference(p, q) => vec![p, q],
-                PlotEntry::Constant(_) => vec![],
+                PlotEntry::Limit(..) => vec![],
             })
             .map(|p| recorded.iter().position(|r| *r == p).expect("recorded"))
             .collect();
@@ -547,60 +548,91 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
 
     // Plots also after a failure: what was simulated is worth seeing. The simulation's error, if
     // any, is the one reported.
-    let mut plots = Vec::new();
-    let mut plot_error = None;
+    let plots_started = Instant::now();
+    let mut figures = Vec::new();
     for (spec, entries) in plot_specs.iter().zip(&plot_entries) {
         let column_of = |p: Port| {
             let col = recorded.iter().position(|r| *r == p).expect("recorded");
             let k = kept.iter().position(|&c| c == col).expect("kept");
             (&writer.columns()[col], &writer.series[k])
         };
-        let series: Vec<Series> = entries
-            .iter()
-            .map(|e| match *e {
+        let mut series = Vec::new();
+        let mut limits = Vec::new();
+        for e in entries {
+            match e {
                 PlotEntry::Signal(p) => {
-                    let (column, values) = column_of(p);
-                    Series {
+                    let (column, values) = column_of(*p);
+                    series.push(Series {
                         label: column.name.clone(),
                         unit: column.unit.clone(),
                         values: values.clone(),
-                    }
+                    });
                 }
                 PlotEntry::Difference(p, q) => {
-                    let ((a, va), (b, vb)) = (column_of(p), column_of(q));
-                    Series {
+                    let ((a, va), (b, vb)) = (column_of(*p), column_of(*q));
+                    series.push(Series {
                         label: format!("{} - {}", a.name, b.name),
                         unit: a.unit.clone(),
                         values: va.iter().zip(vb).map(|(x, y)| x - y).collect(),
-                    }
+                    });
                 }
-                PlotEntry::Constant(v) => Series {
-                    label: if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) {
-                        format!("{v:e}")
-                    } else {
-                        format!("{v}")
-                    },
-                    unit: None,
-                    values: vec![v; writer.times.len()],
-                },
-            })
-            .collect();
-        match write_plot(&options.out_dir, &spec.name, &writer.times, &series) {
+                PlotEntry::Limit(value, label) => limits.push(Limit {
+                    value: *value,
+                    label: label.clone(),
+                }),
+            }
+        }
+        figures.push(Figure {
+            name: spec.name.clone(),
+            title: spec
+                .title
+                .clone()
+                .unwrap_or_else(|| title_from_name(&spec.name)),
+            x_label: "time (s)".into(),
+            y_label: y_label(spec.y_label.as_deref(), &series),
+            xs: &writer.times,
+            series,
+            limits,
+        });
+    }
+    let mut plots = Vec::new();
+    let mut plot_error = None;
+    for (figure, result) in figures
+        .iter()
+        .zip(write_figures(&options.out_dir, &figures))
+    {
+        match result {
             Ok(()) => {
-                plots.push(options.out_dir.join(format!("{}.png", spec.name)));
-                plots.push(options.out_dir.join(format!("{}.svg", spec.name)));
+                plots.push(options.out_dir.join(format!("{}.png", figure.name)));
+                plots.push(options.out_dir.join(format!("{}.svg", figure.name)));
             }
             Err(m) => plot_error = plot_error.or(Some(Error::Simulation(m))),
         }
     }
+    if !figures.is_empty() {
+        log::info(&format!(
+            "plots: {} files in {:.3} s",
+            plots.len(),
+            plots_started.elapsed().as_secs_f64()
+        ));
+    }
+    drop(figures);
     let signal = crate::interrupt::received();
     // The view after the plots, also after a failure (what was simulated is worth seeing); a
     // problem with it is a warning: the results themselves are complete.
     let view = if options.view && signal == 0 && writer.rows > 0 {
         // The rows on disk before the view reads them (flushing again is harmless).
         let _ = crate::master::Observer::finish(&mut writer);
+        let view_started = Instant::now();
         match write_view_of_run(&system, &options.out_dir) {
-            Ok(path) => Some(path),
+            Ok(path) => {
+                log::info(&format!(
+                    "view: {} in {:.3} s",
+                    path.display(),
+                    view_started.elapsed().as_secs_f64()
+                ));
+                Some(path)
+            }
             Err(m) => {
                 log::warn(&format!("no 3-D view: {m} (skip it with --no-view)"));
                 None
@@ -639,7 +671,10 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
 }
 
 /// `view-input.json` from the system, then `view.html`, in `out_dir`.
-fn write_view_of_run(system: &ResolvedSystem, out_dir: &Path) -> std::result::Result<PathBuf, String> {
+fn write_view_of_run(
+    system: &ResolvedSystem,
+    out_dir: &Path,
+) -> std::result::Result<PathBuf, String> {
     let input = crate::results::view::view_input(system)?;
     crate::results::view::write_view_input(out_dir, &input)?;
     crate::results::view::write_view_from(out_dir, &input)

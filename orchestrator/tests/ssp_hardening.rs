@@ -372,3 +372,30 @@ fn misspelled_attributes_are_refused_with_their_name() {
         "unknown attribute 'unti' on <ssd:Connector>",
     );
 }
+
+#[test]
+fn a_misspelled_plot_attribute_is_refused_with_its_line() {
+    refused(
+        "<o:Plot name=",
+        "<o:Plot titel=\"Errors\" name=",
+        "unknown attribute 'titel'",
+    );
+}
+
+#[test]
+fn plot_titles_and_axis_words_are_read() {
+    let ssd = examples()
+        .into_iter()
+        .find(|p| p.to_string_lossy().contains("dual_panda_xray"))
+        .unwrap();
+    let text = std::fs::read_to_string(&ssd).unwrap();
+    let plots = parse(&text, &ssd).unwrap().default_experiment.plots;
+    let errors = plots.iter().find(|p| p.name == "errors").unwrap();
+    assert_eq!(errors.title.as_deref(), Some("Tool position errors"));
+    assert_eq!(errors.y_label.as_deref(), Some("position error"));
+    assert!(
+        errors
+            .patterns
+            .contains(&"limit:0.001:tolerance 1 mm".to_string())
+    );
+}

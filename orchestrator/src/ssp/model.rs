@@ -37,11 +37,18 @@ pub struct DefaultExperiment {
     pub step_size_location: Option<Location>,
 }
 
+/// The attributes an annotation's `<Plot>` may have (a misspelled one is refused with its line).
+pub const PLOT_ATTRIBUTES: &[&str] = &["name", "signals", "title", "ylabel"];
+
 /// A plot named `name` of the signals matching `patterns`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct PlotRequest {
     pub name: String,
     pub patterns: Vec<String>,
+    /// The `title` attribute: the title in words.
+    pub title: Option<String>,
+    /// The `ylabel` attribute: what the vertical axis shows (its unit comes from the signals).
+    pub y_label: Option<String>,
 }
 
 #[derive(Debug, Clone)]

@@ -264,7 +264,8 @@ impl Reader<'_> {
     }
 
     /// Reads our vendor annotation under `parent`'s `ssd:Annotations`: the step size and the
-    /// default plots (`<o:Plot name="..." signals="pattern,pattern"/>` children).
+    /// default plots (`<o:Plot name="..." signals="pattern,pattern" title="..." ylabel="..."/>`
+    /// children; any other attribute is refused, see [`PLOT_ATTRIBUTES`]).
     fn read_orchestrator_annotation(&mut self, parent: Node, experiment: &mut DefaultExperiment) {
         let Some(annotations) = child(parent, SSD_NS, "Annotations") else {
             return;
@@ -293,10 +294,13 @@ impl Reader<'_> {
                     .children()
                     .filter(|c| c.is_element() && c.tag_name().name() == "Plot")
                 {
+                    unexpected_attributes(plot, PLOT_ATTRIBUTES, self.file, &mut self.problems);
                     match (plot.attribute("name"), plot.attribute("signals")) {
                         (Some(name), Some(signals)) => experiment.plots.push(PlotRequest {
                             name: name.to_string(),
                             patterns: signals.split(',').map(|p| p.trim().to_string()).filter(|p| !p.is_empty()).collect(),
+                            title: plot.attribute("title").map(str::to_string),
+                            y_label: plot.attribute("ylabel").map(str::to_string),
                         }),
                         _ => self.problem(plot, format!("<Plot> in annotation '{ANNOTATION_TYPE}' needs name and signals attributes")),
                     }

@@ -5,6 +5,7 @@
 use super::frames::{self, FrameTimes, RobotFrames};
 use super::input::{ViewInput, ViewRobot};
 use super::table::Table;
+use crate::results::decimate::min_max_indices;
 use rigid_body::nalgebra::{Point3, Vector3};
 use serde::Serialize;
 
@@ -18,7 +19,9 @@ pub const MAX_CURVE_BUCKETS: usize = 1000;
 pub const POSITION_TOLERANCE_M: f64 = 1e-3;
 
 /// Colours of the robots, in order (leader orange, follower blue, then others).
-const ROBOT_COLOURS: [&str; 6] = ["#e8742c", "#2f6fd6", "#3aa655", "#a23ad6", "#d6c12f", "#d63a6a"];
+const ROBOT_COLOURS: [&str; 6] = [
+    "#e8742c", "#2f6fd6", "#3aa655", "#a23ad6", "#d6c12f", "#d63a6a",
+];
 
 #[derive(Serialize)]
 pub struct PageData {
@@ -110,11 +113,14 @@ pub fn base64_f32(values: impl IntoIterator<Item = f32>) -> String {
 
 /// Standard base64 (RFC 4648, with padding).
 pub fn base64(bytes: &[u8]) -> String {
-    const ALPHABET: &[u8; 64] =
-        b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         for i in 0..4 {
             if i <= chunk.len() {
@@ -132,7 +138,7 @@ fn strided(len: usize, max: usize) -> impl Iterator<Item = usize> {
     let stride = len.div_ceil(max.max(1)).max(1);
     (0..len)
         .step_by(stride)
-        .chain((len > 0 && (len - 1) % stride != 0).then(|| len - 1))
+        .chain((len > 0 && !(len - 1).is_multiple_of(stride)).then(|| len - 1))
 }
 
 /// x y z of the rows' points, strided to at most [`MAX_PATH_POINTS`]; rows with a non-finite
@@ -147,32 +153,6 @@ fn path(columns: &[&[f64]], transform: impl Fn(Vector3<f64>) -> Vector3<f64>) ->
             .into_iter()
             .flatten()
     }))
-}
-
-/// Min and max of each time bucket (in time order within it), at most 2 × MAX_CURVE_BUCKETS
-/// points; non-finite values are left out.
-pub fn min_max_decimated(times_s: &[f64], values: &[f64], buckets: usize) -> (Vec<f32>, Vec<f32>) {
-    let n = times_s.len().min(values.len());
-    let per = n.div_ceil(buckets.max(1)).max(1);
-    let (mut t, mut v) = (Vec::new(), Vec::new());
-    let mut start = 0;
-    while start < n {
-        let end = (start + per).min(n);
-        let finite = (start..end).filter(|&i| values[i].is_finite());
-        let lo = finite.clone().min_by(|&a, &b| values[a].total_cmp(&values[b]));
-        let hi = finite.max_by(|&a, &b| values[a].total_cmp(&values[b]));
-        if let (Some(lo), Some(hi)) = (lo, hi) {
-            let (first, second) = if lo <= hi { (lo, hi) } else { (hi, lo) };
-            t.push(times_s[first] as f32);
-            v.push(values[first] as f32);
-            if second != first {
-                t.push(times_s[second] as f32);
-                v.push(values[second] as f32);
-            }
-        }
-        start = end;
-    }
-    (t, v)
 }
 
 /// The columns the page plots, for [`Table::read`]: each robot's joint angles and tool path,
@@ -252,12 +232,11 @@ fn robot_data(
 
 fn curve(table: &Table, column: &str, label: &str, scale: f64) -> Option<Curve> {
     let values = table.column(column)?;
-    let scaled: Vec<f64> = values.iter().map(|v| v * scale).collect();
-    let (t, v) = min_max_decimated(&table.times_s, &scaled, MAX_CURVE_BUCKETS);
+    let kept = min_max_indices(&table.times_s, values, MAX_CURVE_BUCKETS);
     Some(Curve {
         label: label.to_string(),
-        t: base64_f32(t),
-        v: base64_f32(v),
+        t: base64_f32(kept.iter().map(|&i| table.times_s[i] as f32)),
+        v: base64_f32(kept.iter().map(|&i| (values[i] * scale) as f32)),
     })
 }
 
@@ -269,10 +248,25 @@ fn panels(input: &ViewInput, table: &Table) -> Vec<Panel> {
     let mut errors = Vec::new();
     for r in &input.robots {
         let l = &r.label;
-        errors.extend(curve(table, &format!("{main}.{l}_position_error"), &format!("{l} position error"), mm));
-        errors.extend(curve(table, &format!("{main}.{l}_path_deviation"), &format!("{l} path deviation"), mm));
+        errors.extend(curve(
+            table,
+            &format!("{main}.{l}_position_error"),
+            &format!("{l} position error"),
+            mm,
+        ));
+        errors.extend(curve(
+            table,
+            &format!("{main}.{l}_path_deviation"),
+            &format!("{l} path deviation"),
+            mm,
+        ));
     }
-    errors.extend(curve(table, &format!("{main}.total_error"), "total error", mm));
+    errors.extend(curve(
+        table,
+        &format!("{main}.total_error"),
+        "total error",
+        mm,
+    ));
     let beam: Vec<Curve> = [
         ("beam_distance_error", "source-detector distance error"),
         ("beam_isocentre_offset", "isocentre offset from the beam"),
@@ -395,18 +389,6 @@ mod tests {
         assert_eq!(base64(b"fo"), "Zm8=");
         assert_eq!(base64(b"foo"), "Zm9v");
         assert_eq!(base64(b"foobar"), "Zm9vYmFy");
-    }
-
-    #[test]
-    fn decimation_keeps_peaks_and_bounds_the_points() {
-        let t: Vec<f64> = (0..10_000).map(|k| k as f64 * 1e-3).collect();
-        let mut v = vec![0.0; 10_000];
-        v[4321] = 5.0; // a one-row spike must survive
-        v[7000] = -2.0;
-        let (dt, dv) = min_max_decimated(&t, &v, 100);
-        assert!(dv.len() <= 200);
-        assert!(dv.contains(&5.0) && dv.contains(&-2.0));
-        assert!(dt.windows(2).all(|w| w[0] <= w[1]), "time order kept");
     }
 
     #[test]

@@ -17,14 +17,18 @@ pub const MAX_VIEW_FRAMES: usize = 18_000;
 /// The shipped robots' descriptions, embedded so a view needs neither the FMUs nor the repo.
 const SHIPPED_URDFS: [(&str, &str); 3] = [
     ("panda", include_str!("../../../../robots/panda.urdf")),
-    ("kinova_gen3", include_str!("../../../../robots/kinova_gen3.urdf")),
+    (
+        "kinova_gen3",
+        include_str!("../../../../robots/kinova_gen3.urdf"),
+    ),
     ("ur10", include_str!("../../../../robots/ur10.urdf")),
 ];
 
 /// Radius of the capsules drawn for a shipped robot's links (m), chosen to look like the arm:
 /// about half its casting's width (Panda ~0.12 m, Kinova Gen3 ~0.10 m, UR10 ~0.15 m). A drawing
 /// aid, not a collision model. A user URDF gets [`DEFAULT_LINK_RADIUS_M`].
-pub const LINK_RADIUS_M: [(&str, f64); 3] = [("panda", 0.06), ("kinova_gen3", 0.05), ("ur10", 0.075)];
+pub const LINK_RADIUS_M: [(&str, f64); 3] =
+    [("panda", 0.06), ("kinova_gen3", 0.05), ("ur10", 0.075)];
 
 /// Link capsule radius for a user's URDF (m).
 pub const DEFAULT_LINK_RADIUS_M: f64 = 0.05;

@@ -154,7 +154,9 @@ fn scenario_from_parameter(value: &str, source: &mut String) -> Option<String> {
     if value.contains('\n') {
         return Some(value.to_string());
     }
-    let path = value.strip_prefix("file://").or_else(|| value.strip_prefix("file:"))?;
+    let path = value
+        .strip_prefix("file://")
+        .or_else(|| value.strip_prefix("file:"))?;
     let path = Path::new(path);
     let path = if path.is_absolute() {
         path
@@ -171,7 +173,8 @@ fn scenario_from_parameter(value: &str, source: &mut String) -> Option<String> {
 /// Writes `view-input.json` into `dir`.
 pub fn write_view_input(dir: &Path, input: &ViewInput) -> Result<(), String> {
     let path = dir.join(VIEW_INPUT_FILE);
-    let text = serde_json::to_string_pretty(input).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text =
+        serde_json::to_string_pretty(input).map_err(|e| format!("{}: {e}", path.display()))?;
     std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 

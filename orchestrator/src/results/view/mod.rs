@@ -14,7 +14,9 @@ mod table;
 
 pub use data::{MAX_CURVE_BUCKETS, MAX_PATH_POINTS, POSITION_TOLERANCE_M};
 pub use frames::{FRAMES_PER_SIMULATED_SECOND, LINK_RADIUS_M, MAX_VIEW_FRAMES};
-pub use input::{MAX_VIEW_ROBOTS, VIEW_INPUT_FILE, ViewInput, ViewRobot, view_input, write_view_input};
+pub use input::{
+    MAX_VIEW_ROBOTS, VIEW_INPUT_FILE, ViewInput, ViewRobot, view_input, write_view_input,
+};
 pub use table::MAX_VIEW_ROWS;
 
 use std::path::{Path, PathBuf};
@@ -34,7 +36,12 @@ const VIEW_CSS: &str = include_str!("../../../assets/view/view.css");
 fn import_map() -> &'static str {
     static MAP: OnceLock<String> = OnceLock::new();
     MAP.get_or_init(|| {
-        let url = |js: &str| format!("data:text/javascript;base64,{}", data::base64(js.as_bytes()));
+        let url = |js: &str| {
+            format!(
+                "data:text/javascript;base64,{}",
+                data::base64(js.as_bytes())
+            )
+        };
         format!(
             r#"{{"imports":{{"three":"{}","three/addons/controls/OrbitControls.js":"{}"}}}}"#,
             url(THREE_MODULE),
@@ -45,7 +52,9 @@ fn import_map() -> &'static str {
 
 /// Text safe inside an HTML element.
 fn html_escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// The page for the given data.
@@ -90,7 +99,8 @@ pub fn write_view(dir: &Path) -> Result<PathBuf, String> {
 pub fn write_view_from(dir: &Path, input: &ViewInput) -> Result<PathBuf, String> {
     let csv = dir.join("results.csv");
     let table = table::Table::read(&csv, |name| data::wanted_column(input, name))?;
-    let page_data = data::page_data(input, &table).map_err(|e| format!("view of {}: {e}", csv.display()))?;
+    let page_data =
+        data::page_data(input, &table).map_err(|e| format!("view of {}: {e}", csv.display()))?;
     let text = page(&page_data)?;
     let path = dir.join(VIEW_FILE);
     std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;

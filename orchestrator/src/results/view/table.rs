@@ -66,6 +66,8 @@ impl Table {
 
     /// The columns `<prefix>[1]`..`<prefix>[n]`, if all are recorded.
     pub fn vector(&self, prefix: &str, n: usize) -> Option<Vec<&[f64]>> {
-        (1..=n).map(|i| self.column(&format!("{prefix}[{i}]"))).collect()
+        (1..=n)
+            .map(|i| self.column(&format!("{prefix}[{i}]")))
+            .collect()
     }
 }
