@@ -625,7 +625,7 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         let _ = crate::master::Observer::finish(&mut writer);
         let view_started = Instant::now();
         match write_view_of_run(&system, &options.out_dir) {
-            Ok(path) => {
+            Ok(Some(path)) => {
                 log::info(&format!(
                     "view: {} in {:.3} s",
                     path.display(),
@@ -633,6 +633,7 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
                 ));
                 Some(path)
             }
+            Ok(None) => None,
             Err(m) => {
                 log::warn(&format!("no 3-D view: {m} (skip it with --no-view)"));
                 None
@@ -670,14 +671,18 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     })
 }
 
-/// `view-input.json` from the system, then `view.html`, in `out_dir`.
+/// `view-input.json` from the system, then `view.html`, in `out_dir`; nothing for a system
+/// without a RobotPlant (no arm to show).
 fn write_view_of_run(
     system: &ResolvedSystem,
     out_dir: &Path,
-) -> std::result::Result<PathBuf, String> {
+) -> std::result::Result<Option<PathBuf>, String> {
     let input = crate::results::view::view_input(system)?;
+    if input.robots.is_empty() {
+        return Ok(None);
+    }
     crate::results::view::write_view_input(out_dir, &input)?;
-    crate::results::view::write_view_from(out_dir, &input)
+    crate::results::view::write_view_from(out_dir, &input).map(Some)
 }
 
 /// `orchestrator view DIR`: writes `DIR/view.html` again from `DIR/results.csv` and

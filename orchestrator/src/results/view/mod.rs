@@ -92,6 +92,12 @@ window.addEventListener('unhandledrejection', e => window.viewErrors.push('unhan
 /// Writes `dir/view.html` from `dir/results.csv` and `dir/view-input.json`; returns its path.
 pub fn write_view(dir: &Path) -> Result<PathBuf, String> {
     let input = input::read_view_input(dir)?;
+    if input.robots.is_empty() {
+        return Err(format!(
+            "{}: no robot (RobotPlant component) to show",
+            dir.join(VIEW_INPUT_FILE).display()
+        ));
+    }
     write_view_from(dir, &input)
 }
 
@@ -105,4 +111,146 @@ pub fn write_view_from(dir: &Path, input: &ViewInput) -> Result<PathBuf, String>
     let path = dir.join(VIEW_FILE);
     std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn panda(component: &str, y_m: f64) -> ViewRobot {
+        ViewRobot {
+            component: component.into(),
+            label: component.trim_end_matches("_plant").into(),
+            robot: "panda".into(),
+            urdf_path: String::new(),
+            base_link: String::new(),
+            tip_link: String::new(),
+            base_p_world_m: [0.0, y_m, 0.75],
+            base_rpy_world_rad: [0.0, 0.0, 1.5],
+            tool_p_flange_m: [0.0, 0.0, 0.1],
+            tool_rpy_flange_rad: [0.0, 0.0, 0.0],
+        }
+    }
+
+    fn input() -> ViewInput {
+        ViewInput {
+            system: "two <arms>".into(),
+            robots: vec![panda("leader_plant", -0.8), panda("follower_plant", 0.8)],
+            scenario_text: Some(
+                "[environment]\nisocentre = [0, 0, 1.05]\n[[environment.box]]\nname = \"table\"\ncenter = [0, 0, 0.75]\nsize = [2, 0.6, 0.1]\n".into(),
+            ),
+            scenario_source: "main.scenario".into(),
+            main_component: Some("main".into()),
+        }
+    }
+
+    /// A results.csv of 0.2 s at 1 ms with joint angles moving linearly and one error column.
+    fn write_results(dir: &Path, with_q: bool) {
+        let mut text = String::from("time,main.leader_position_error");
+        for r in ["leader_plant", "follower_plant"] {
+            for i in 1..=7 {
+                if with_q {
+                    text += &format!(",{r}.q[{i}]");
+                }
+            }
+        }
+        text.push('\n');
+        for k in 0..=200 {
+            let t = k as f64 * 1e-3;
+            text += &format!("{t},{}", 1e-4 * t);
+            if with_q {
+                for _ in 0..2 {
+                    for i in 1..=7 {
+                        text += &format!(",{}", 0.1 * i as f64 + t);
+                    }
+                }
+            }
+            text.push('\n');
+        }
+        std::fs::write(dir.join("results.csv"), text).unwrap();
+    }
+
+    fn decode_f32(b64: &str) -> Vec<f32> {
+        let value = |c: u8| {
+            b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/"
+                .iter()
+                .position(|&a| a == c)
+                .unwrap() as u32
+        };
+        let mut bytes = Vec::new();
+        for chunk in b64.as_bytes().chunks(4) {
+            let n = chunk
+                .iter()
+                .map(|&c| if c == b'=' { 0 } else { value(c) })
+                .fold(0u32, |acc, v| (acc << 6) | v);
+            let pad = chunk.iter().filter(|&&c| c == b'=').count();
+            bytes.extend(&n.to_be_bytes()[1..4 - pad]);
+        }
+        bytes
+            .chunks(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect()
+    }
+
+    #[test]
+    fn the_page_holds_the_arms_where_the_kinematics_puts_them() {
+        let dir = tempfile::tempdir().unwrap();
+        write_results(dir.path(), true);
+        let input = input();
+        write_view_input(dir.path(), &input).unwrap();
+        let path = write_view(dir.path()).unwrap();
+        let html = std::fs::read_to_string(&path).unwrap();
+        // Self-contained: the import map's data: URLs, no script loaded from elsewhere.
+        assert!(html.contains(r#"{"imports":{"three":"data:text/javascript;base64,"#));
+        assert!(!html.contains("<script src="));
+        assert!(html.contains("<title>two &lt;arms&gt;: 3-D view</title>"));
+
+        let table = table::Table::read(&dir.path().join("results.csv"), |n| {
+            data::wanted_column(&input, n)
+        })
+        .unwrap();
+        let page = data::page_data(&input, &table).unwrap();
+        // 0.2 s at 60 frames/s: 13 frames (both ends included).
+        assert_eq!(page.frame_count, 13);
+        assert_eq!(page.beam, Some([0, 1]));
+        let leader = &page.robots[0];
+        let frames = decode_f32(&leader.frames);
+        let stride = leader.points_per_frame * 3 + 4;
+        assert_eq!(frames.len(), stride * page.frame_count);
+        // The last frame's tool point is the model's tool frame at the last row's angles.
+        let model = frames::robot_model(&input.robots[0]).unwrap();
+        let mut ws = model.workspace();
+        let q: Vec<f64> = (1..=7).map(|i| 0.1 * i as f64 + 0.2).collect();
+        rigid_body::forward_kinematics(&model, &mut ws, &q);
+        let tool = ws.tool_pose_in_world(&model).translation.vector;
+        let last = &frames[stride * 12..stride * 13];
+        let tool_at = (leader.points_per_frame - 1) * 3;
+        for (k, expected) in tool.iter().enumerate() {
+            // Float32 of ~1 m coordinates: rounding ~1e-7 m.
+            assert!((f64::from(last[tool_at + k]) - expected).abs() < 1e-6);
+        }
+        // The base point is the base position; the environment and the error chart are there.
+        assert_eq!(&frames[0..3], &[0.0, -0.8, 0.75]);
+        let env = page.environment.as_ref().unwrap();
+        assert_eq!(env.boxes[0].name, "table");
+        assert_eq!(page.panels[0].curves[0].label, "leader position error");
+        assert_eq!(page.panels[0].limits[0].value, 1.0);
+    }
+
+    #[test]
+    fn missing_joint_angles_and_inputs_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        write_results(dir.path(), false);
+        let e = write_view_from(dir.path(), &input()).unwrap_err();
+        assert!(e.contains("leader_plant.q[1]..leader_plant.q[7]"), "{e}");
+        let e = write_view(dir.path()).unwrap_err();
+        assert!(e.contains("view-input.json"), "{e}");
+        std::fs::write(
+            dir.path().join(VIEW_INPUT_FILE),
+            r#"{"system": "s", "robotz": []}"#,
+        )
+        .unwrap();
+        let e = write_view(dir.path()).unwrap_err();
+        assert!(e.contains("view-input.json") && e.contains("robotz"), "{e}");
+    }
 }
