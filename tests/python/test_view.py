@@ -187,3 +187,15 @@ def test_view_subcommand_rewrites_the_same_page_from_the_results_folder(scan, or
     (copy / "view-input.json").unlink()
     result = subprocess.run([str(orchestrator_exe), "view", str(copy)], capture_output=True, text=True)
     assert result.returncode == 3 and "view-input.json" in result.stderr
+
+
+def test_no_view_writes_neither_file(orchestrator_exe, fmu_dir, tmp_path):
+    out = tmp_path / "out"
+    result = subprocess.run(
+        [str(orchestrator_exe), "run", str(REPO / "examples" / "dual_panda_xray"), "--fmu-dir", str(fmu_dir),
+         "--out", str(out), "--no-default-plots", "--quiet", "--no-view", "--stop", "0.05"],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert (out / "results.csv").is_file()
+    assert not (out / "view.html").exists() and not (out / "view-input.json").exists()
+    assert "view:" not in result.stdout

@@ -188,7 +188,12 @@ function drawChartBackground(ch) {
   const L = 58, R = 18, T = 24, B = 86;  // legend below the axes, outside the data
   let lo = Infinity, hi = -Infinity;
   for (const c of ch.curves) for (const v of c.v) { if (v < lo) lo = v; if (v > hi) hi = v; }
-  for (const l of ch.p.limits) { lo = Math.min(lo, l.value); hi = Math.max(hi, l.value); }
+  // A limit far beyond the data (errors of 0.01 mm against a 1 mm tolerance) would flatten the
+  // curves: such a limit is named at the top instead of drawn.
+  const span = Math.max(Math.abs(lo), Math.abs(hi));
+  const shown = ch.p.limits.filter(l => !isFinite(span) || Math.abs(l.value) <= 5 * span);
+  const offScale = ch.p.limits.filter(l => !shown.includes(l));
+  for (const l of shown) { lo = Math.min(lo, l.value); hi = Math.max(hi, l.value); }
   if (!isFinite(lo)) { lo = 0; hi = 1; }
   lo = Math.min(lo, 0);
   if (hi - lo < 1e-12) hi = lo + 1;
@@ -215,7 +220,12 @@ function drawChartBackground(ch) {
   g.save(); g.translate(12, T + (H - T - B) / 2); g.rotate(-Math.PI / 2);
   g.fillText(ch.p.title.toLowerCase() + ' (' + ch.p.unit + ')', 0, 0); g.restore();
   g.textAlign = 'left';
-  for (const l of ch.p.limits) {
+  offScale.forEach((l, i) => {
+    g.fillStyle = '#c00'; g.textAlign = 'right';
+    g.fillText((l.value > hi ? '\u2191 ' : '\u2193 ') + l.label + ' (off scale)', W - R - 4, T + 14 + 14 * i);
+    g.textAlign = 'left';
+  });
+  for (const l of shown) {
     g.strokeStyle = '#c00'; g.setLineDash([6, 4]); g.beginPath();
     g.moveTo(L, y(l.value)); g.lineTo(W - R, y(l.value)); g.stroke(); g.setLineDash([]);
     g.fillStyle = '#c00'; g.fillText(l.label, L + 4, y(l.value) - 4);
