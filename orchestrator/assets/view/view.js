@@ -132,6 +132,7 @@ const robots = data.robots.map((r, index) => {
 });
 
 let beam = null;
+const beamDefined = floats(data.beam_defined);
 if (data.beam) {
   beam = new THREE.Mesh(new THREE.CylinderGeometry(0.004, 0.004, 1, 12),
     new THREE.MeshBasicMaterial({ color: 0xf0c000, transparent: true, opacity: 0.8 }));
@@ -280,6 +281,8 @@ function showFrame(f) {
     rb.tool.quaternion.set(rb.frames[o], rb.frames[o + 1], rb.frames[o + 2], rb.frames[o + 3]);
   }
   if (beam) {
+    // Faint where the MainController says the beam geometry does not hold (beam_defined = 0).
+    beam.material.opacity = beamDefined.length && beamDefined[frame] < 0.5 ? 0.2 : 0.8;
     const s = robots[data.beam[0]], d = robots[data.beam[1]];
     const a = s.point(frame, s.r.points_per_frame - 1), b = d.point(frame, d.r.points_per_frame - 1);
     beam.scale.set(1, Math.max(a.distanceTo(b), 1e-6), 1);

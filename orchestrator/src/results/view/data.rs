@@ -32,6 +32,9 @@ pub struct PageData {
     pub robots: Vec<RobotData>,
     /// Indices into `robots` of the beam's source (leader) and detector (follower).
     pub beam: Option<[usize; 2]>,
+    /// Per frame 1 where the MainController's `beam_defined` says the beam geometry holds, 0
+    /// where not (base64 Float32); absent when not recorded (the beam is then always drawn).
+    pub beam_defined: Option<String>,
     pub environment: Option<EnvironmentData>,
     pub panels: Vec<Panel>,
     /// Why some part is missing (shown on the page).
@@ -372,6 +375,9 @@ pub fn page_data(input: &ViewInput, table: &Table) -> Result<PageData, String> {
         frame_times_s: base64_f32(frame_times.times_s.iter().map(|&t| t as f32)),
         robots,
         beam: source.zip(detector).map(|(s, d)| [s, d]),
+        beam_defined: table
+            .column(&format!("{main}.beam_defined"))
+            .map(|c| base64_f32(frame_times.rows.iter().map(|&r| c[r] as f32))),
         environment,
         panels: panels(input, table),
         notes,

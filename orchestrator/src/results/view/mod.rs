@@ -146,7 +146,9 @@ mod tests {
 
     /// A results.csv of 0.2 s at 1 ms with joint angles moving linearly and one error column.
     fn write_results(dir: &Path, with_q: bool) {
-        let mut text = String::from("time,main.leader_position_error");
+        let mut text = String::from(
+            "time,main.leader_position_error,main.beam_defined,main.beam_distance_error",
+        );
         for r in ["leader_plant", "follower_plant"] {
             for i in 1..=7 {
                 if with_q {
@@ -157,7 +159,8 @@ mod tests {
         text.push('\n');
         for k in 0..=200 {
             let t = k as f64 * 1e-3;
-            text += &format!("{t},{}", 1e-4 * t);
+            // The beam geometry holds from 0.1 s on.
+            text += &format!("{t},{},{},{}", 1e-4 * t, u8::from(t >= 0.1), 2e-4);
             if with_q {
                 for _ in 0..2 {
                     for i in 1..=7 {
@@ -235,6 +238,12 @@ mod tests {
         assert_eq!(env.boxes[0].name, "table");
         assert_eq!(page.panels[0].curves[0].label, "leader position error");
         assert_eq!(page.panels[0].limits[0].value, 1.0);
+        // The beam columns the MainController may record: a chart in mm, a per-frame flag.
+        assert_eq!(page.panels[1].title, "Beam geometry error");
+        assert_eq!(decode_f32(&page.panels[1].curves[0].v)[0], 0.2);
+        let defined = decode_f32(page.beam_defined.as_ref().unwrap());
+        assert_eq!(defined.len(), 13);
+        assert_eq!((defined[5], defined[6]), (0.0, 1.0)); // frames at 0.083 s and 0.1 s
     }
 
     #[test]
