@@ -156,15 +156,12 @@ fn scenario_from_parameter(value: &str, source: &mut String) -> Option<String> {
     }
     let path = value
         .strip_prefix("file://")
-        .or_else(|| value.strip_prefix("file:"))?;
+        .or_else(|| value.strip_prefix("file:"))
+        .unwrap_or(value);
     let path = Path::new(path);
-    let path = if path.is_absolute() {
-        path
-    } else if Path::new(value).is_absolute() {
-        Path::new(value)
-    } else {
+    if !path.is_absolute() {
         return None;
-    };
+    }
     let text = std::fs::read_to_string(path).ok()?;
     *source = path.display().to_string();
     Some(text)
@@ -206,4 +203,40 @@ pub fn read_view_input(dir: &Path) -> Result<ViewInput, String> {
         ));
     }
     Ok(input)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_scenario_is_the_text_a_file_uri_or_an_absolute_path() {
+        let mut source = String::from("main.scenario");
+        assert_eq!(
+            scenario_from_parameter("[a]\nb = 1", &mut source).as_deref(),
+            Some("[a]\nb = 1")
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("scan.toml");
+        std::fs::write(&file, "[environment]\n").unwrap();
+        let absolute = file.display().to_string();
+        for value in [
+            absolute.clone(),
+            format!("file://{absolute}"),
+            format!("file:{absolute}"),
+        ] {
+            let mut source = String::new();
+            assert_eq!(
+                scenario_from_parameter(&value, &mut source).as_deref(),
+                Some("[environment]\n"),
+                "{value}"
+            );
+            assert_eq!(source, absolute);
+        }
+        // A resource name inside the FMU is not looked up.
+        assert_eq!(
+            scenario_from_parameter("default_line.toml", &mut source),
+            None
+        );
+    }
 }
