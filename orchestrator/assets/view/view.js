@@ -213,9 +213,9 @@ function drawChartBackground(ch) {
     g.fillStyle = '#444'; g.textAlign = 'right'; g.fillText(tickText(v, step), L - 4, yy + 4);
     g.strokeStyle = '#eee'; g.beginPath(); g.moveTo(L + 1, yy); g.lineTo(W - R - 1, yy); g.stroke();
   }
-  for (let k = 0; k <= 4; k++) {
-    const t = t0 + (t1 - t0) * k / 4;
-    g.fillStyle = '#444'; g.textAlign = 'center'; g.fillText(t.toFixed(2), x(t), H - B + 14);
+  const tStep = niceStep((t1 - t0) / 5);
+  for (let t = Math.ceil(t0 / tStep) * tStep; t <= t1 + 1e-9 * tStep; t += tStep) {
+    g.fillStyle = '#444'; g.textAlign = 'center'; g.fillText(tickText(t, tStep), x(t), H - B + 14);
   }
   g.textAlign = 'center'; g.fillText('time (s)', L + (W - L - R) / 2, H - B + 28);
   g.save(); g.translate(12, T + (H - T - B) / 2); g.rotate(-Math.PI / 2);
