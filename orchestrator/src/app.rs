@@ -904,6 +904,7 @@ mod end_line_tests {
             step_size: 1e-3,
             csv: PathBuf::from("results.csv"),
             plots: Vec::new(),
+            view: None,
         }
     }
 
