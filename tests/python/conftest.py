@@ -90,7 +90,7 @@ def packed_ssps(fmu_dir, tmp_path_factory) -> pathlib.Path:
     """Every example packed as <name>.ssp by `cargo xtask ssp` into a temporary directory, with
     the FMUs of `fmu_dir` (skips when they are not built)."""
     if not all((fmu_dir / f"{m}.fmu").is_file() for m in
-               ["TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant", "MainController"]):
+               ["TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant", "MainController", "Safety"]):
         pytest.skip(f"FMUs not built in {fmu_dir} (run cargo xtask fmus)")
     out = tmp_path_factory.mktemp("ssp")
     cargo = os.environ.get("CARGO", "cargo")

@@ -30,6 +30,7 @@ const BLOCKS: &[(&str, &str, bool)] = &[
     ("JointController", "fmus/joint-controller", true),
     ("RobotPlant", "fmus/robot-plant", true),
     ("MainController", "fmus/main-controller", true),
+    ("Safety", "fmus/safety", true),
 ];
 
 const TEST_BLOCK_ID: &str = "Fmi2TestBlock";

@@ -29,7 +29,11 @@ pub mod stop_code {
     /// A robot did not reach its target waypoint within the stall timeout after its reference
     /// got there: the switching rule (eq. 4.3) would wait for ever.
     pub const STALLED: i32 = 3;
+    /// The Safety block's clearance fell below its stop margin (input `safety_stop`).
+    pub const SAFETY: i32 = 4;
 }
+
+mod safety;
 
 /// Settings of the controller.
 #[derive(Debug, Clone)]
@@ -167,6 +171,8 @@ pub struct MainController {
     /// Warnings for the logger, drained by the caller.
     warnings: Vec<String>,
     deviation_warned: [bool; 2],
+    /// The Safety block's speed scale (0..1) for the segments started from now on.
+    safety_speed_scale: f64,
 }
 
 impl MainController {
@@ -225,6 +231,7 @@ impl MainController {
             },
             warnings: Vec::new(),
             deviation_warned: [false; 2],
+            safety_speed_scale: 1.0,
             config,
         };
         mc.start_phase(t_start_s);
@@ -430,7 +437,9 @@ impl MainController {
     fn scales(&self) -> (f64, f64) {
         let l = self.leader_scaler.map_or(1.0, |s| s.scale);
         let f = self.follower_scaler.map_or(1.0, |s| s.scale);
-        (l, self.plan().algorithm.follower_scale(l, f))
+        // The safety scale lowers the cruise cap; the schedule brakes to it within a_max.
+        let k = self.safety_speed_scale;
+        (k * l, k * self.plan().algorithm.follower_scale(l, f))
     }
 
     fn detect_hits(&mut self, t_s: f64, inputs: &Inputs) {

@@ -204,6 +204,11 @@ impl Block for MainControllerFmu {
         // Copy-on-write: an FMU state snapshot may share the controller.
         let mc = Arc::make_mut(arc);
         let phase_before = mc.phase_index();
+        mc.set_safety_speed_scale(vars.real(vr::SAFETY_SPEED_SCALE))
+            .map_err(BlockError::new)?;
+        if vars.boolean(vr::SAFETY_STOP) {
+            mc.stop_for_safety(vars.string(vr::SAFETY_STOP_REASON), &inputs);
+        }
         mc.step(time_s, step_s, &inputs);
         for w in mc.drain_warnings() {
             ctx.log.warning(format_args!("t = {time_s} s: {w}"));

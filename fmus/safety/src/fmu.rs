@@ -1,0 +1,319 @@
+//! The FMI 2.0 Co-Simulation face of the block. Direct feedthrough: the distances are a function
+//! of this step's joint positions, computed when the importer reads the outputs. Its only memory
+//! is the latched stop (with its reason) and whether the current approach below `warn_margin`
+//! has been reported, so the warning comes once per approach, not at every step.
+
+use std::path::PathBuf;
+
+use fmi2_export::{
+    Block, BlockError, BlockResult, Context, RealRef, StateReader, StateWriter, StepOutcome,
+    Variables,
+};
+use rigid_body::{EffortLimitSet, MAX_JOINTS, RobotSpec};
+
+use crate::bodies::{BodySettings, RobotBodies, shipped_link_radii_m};
+use crate::monitor::{Clearances, Margins, SafetyMonitor, obstacles_of};
+
+mod generated {
+    fmi2_export::include_model!();
+}
+pub use generated::{GUID, MODEL, MODEL_IDENTIFIER, vr};
+
+/// The per-robot parameter references (`leader_...` / `follower_...`).
+struct RobotParams {
+    role: &'static str,
+    robot: fmi2_export::StringRef,
+    urdf_path: fmi2_export::StringRef,
+    base_link: fmi2_export::StringRef,
+    tip_link: fmi2_export::StringRef,
+    base_p_world: [RealRef; 3],
+    base_rpy_world: [RealRef; 3],
+    tool_p_flange: [RealRef; 3],
+    tool_rpy_flange: [RealRef; 3],
+    link_radius: RealRef,
+    tool_radius: RealRef,
+    device_name: fmi2_export::StringRef,
+    device_radius: RealRef,
+    q: [RealRef; MAX_JOINTS],
+}
+
+macro_rules! robot_params {
+    ($role:literal, $($field:ident = $vr:ident),* $(,)?) => {
+        RobotParams { role: $role, $($field: vr::$vr),* }
+    };
+}
+
+const LEADER: RobotParams = robot_params!(
+    "leader",
+    robot = LEADER_ROBOT,
+    urdf_path = LEADER_URDF_PATH,
+    base_link = LEADER_BASE_LINK,
+    tip_link = LEADER_TIP_LINK,
+    base_p_world = LEADER_BASE_P_WORLD,
+    base_rpy_world = LEADER_BASE_RPY_WORLD,
+    tool_p_flange = LEADER_TOOL_P_FLANGE,
+    tool_rpy_flange = LEADER_TOOL_RPY_FLANGE,
+    link_radius = LEADER_LINK_RADIUS,
+    tool_radius = LEADER_TOOL_RADIUS,
+    device_name = LEADER_DEVICE_NAME,
+    device_radius = LEADER_DEVICE_RADIUS,
+    q = LEADER_Q,
+);
+
+const FOLLOWER: RobotParams = robot_params!(
+    "follower",
+    robot = FOLLOWER_ROBOT,
+    urdf_path = FOLLOWER_URDF_PATH,
+    base_link = FOLLOWER_BASE_LINK,
+    tip_link = FOLLOWER_TIP_LINK,
+    base_p_world = FOLLOWER_BASE_P_WORLD,
+    base_rpy_world = FOLLOWER_BASE_RPY_WORLD,
+    tool_p_flange = FOLLOWER_TOOL_P_FLANGE,
+    tool_rpy_flange = FOLLOWER_TOOL_RPY_FLANGE,
+    link_radius = FOLLOWER_LINK_RADIUS,
+    tool_radius = FOLLOWER_TOOL_RADIUS,
+    device_name = FOLLOWER_DEVICE_NAME,
+    device_radius = FOLLOWER_DEVICE_RADIUS,
+    q = FOLLOWER_Q,
+);
+
+#[derive(Clone)]
+pub struct Safety {
+    /// Built by `initialize` from the parameters.
+    monitor: Option<SafetyMonitor>,
+    margins: Margins,
+    /// The pairs whose names the String outputs hold (written only when they change: a String
+    /// output allocates).
+    published_pairs: Option<(Clearances, bool)>,
+    /// Below warn_margin since the last report.
+    warned: bool,
+    /// The latched stop: its reason, empty while none.
+    stop_reason: String,
+    published_reason: bool,
+}
+
+/// One robot's volumes from the instance's parameters.
+fn read_robot(
+    vars: &Variables,
+    p: &RobotParams,
+    ctx: &Context<'_>,
+) -> BlockResult<(RobotBodies, String)> {
+    let name = |s: &str| format!("{}_{s}", p.role);
+    let finite3 = |refs: &[RealRef; 3], what: &str| -> BlockResult<[f64; 3]> {
+        let v = vars.reals(refs);
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(v)
+        } else {
+            Err(BlockError::new(format!(
+                "parameter {} = {v:?} must be finite",
+                name(what)
+            )))
+        }
+    };
+    let spec = RobotSpec {
+        robot: vars.string(p.robot).to_owned(),
+        urdf_path: vars.string(p.urdf_path).to_owned(),
+        base_link: vars.string(p.base_link).to_owned(),
+        tip_link: vars.string(p.tip_link).to_owned(),
+        base_p_world_m: finite3(&p.base_p_world, "base_p_world")?,
+        base_rpy_world_rad: finite3(&p.base_rpy_world, "base_rpy_world")?,
+        tool_p_flange_m: finite3(&p.tool_p_flange, "tool_p_flange")?,
+        tool_rpy_flange_rad: finite3(&p.tool_rpy_flange, "tool_rpy_flange")?,
+        // Kinematics only: no payload, mass or limits enter a distance.
+        effort_limits: EffortLimitSet::Unlimited,
+        ..RobotSpec::default()
+    };
+    let robots_dir: Option<PathBuf> = ctx.resources_dir.map(|d| d.join("robots"));
+    let model = spec
+        .build(robots_dir.as_deref())
+        .map_err(|e| BlockError::new(format!("{}: {e}", name(e.parameter()))))?;
+    let dof = model.dof();
+    let link_radius = vars.real(p.link_radius);
+    let link_radii_m = if link_radius > 0.0 {
+        vec![link_radius; dof + 1]
+    } else if !spec.urdf_path.is_empty() {
+        return Err(BlockError::new(format!(
+            "parameter {} = {link_radius} m: a user's URDF ({}) has no documented link radii; \
+             set it > 0",
+            name("link_radius"),
+            spec.urdf_path
+        )));
+    } else {
+        shipped_link_radii_m(&spec.robot)
+            .ok_or_else(|| {
+                BlockError::new(format!(
+                    "parameter {} = '{}': no link radii for this robot",
+                    name("robot"),
+                    spec.robot
+                ))
+            })?
+            .to_vec()
+    };
+    let settings = BodySettings {
+        role: p.role.to_owned(),
+        link_radii_m,
+        tool_radius_m: vars.real(p.tool_radius),
+        device_name: vars.string(p.device_name).trim().to_owned(),
+        device_radius_m: vars.real(p.device_radius),
+    };
+    if settings.device_radius_m > 0.0 && settings.device_name.is_empty() {
+        return Err(BlockError::new(format!(
+            "parameter {} is empty: the device volume needs a name",
+            name("device_name")
+        )));
+    }
+    let source = model.source_name().to_owned();
+    let bodies = RobotBodies::new(model, &settings).map_err(BlockError::new)?;
+    Ok((bodies, source))
+}
+
+/// A joint-position input, refusing non-finite values with the port name.
+fn read_q(vars: &Variables, p: &RobotParams, dof: usize) -> BlockResult<[f64; MAX_JOINTS]> {
+    let q = vars.reals(&p.q);
+    if let Some(i) = q[..dof].iter().position(|v| !v.is_finite()) {
+        return Err(BlockError::new(format!(
+            "input {}_q[{}] = {} is not finite",
+            p.role,
+            i + 1,
+            q[i]
+        )));
+    }
+    Ok(q)
+}
+
+impl Block for Safety {
+    fn instantiate(_ctx: &Context<'_>) -> BlockResult<Self> {
+        Ok(Self {
+            monitor: None,
+            margins: Margins::new(0.0, 0.0, 0.0).map_err(BlockError::new)?,
+            published_pairs: None,
+            warned: false,
+            stop_reason: String::new(),
+            published_reason: false,
+        })
+    }
+
+    fn initialize(&mut self, vars: &mut Variables, ctx: &Context<'_>) -> BlockResult<()> {
+        self.margins = Margins::new(
+            vars.real(vr::WARN_MARGIN),
+            vars.real(vr::SLOW_MARGIN),
+            vars.real(vr::STOP_MARGIN),
+        )
+        .map_err(|e| BlockError::new(format!("Safety: {e}")))?;
+        let (leader, leader_source) = read_robot(vars, &LEADER, ctx)?;
+        let (follower, follower_source) = read_robot(vars, &FOLLOWER, ctx)?;
+        let environment = scene::environment_from_scenario(vars.string(vr::SCENARIO), "scenario")
+            .map_err(BlockError::new)?
+            .unwrap_or_default();
+        let obstacles = obstacles_of(&environment);
+        let monitor = SafetyMonitor::new(leader, follower, obstacles);
+        ctx.log.event(format_args!(
+            "Safety: leader {leader_source} ({} volumes), follower {follower_source} ({} volumes), \
+             obstacles [{}], margins warn {} m, slow {} m, stop {} m",
+            monitor.leader.names().len(),
+            monitor.follower.names().len(),
+            monitor.obstacle_names().join(", "),
+            self.margins.warn_m,
+            self.margins.slow_m,
+            self.margins.stop_m
+        ));
+        self.monitor = Some(monitor);
+        self.published_pairs = None;
+        self.warned = false;
+        self.stop_reason.clear();
+        self.published_reason = false;
+        Ok(())
+    }
+
+    fn calculate_outputs(
+        &mut self,
+        vars: &mut Variables,
+        time_s: f64,
+        ctx: &Context<'_>,
+    ) -> BlockResult<()> {
+        let monitor = self
+            .monitor
+            .as_mut()
+            .ok_or_else(|| BlockError::new("Safety: outputs read before initialization"))?;
+        let leader_q = read_q(vars, &LEADER, monitor.leader.dof())?;
+        let follower_q = read_q(vars, &FOLLOWER, monitor.follower.dof())?;
+        let c = monitor.check(&leader_q, &follower_q);
+        let clearance = c.clearance_m();
+        vars.set_real(vr::MIN_DISTANCE_ROBOT_ROBOT, c.robot_robot_m);
+        vars.set_real(vr::MIN_DISTANCE_ROBOT_ENVIRONMENT, c.robot_environment_m);
+        vars.set_real(vr::CLEARANCE, clearance);
+        let stopped = !self.stop_reason.is_empty();
+        // Once stopped the scale stays 0: the stop is latched, so is the hold it asks for.
+        let scale = if stopped {
+            0.0
+        } else {
+            self.margins.speed_scale(clearance)
+        };
+        vars.set_real(vr::SPEED_SCALE, scale);
+        let warning = self.margins.warns(clearance);
+        vars.set_boolean(vr::WARNING, warning);
+        let robot_robot_first = c.robot_robot_m <= c.robot_environment_m;
+        let pairs_changed = self.published_pairs.is_none_or(|(p, first)| {
+            p.robot_robot_pair != c.robot_robot_pair
+                || p.robot_environment_pair != c.robot_environment_pair
+                || first != robot_robot_first
+        });
+        if pairs_changed {
+            vars.set_string(vr::CLOSEST_PAIR_ROBOT_ROBOT, &monitor.robot_robot_name(&c));
+            vars.set_string(
+                vr::CLOSEST_PAIR_ENVIRONMENT,
+                &monitor.robot_environment_name(&c),
+            );
+            vars.set_string(vr::CLOSEST_PAIR, &monitor.closest_name(&c));
+            self.published_pairs = Some((c, robot_robot_first));
+        }
+        if warning && !self.warned {
+            ctx.log.warning(format_args!(
+                "t = {time_s} s: clearance {clearance:.4} m ({}) below warn_margin {} m",
+                monitor.closest_name(&c),
+                self.margins.warn_m
+            ));
+        }
+        self.warned = warning;
+        if !stopped && self.margins.stops(clearance) {
+            self.stop_reason = format!(
+                "t = {time_s} s: {} at {clearance:.4} m, below stop_margin {} m",
+                monitor.closest_name(&c),
+                self.margins.stop_m
+            );
+            ctx.log
+                .warning(format_args!("Safety: stop: {}", self.stop_reason));
+        }
+        vars.set_boolean(vr::STOP, !self.stop_reason.is_empty());
+        let has_reason = !self.stop_reason.is_empty();
+        if has_reason != self.published_reason {
+            vars.set_string(vr::STOP_REASON, &self.stop_reason);
+            self.published_reason = has_reason;
+        }
+        Ok(())
+    }
+
+    fn do_step(
+        &mut self,
+        _vars: &mut Variables,
+        _time_s: f64,
+        _step_s: f64,
+        _ctx: &Context<'_>,
+    ) -> BlockResult<StepOutcome> {
+        Ok(StepOutcome::Continue)
+    }
+
+    fn save_state(&self, out: &mut StateWriter<'_>) {
+        out.bool(self.warned);
+        out.bytes(self.stop_reason.as_bytes());
+    }
+
+    fn load_state(&mut self, input: &mut StateReader<'_>) -> BlockResult<()> {
+        self.warned = input.bool()?;
+        self.stop_reason = String::from_utf8_lossy(input.bytes()?).into_owned();
+        // The restored variables hold the reason output of the same moment.
+        self.published_reason = !self.stop_reason.is_empty();
+        self.published_pairs = None;
+        Ok(())
+    }
+}

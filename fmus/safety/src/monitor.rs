@@ -1,0 +1,282 @@
+//! The clearance check of one step: every volume of the leader against every volume of the
+//! follower, and every volume of both against every obstacle of the scene, with the closest
+//! pair of each kind; and the policy that turns the smaller clearance into a warning, a speed
+//! scale and a stop. Allocation-free per step.
+
+use rigid_body::MAX_JOINTS;
+use rigid_body::nalgebra::{Matrix3, Vector3};
+use scene::Environment;
+
+use crate::bodies::RobotBodies;
+use crate::geometry::{
+    Capsule, FloorBelow, OrientedBox, capsule_box, capsule_capsule, capsule_floor,
+};
+
+/// Reported robot–environment distance when the scene has no obstacle at all (m): farther than
+/// any arm reaches, so the policy never acts on it.
+pub const NO_OBSTACLE_DISTANCE_M: f64 = 1.0e3;
+
+/// One obstacle of the scene, world frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Obstacle {
+    Box(OrientedBox),
+    Capsule(Capsule),
+    Floor(FloorBelow),
+}
+
+/// The obstacles of `env` with their names (boxes, capsules, then the floor as "floor").
+pub fn obstacles_of(env: &Environment) -> Vec<(String, Obstacle)> {
+    let mut out = Vec::with_capacity(env.boxes.len() + env.capsules.len() + 1);
+    for b in &env.boxes {
+        let rotation: Matrix3<f64> = *rigid_body::pose_from_xyz_rpy(&[0.0; 3], &b.rpy_world_rad)
+            .rotation
+            .to_rotation_matrix()
+            .matrix();
+        out.push((
+            b.name.clone(),
+            Obstacle::Box(OrientedBox {
+                center_m: Vector3::from(b.center_world_m),
+                rotation,
+                half_size_m: Vector3::from(b.size_m) * 0.5,
+            }),
+        ));
+    }
+    for c in &env.capsules {
+        out.push((
+            c.name.clone(),
+            Obstacle::Capsule(Capsule {
+                a_m: Vector3::from(c.a_world_m),
+                b_m: Vector3::from(c.b_world_m),
+                radius_m: c.radius_m,
+            }),
+        ));
+    }
+    if let Some(z) = env.floor_z_world_m {
+        out.push(("floor".to_owned(), Obstacle::Floor(FloorBelow { z_m: z })));
+    }
+    out
+}
+
+/// Signed separation (m) of a robot volume from an obstacle.
+#[inline]
+pub fn distance_to_obstacle(body: &Capsule, obstacle: &Obstacle) -> f64 {
+    match obstacle {
+        Obstacle::Box(b) => capsule_box(body, b),
+        Obstacle::Capsule(c) => capsule_capsule(body, c),
+        Obstacle::Floor(f) => capsule_floor(body, f),
+    }
+}
+
+/// The robots' two roles, in the order of the pair indices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    Leader,
+    Follower,
+}
+
+/// Result of one check; pairs as indices into the bodies' and obstacles' names.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clearances {
+    /// Smallest leader–follower separation (m) and its (leader body, follower body).
+    pub robot_robot_m: f64,
+    pub robot_robot_pair: (usize, usize),
+    /// Smallest robot–obstacle separation (m) and its (robot, body, obstacle); `None` without
+    /// obstacles (the distance is then [`NO_OBSTACLE_DISTANCE_M`]).
+    pub robot_environment_m: f64,
+    pub robot_environment_pair: Option<(Role, usize, usize)>,
+}
+
+impl Clearances {
+    /// The smaller of the two (m).
+    pub fn clearance_m(&self) -> f64 {
+        self.robot_robot_m.min(self.robot_environment_m)
+    }
+}
+
+/// The two robots and the scene.
+#[derive(Debug, Clone)]
+pub struct SafetyMonitor {
+    pub leader: RobotBodies,
+    pub follower: RobotBodies,
+    obstacle_names: Vec<String>,
+    obstacles: Vec<Obstacle>,
+}
+
+impl SafetyMonitor {
+    pub fn new(
+        leader: RobotBodies,
+        follower: RobotBodies,
+        obstacles: Vec<(String, Obstacle)>,
+    ) -> Self {
+        let (obstacle_names, obstacles) = obstacles.into_iter().unzip();
+        Self {
+            leader,
+            follower,
+            obstacle_names,
+            obstacles,
+        }
+    }
+
+    pub fn obstacle_names(&self) -> &[String] {
+        &self.obstacle_names
+    }
+
+    /// Places both robots at their joint positions (rad) and measures every pair.
+    pub fn check(
+        &mut self,
+        leader_q: &[f64; MAX_JOINTS],
+        follower_q: &[f64; MAX_JOINTS],
+    ) -> Clearances {
+        self.leader.update(leader_q);
+        self.follower.update(follower_q);
+        let mut out = Clearances {
+            robot_robot_m: f64::INFINITY,
+            robot_robot_pair: (0, 0),
+            robot_environment_m: NO_OBSTACLE_DISTANCE_M,
+            robot_environment_pair: None,
+        };
+        for (i, a) in self.leader.capsules().iter().enumerate() {
+            for (j, b) in self.follower.capsules().iter().enumerate() {
+                let d = capsule_capsule(a, b);
+                if d < out.robot_robot_m {
+                    out.robot_robot_m = d;
+                    out.robot_robot_pair = (i, j);
+                }
+            }
+        }
+        for (role, robot) in [
+            (Role::Leader, &self.leader),
+            (Role::Follower, &self.follower),
+        ] {
+            for (i, body) in robot.capsules().iter().enumerate() {
+                for (k, obstacle) in self.obstacles.iter().enumerate() {
+                    let d = distance_to_obstacle(body, obstacle);
+                    if out.robot_environment_pair.is_none() || d < out.robot_environment_m {
+                        out.robot_environment_m = d;
+                        out.robot_environment_pair = Some((role, i, k));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// "leader link7 – follower link6".
+    pub fn robot_robot_name(&self, c: &Clearances) -> String {
+        let (i, j) = c.robot_robot_pair;
+        format!("{} – {}", self.leader.names()[i], self.follower.names()[j])
+    }
+
+    /// "follower link7 – table"; empty without obstacles.
+    pub fn robot_environment_name(&self, c: &Clearances) -> String {
+        match c.robot_environment_pair {
+            None => String::new(),
+            Some((role, i, k)) => {
+                let robot = match role {
+                    Role::Leader => &self.leader,
+                    Role::Follower => &self.follower,
+                };
+                format!("{} – {}", robot.names()[i], self.obstacle_names[k])
+            }
+        }
+    }
+
+    /// The name of the pair whose distance is `c.clearance_m()`.
+    pub fn closest_name(&self, c: &Clearances) -> String {
+        if c.robot_robot_m <= c.robot_environment_m {
+            self.robot_robot_name(c)
+        } else {
+            self.robot_environment_name(c)
+        }
+    }
+}
+
+/// Clearance margins of the policy (m), `stop ≤ slow ≤ warn`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Margins {
+    /// Below it: a warning (reported once per approach).
+    pub warn_m: f64,
+    /// Below it the speed scale falls linearly from 1 to 0 at `stop_m`.
+    pub slow_m: f64,
+    /// Below it: stop.
+    pub stop_m: f64,
+}
+
+impl Margins {
+    /// Refuses non-finite, negative or unordered margins, naming the parameters.
+    pub fn new(warn_m: f64, slow_m: f64, stop_m: f64) -> Result<Self, String> {
+        for (name, v) in [
+            ("warn_margin", warn_m),
+            ("slow_margin", slow_m),
+            ("stop_margin", stop_m),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{name} = {v} m must be finite and >= 0"));
+            }
+        }
+        if !(stop_m <= slow_m && slow_m <= warn_m) {
+            return Err(format!(
+                "margins must satisfy stop_margin <= slow_margin <= warn_margin, got {stop_m} m, \
+                 {slow_m} m, {warn_m} m"
+            ));
+        }
+        Ok(Self {
+            warn_m,
+            slow_m,
+            stop_m,
+        })
+    }
+
+    /// Speed scale for a clearance (m): 1 at or above `slow_m`, linear to 0 at `stop_m`, 0 below.
+    pub fn speed_scale(&self, clearance_m: f64) -> f64 {
+        if clearance_m >= self.slow_m {
+            1.0
+        } else if clearance_m <= self.stop_m {
+            0.0
+        } else {
+            (clearance_m - self.stop_m) / (self.slow_m - self.stop_m)
+        }
+    }
+
+    pub fn warns(&self, clearance_m: f64) -> bool {
+        clearance_m < self.warn_m
+    }
+
+    pub fn stops(&self, clearance_m: f64) -> bool {
+        clearance_m < self.stop_m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speed_scale_is_linear_between_the_margins() {
+        let m = Margins::new(0.05, 0.03, 0.01).unwrap();
+        assert_eq!(m.speed_scale(0.04), 1.0);
+        assert_eq!(m.speed_scale(0.005), 0.0);
+        assert!((m.speed_scale(0.02) - 0.5).abs() < 1e-12);
+        assert!(m.warns(0.049) && !m.warns(0.05));
+        assert!(m.stops(0.0099) && !m.stops(0.01));
+    }
+
+    #[test]
+    fn bad_margins_are_refused_by_name() {
+        assert!(
+            Margins::new(0.05, 0.03, f64::NAN)
+                .unwrap_err()
+                .contains("stop_margin")
+        );
+        assert!(
+            Margins::new(0.05, 0.06, 0.01)
+                .unwrap_err()
+                .contains("slow_margin <= warn_margin")
+        );
+        assert!(
+            Margins::new(-0.1, 0.0, 0.0)
+                .unwrap_err()
+                .contains("warn_margin")
+        );
+    }
+}
