@@ -1,0 +1,207 @@
+"""The Safety FMU (fmus/safety, issue 13): its distances against coal, the X-ray scans'
+clearances, the stop before contact and the slow-down within the acceleration bound.
+
+- The crate's distance functions (capsule-capsule, capsule-sphere, capsule-box, capsule-floor)
+  against coal 3.0.3 on random configurations, through `cargo run -p safety --example distances`.
+- The three X-ray scans keep more than the warn margin (the policy never acts on them); their
+  minimum clearances and closest pairs are printed (README.md quotes them).
+- A follower path pushed down through the patient table stops (exit 5, stop_code 4) with the
+  clearance still positive, the Safety's message naming the pair, the distance and the time.
+- Wider margins on the shipped scan slow it down without a stop, the reference acceleration
+  within its 10 m/s2 bound.
+"""
+
+import os
+import subprocess
+
+import coal
+import numpy as np
+import pytest
+
+from test_scenarios import REPO, S, orchestrator, run, scenario  # noqa: F401 (orchestrator: a fixture)
+
+XRAY = ["dual_panda_xray", "panda_kinova_xray", "panda_ur10_xray"]
+CASES = 1500
+# Both sides are exact closed forms (coal's GJK run to a 1e-15 tolerance converges on these
+# smooth convex shapes); 1e-9 m is the issue's bound, ~1e6 ulps of the 1 m scale.
+AGREEMENT_M = 1e-9
+ACCELERATION_BOUND = S.ACCELERATION  # m/s2, the MainController's a_max in the scenarios
+
+
+def random_rotation(rng):
+    q = rng.normal(size=4)
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def random_capsule(rng, axis=None):
+    """(a, b, radius, centre, rotation, length): coal's capsule is centred, along its z axis."""
+    centre = rng.uniform(-0.5, 0.5, 3)
+    rot = random_rotation(rng)
+    if axis is not None:  # nearly parallel to a given axis: the ill-conditioned case
+        z = axis + rng.normal(scale=1e-7, size=3)
+        z /= np.linalg.norm(z)
+        x = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
+        x /= np.linalg.norm(x)
+        rot = np.column_stack([x, np.cross(z, x), z])
+    length = rng.uniform(0.0, 0.6) if rng.uniform() > 0.05 else 0.0  # some are spheres
+    radius = rng.uniform(0.01, 0.15)
+    return centre - rot[:, 2] * length / 2, centre + rot[:, 2] * length / 2, radius, centre, rot, length
+
+
+def coal_distance(shape1, tf1, shape2, tf2):
+    request = coal.DistanceRequest()
+    request.gjk_tolerance = 1e-15
+    request.gjk_max_iterations = 1000
+    request.enable_signed_distance = True
+    return coal.distance(shape1, tf1, shape2, tf2, request, coal.DistanceResult())
+
+
+def case(kind, rng):
+    """(line for the distances tool, coal's distance)."""
+    a, b, r, c, rot, length = random_capsule(rng)
+    capsule = coal.Capsule(r, length)
+    capsule_tf = coal.Transform3s(rot, c)
+    numbers = [*a, *b, r]
+    if kind == "capsule_capsule":
+        a2, b2, r2, c2, rot2, length2 = random_capsule(rng, rot[:, 2] if rng.uniform() < 0.1 else None)
+        numbers += [*a2, *b2, r2]
+        # coal's own capsule-capsule routine is off by up to 7e-8 m on these cases (measured;
+        # ours agrees with a dense grid there), its GJK is not: the same distance as the first
+        # capsule grown by r2 against the second's core segment, a box of zero width.
+        grown = coal.Capsule(r + r2, length)
+        d = coal_distance(grown, capsule_tf, coal.Box(0.0, 0.0, length2), coal.Transform3s(rot2, c2))
+    elif kind == "capsule_sphere":
+        centre, radius = rng.uniform(-0.5, 0.5, 3), rng.uniform(0.01, 0.2)
+        numbers += [*centre, radius]
+        d = coal_distance(capsule, capsule_tf, coal.Sphere(radius), coal.Transform3s(np.eye(3), centre))
+    elif kind == "capsule_box":
+        centre, box_rot, half = rng.uniform(-0.5, 0.5, 3), random_rotation(rng), rng.uniform(0.02, 0.4, 3)
+        numbers += [*centre, *box_rot.ravel(), *half]
+        d = coal_distance(capsule, capsule_tf, coal.Box(*(2 * half)), coal.Transform3s(box_rot, centre))
+    else:  # capsule_floor: the half-space z <= z0 (coal: n . x <= d)
+        z0 = rng.uniform(-1.0, 0.1)
+        numbers += [z0]
+        floor = coal.Halfspace(np.array([0.0, 0.0, 1.0]), z0)
+        d = coal_distance(capsule, capsule_tf, floor, coal.Transform3s(np.eye(3), np.zeros(3)))
+    return kind + " " + " ".join(repr(float(x)) for x in numbers), d
+
+
+@pytest.mark.parametrize("kind", ["capsule_capsule", "capsule_sphere", "capsule_box", "capsule_floor"])
+def test_distances_agree_with_coal(kind):
+    rng = np.random.default_rng(13)
+    lines, reference = zip(*(case(kind, rng) for _ in range(CASES)))
+    cargo = os.environ.get("CARGO", "cargo")
+    proc = subprocess.run(
+        [cargo, "run", "-q", "-p", "safety", "--example", "distances"],
+        input="\n".join(lines) + "\n", capture_output=True, text=True, cwd=REPO,
+    )
+    assert proc.returncode == 0, proc.stderr
+    ours = np.array([float(x) for x in proc.stdout.split()])
+    reference = np.array(reference)
+    assert ours.shape == reference.shape
+    # Apart: the exact gap on both sides. Overlapping: coal gives the penetration depth, ours
+    # equals it only while the cores stay apart (module docs), so only the sign is compared.
+    apart = reference > 0.0
+    assert apart.sum() >= 1000, f"only {apart.sum()} separated cases"
+    worst = float(np.max(np.abs(ours[apart] - reference[apart])))
+    print(f"{kind}: {apart.sum()} separated cases, largest |ours - coal| = {worst:.2e} m")
+    assert worst <= AGREEMENT_M
+    overlapping = reference < -AGREEMENT_M
+    assert np.all(ours[overlapping] < 0.0)
+
+
+def clearance_summary(r):
+    """Minimum robot-robot and robot-environment distances with their pairs and times."""
+    out = {}
+    for kind, pair in (("robot_robot", "robot_robot"), ("robot_environment", "environment")):
+        d = r[f"safety.min_distance_{kind}"]
+        k = int(np.argmin(d))
+        out[kind] = (float(d[k]), r[f"safety.closest_pair_{pair}"][k], float(r.t[k]))
+    return out
+
+
+@pytest.mark.parametrize("name", XRAY)
+def test_shipped_xray_scans_keep_their_margins(orchestrator, tmp_path, name):  # noqa: F811
+    r = run(orchestrator, tmp_path, name)
+    assert r["main.done"][-1] == 1
+    summary = clearance_summary(r)
+    for kind, (d, pair, t) in summary.items():
+        print(f"{name}: min {kind} clearance {d * 1e3:.1f} mm ({pair}) at t = {t:.3f} s")
+    # The policy never acts on the shipped scans: above the warn margin throughout.
+    assert min(d for d, _, _ in summary.values()) > S.SAFETY_WARN_MARGIN
+    assert np.all(r["safety.speed_scale"] == 1.0)
+    assert r["safety.warning"].max() == 0 and r["safety.stop"].max() == 0
+    # The clearance is the smaller of the two, row by row (the same numbers, no arithmetic).
+    both = np.minimum(r["safety.min_distance_robot_robot"], r["safety.min_distance_robot_environment"])
+    assert np.array_equal(r["safety.clearance"], both)
+    # The closest robot-environment pair is a device over the patient: the tools are the parts
+    # that come nearest, as the geometry puts them 0.30 m from the isocentre.
+    assert summary["robot_environment"][1] in ("leader source – patient", "follower detector – patient")
+
+
+def table_phases():
+    """The towards phase alone, its end 0.25 m lower: the follower's detector (on the low side
+    of the beam at the orbit's start, above the table's edge) would go through the table top."""
+    phases = S.xray_phases(S.leader_panda())
+    towards = dict(phases[0])
+    towards["end_p"] = [towards["end_p"][0], towards["end_p"][1], towards["end_p"][2] - 0.25]
+    return [towards]
+
+
+def test_follower_path_through_the_table_stops_before_contact(orchestrator, tmp_path):  # noqa: F811
+    r = run(orchestrator, tmp_path, "dual_panda_xray", phases=table_phases(), check=False)
+    assert r.returncode == 5, r.stdout + r.stderr
+    assert r["main.stopped"][-1] == 1 and r["main.stop_code"][-1] == 4
+    assert r["safety.stop"][-1] == 1
+    reason = r["safety.stop_reason"][-1]
+    assert "follower detector – table" in reason and " m, below stop_margin" in reason and "t = " in reason, reason
+    assert "safety" in r["main.stop_reason"][-1]
+    # Before contact: the clearance at the stop is positive, near the stop margin (one step of
+    # travel at <= 0.5 m/s below it at most).
+    clearance = r["safety.clearance"]
+    assert 0.0 < clearance[-1] <= S.SAFETY_STOP_MARGIN
+    assert clearance.min() > 0.0
+    t_stop = float(r.t[-1])
+    print(f"stopped at t = {t_stop:.3f} s, clearance {clearance[-1] * 1e3:.2f} mm: {reason}")
+
+    # The same run kept going after the stop (terminate_at_end false): the hold brings both
+    # robots to rest before the table.
+    held = run(orchestrator, tmp_path / "held", "dual_panda_xray", phases=table_phases(),
+               params={"main.terminate_at_end": False}, stop=round(t_stop + 0.3, 3))
+    assert held["main.stop_code"][-1] == 4
+    after = held.t >= t_stop
+    print(f"after the stop: clearance >= {held['safety.clearance'][after].min() * 1e3:.2f} mm")
+    assert held["safety.clearance"].min() > 0.0
+    speed = held.norm("follower_tg.ref_v[{}]")
+    assert speed[-1] < 1e-9, "the reference holds still"
+
+
+def test_slow_down_keeps_the_acceleration_bound(orchestrator, tmp_path):  # noqa: F811
+    """Margins wider than the shipped ones: the scan's closest approach (the devices over the
+    patient, ~62 mm) falls inside the slow-down band but above the stop margin."""
+    base = run(orchestrator, tmp_path / "base", "dual_panda_xray")
+    params = {"safety.warn_margin": 0.12, "safety.slow_margin": 0.11, "safety.stop_margin": 0.02}
+    r = run(orchestrator, tmp_path / "slow", "dual_panda_xray", params=params)
+    assert r["main.done"][-1] == 1 and r["main.stop_code"][-1] == 0
+    scale = r["safety.speed_scale"]
+    assert scale.min() < 0.6, scale.min()
+    # Slower: the scan takes longer and its orbit's speed targets are lower.
+    assert r.t[-1] > base.t[-1] + 0.05
+    orbit = r["main.phase"] == 2
+    base_orbit = base["main.phase"] == 2
+    # The orbit starts at the closest approach: its first speed target is the scaled one.
+    first, first_base = r["main.leader_speed_target"][orbit][0], base["main.leader_speed_target"][base_orbit][0]
+    assert first < 0.6 * first_base, (first, first_base)
+    for robot in ("leader", "follower"):
+        a = r.norm(robot + "_tg.ref_a[{}]")
+        print(f"{robot}: peak reference acceleration {a.max():.3f} m/s2 (bound {ACCELERATION_BOUND}), "
+              f"speed scale down to {scale.min():.3f}, scan {r.t[-1]:.3f} s (unscaled {base.t[-1]:.3f} s)")
+        # The bound itself; the TG's polynomial evaluates to it within rounding (1e-9 relative).
+        assert a.max() <= ACCELERATION_BOUND * (1 + 1e-9)
