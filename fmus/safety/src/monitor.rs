@@ -67,6 +67,28 @@ pub fn distance_to_obstacle(body: &Capsule, obstacle: &Obstacle) -> f64 {
     }
 }
 
+/// Centre and radius (m) of a sphere holding the capsule.
+#[inline]
+fn bounding_sphere(c: &Capsule) -> (Vector3<f64>, f64) {
+    (
+        (c.a_m + c.b_m) * 0.5,
+        0.5 * (c.b_m - c.a_m).norm() + c.radius_m,
+    )
+}
+
+/// A lower bound (m) of the separation between the sphere (`centre`, `reach`) and the obstacle:
+/// the distance of its centre to the obstacle minus its radius (a point of the sphere is at most
+/// `reach` closer).
+#[inline]
+fn lower_bound(centre: &Vector3<f64>, reach: f64, obstacle: &Obstacle) -> f64 {
+    let point = Capsule {
+        a_m: *centre,
+        b_m: *centre,
+        radius_m: 0.0,
+    };
+    distance_to_obstacle(&point, obstacle) - reach
+}
+
 /// The robots' two roles, in the order of the pair indices.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Role {
@@ -100,6 +122,8 @@ pub struct SafetyMonitor {
     pub follower: RobotBodies,
     obstacle_names: Vec<String>,
     obstacles: Vec<Obstacle>,
+    /// The previous check's result (its pairs seed the next search).
+    last: Option<Clearances>,
 }
 
 impl SafetyMonitor {
@@ -114,6 +138,7 @@ impl SafetyMonitor {
             follower,
             obstacle_names,
             obstacles,
+            last: None,
         }
     }
 
@@ -135,8 +160,32 @@ impl SafetyMonitor {
             robot_environment_m: NO_OBSTACLE_DISTANCE_M,
             robot_environment_pair: None,
         };
+        // The last step's closest pairs first: they are most likely closest again, and a small
+        // best so far lets the bounds below skip most pairs.
+        if let Some(last) = self.last {
+            let (i, j) = last.robot_robot_pair;
+            out.robot_robot_m =
+                capsule_capsule(&self.leader.capsules()[i], &self.follower.capsules()[j]);
+            out.robot_robot_pair = (i, j);
+            if let Some((role, i, k)) = last.robot_environment_pair {
+                let robot = match role {
+                    Role::Leader => &self.leader,
+                    Role::Follower => &self.follower,
+                };
+                out.robot_environment_m =
+                    distance_to_obstacle(&robot.capsules()[i], &self.obstacles[k]);
+                out.robot_environment_pair = last.robot_environment_pair;
+            }
+        }
         for (i, a) in self.leader.capsules().iter().enumerate() {
+            let (centre_a, reach_a) = bounding_sphere(a);
             for (j, b) in self.follower.capsules().iter().enumerate() {
+                // Skip a pair whose bounding spheres are already farther apart than the best:
+                // a lower bound, so the minimum stays exact.
+                let (centre_b, reach_b) = bounding_sphere(b);
+                if (centre_a - centre_b).norm() - reach_a - reach_b >= out.robot_robot_m {
+                    continue;
+                }
                 let d = capsule_capsule(a, b);
                 if d < out.robot_robot_m {
                     out.robot_robot_m = d;
@@ -149,7 +198,13 @@ impl SafetyMonitor {
             (Role::Follower, &self.follower),
         ] {
             for (i, body) in robot.capsules().iter().enumerate() {
+                let (centre, reach) = bounding_sphere(body);
                 for (k, obstacle) in self.obstacles.iter().enumerate() {
+                    if out.robot_environment_pair.is_some()
+                        && lower_bound(&centre, reach, obstacle) >= out.robot_environment_m
+                    {
+                        continue;
+                    }
                     let d = distance_to_obstacle(body, obstacle);
                     if out.robot_environment_pair.is_none() || d < out.robot_environment_m {
                         out.robot_environment_m = d;
@@ -158,6 +213,7 @@ impl SafetyMonitor {
                 }
             }
         }
+        self.last = Some(out);
         out
     }
 
