@@ -73,7 +73,10 @@ fn robot(
     RobotBodies::new(model, &settings)
 }
 
-fn joint_rows(csv: &Path) -> Result<Vec<([f64; MAX_JOINTS], [f64; MAX_JOINTS])>, String> {
+/// Joint positions of both robots at one row (rad).
+type JointRow = ([f64; MAX_JOINTS], [f64; MAX_JOINTS]);
+
+fn joint_rows(csv: &Path) -> Result<Vec<JointRow>, String> {
     let text = std::fs::read_to_string(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().ok_or("empty q file")?.split(',').collect();
@@ -85,8 +88,8 @@ fn joint_rows(csv: &Path) -> Result<Vec<([f64; MAX_JOINTS], [f64; MAX_JOINTS])>,
     };
     let mut idx = [[0usize; MAX_JOINTS]; 2];
     for (r, role) in ["leader", "follower"].iter().enumerate() {
-        for i in 0..MAX_JOINTS {
-            idx[r][i] = column(format!("{role}_plant.q[{}]", i + 1))?;
+        for (i, slot) in idx[r].iter_mut().enumerate() {
+            *slot = column(format!("{role}_plant.q[{}]", i + 1))?;
         }
     }
     let mut rows = Vec::new();

@@ -1,0 +1,116 @@
+//! The robot volumes sit on the robot's kinematics, and the check finds the pair a brute-force
+//! scan over every pair finds.
+
+mod support;
+
+use rigid_body::SHIPPED_ROBOTS;
+use rigid_body::nalgebra::Vector3;
+use rigid_body::test_support::repo_robots_dir;
+use rigid_body::{EffortLimitSet, ModelOptions, RobotModel, RobotSpec, forward_kinematics};
+use safety::bodies::shipped_link_radii_m;
+use safety::geometry::capsule_capsule;
+use safety::monitor::distance_to_obstacle;
+
+// Positions of order 1 m composed through a few rotations: rounding only.
+const ROUNDING_M: f64 = 1e-12;
+
+#[test]
+fn every_shipped_robot_has_one_radius_per_link() {
+    for robot in SHIPPED_ROBOTS {
+        let name = robot.name;
+        let model =
+            RobotModel::shipped(name, &repo_robots_dir(), &ModelOptions::default()).unwrap();
+        let radii = shipped_link_radii_m(name).unwrap();
+        assert_eq!(radii.len(), model.dof() + 1, "{name}");
+        assert!(
+            radii.iter().all(|r| (0.03..=0.1).contains(r)),
+            "{name}: {radii:?}"
+        );
+    }
+    assert!(shipped_link_radii_m("nao").is_none());
+}
+
+#[test]
+fn capsules_join_the_joint_frames_in_the_world() {
+    let mut bodies = support::panda("follower", 0.8, -std::f64::consts::FRAC_PI_2);
+    let q = [0.3, -0.4, 0.2, -2.1, 0.4, 1.6, -0.5];
+    bodies.update(&q);
+    // The same robot through the kinematics directly: world = base pose * base-frame frame.
+    let model = RobotSpec {
+        base_p_world_m: [0.0, 0.8, 0.75],
+        base_rpy_world_rad: [0.0, 0.0, -std::f64::consts::FRAC_PI_2],
+        tool_rpy_flange_rad: [0.0, -std::f64::consts::FRAC_PI_2, std::f64::consts::PI],
+        effort_limits: EffortLimitSet::Unlimited,
+        ..RobotSpec::default()
+    }
+    .build(Some(&repo_robots_dir()))
+    .unwrap();
+    let mut ws = model.workspace();
+    forward_kinematics(&model, &mut ws, &q);
+    let base = model.options().base_pose_in_world;
+    let world = |p: &Vector3<f64>| base.transform_point(&(*p).into()).coords;
+    let c = bodies.capsules();
+    assert_eq!(bodies.names().len(), 10);
+    assert_eq!(bodies.names()[0], "follower link0");
+    assert_eq!(bodies.names()[9], "follower detector");
+    assert!((c[0].a_m - Vector3::new(0.0, 0.8, 0.75)).norm() < ROUNDING_M);
+    for i in 0..7 {
+        let joint = world(ws.link_position_in_base_m(i));
+        assert!((c[i].b_m - joint).norm() < ROUNDING_M, "link{i} end");
+        assert!(
+            (c[i + 1].a_m - joint).norm() < ROUNDING_M,
+            "link{} start",
+            i + 1
+        );
+    }
+    let flange = ws.flange_pose_in_world(&model).translation.vector;
+    assert!((c[7].b_m - flange).norm() < ROUNDING_M);
+    // The Panda's flange is 0.107 m along link 7's axis from joint 7's frame.
+    assert!(((c[7].b_m - c[7].a_m).norm() - 0.107).abs() < ROUNDING_M);
+    assert_eq!(c[9].a_m, c[9].b_m);
+    assert!((c[9].radius_m - 0.06).abs() == 0.0);
+}
+
+#[test]
+fn the_check_finds_the_brute_force_minimum_and_names_it() {
+    let mut monitor = support::dual_panda_monitor();
+    // The follower reaching over the table towards the leader (joint 2 forward, elbow open),
+    // then folding back: the closest pairs change along the way.
+    let leader = [0.0, 0.3, 0.0, -1.5, 0.0, 1.9, 0.8];
+    for k in 0..40 {
+        let s = k as f64 / 39.0;
+        let follower = [0.2 * s, 0.2 + 0.9 * s, 0.0, -2.2 + 1.6 * s, 0.0, 2.0, 0.5];
+        let c = monitor.check(&leader, &follower);
+        let l = monitor.leader.capsules();
+        let f = monitor.follower.capsules();
+        let mut robot_robot = f64::INFINITY;
+        for a in l {
+            for b in f {
+                robot_robot = robot_robot.min(capsule_capsule(a, b));
+            }
+        }
+        let env = scene::environment_from_scenario(support::SCENE, "test")
+            .unwrap()
+            .unwrap();
+        let obstacles = safety::monitor::obstacles_of(&env);
+        let mut environment = f64::INFINITY;
+        for body in l.iter().chain(f) {
+            for (_, o) in &obstacles {
+                environment = environment.min(distance_to_obstacle(body, o));
+            }
+        }
+        assert_eq!(c.robot_robot_m, robot_robot, "step {k}");
+        assert_eq!(c.robot_environment_m, environment, "step {k}");
+        let (i, j) = c.robot_robot_pair;
+        assert_eq!(capsule_capsule(&l[i], &f[j]), robot_robot);
+        let name = monitor.robot_robot_name(&c);
+        assert!(
+            name.starts_with("leader ") && name.contains(" – follower "),
+            "{name}"
+        );
+    }
+    // At the end of the reach the follower's wrist is over the table: a named pair.
+    let c = monitor.check(&leader, &[0.2, 1.1, 0.0, -0.6, 0.0, 2.0, 0.5]);
+    let name = monitor.closest_name(&c);
+    assert!(!name.is_empty());
+}
