@@ -3,6 +3,8 @@ clearances, the stop before contact and the slow-down within the acceleration bo
 
 - The crate's distance functions (capsule-capsule, capsule-sphere, capsule-box, capsule-floor)
   against coal 3.0.3 on random configurations, through `cargo run -p safety --example distances`.
+- The whole check on the X-ray scans' recorded joint positions against Pinocchio's kinematics
+  and coal's distances over the same volumes.
 - The three X-ray scans keep more than the warn margin (the policy never acts on them); their
   minimum clearances and closest pairs are printed (README.md quotes them).
 - A follower path pushed down through the patient table stops (exit 5, stop_code 4) with the
@@ -11,6 +13,7 @@ clearances, the stop before contact and the slow-down within the acceleration bo
   within its 10 m/s2 bound.
 """
 
+import functools
 import os
 import subprocess
 
@@ -205,3 +208,91 @@ def test_slow_down_keeps_the_acceleration_bound(orchestrator, tmp_path):  # noqa
               f"speed scale down to {scale.min():.3f}, scan {r.t[-1]:.3f} s (unscaled {base.t[-1]:.3f} s)")
         # The bound itself; the TG's polynomial evaluates to it within rounding (1e-9 relative).
         assert a.max() <= ACCELERATION_BOUND * (1 + 1e-9)
+
+
+# The documented link radii (fmus/safety/README.md), link 0 (the base) first.
+LINK_RADII = {
+    "panda": [0.075, 0.07, 0.07, 0.07, 0.07, 0.065, 0.06, 0.055],
+    "kinova_gen3": [0.06, 0.055, 0.055, 0.055, 0.055, 0.045, 0.045, 0.045],
+    "ur10": [0.08, 0.08, 0.065, 0.06, 0.05, 0.05, 0.05],
+}
+SHIPPED = {"panda": ("panda.urdf", "panda_link8"), "kinova_gen3": ("kinova_gen3.urdf", "end_effector_link"),
+           "ur10": ("ur10.urdf", "flange")}
+
+
+@functools.lru_cache(maxsize=None)
+def pinocchio_model(pin, file_name):
+    return pin.buildModelFromUrdf(str(REPO / "robots" / file_name))
+
+
+def pinocchio_volumes(pin, robot, q):
+    """World-frame (a, b, radius) of every volume of `robot` (a scenarios.py Robot) at q, from
+    Pinocchio's kinematics: the joint frame origins, the flange, the tool, the device."""
+    file_name, flange = SHIPPED[robot.robot]
+    model = pinocchio_model(pin, file_name)
+    data = model.createData()
+    pin.forwardKinematics(model, data, np.asarray(q[: model.nq], dtype=float))
+    pin.updateFramePlacements(model, data)
+    base = pin.SE3(np.array(S.rot_rpy(*robot.base_rpy_world)), np.array(robot.base_p_world))
+    tool_offset = pin.SE3(np.array(S.rot_rpy(*robot.tool_rpy_flange)), np.zeros(3))
+    flange_pose = base * data.oMf[model.getFrameId(flange)]
+    points = [base.translation] + [(base * data.oMi[j]).translation for j in range(1, model.njoints)]
+    points.append(flange_pose.translation)
+    tool = (flange_pose * tool_offset).translation
+    radii = LINK_RADII[robot.robot]
+    volumes = [(points[k], points[k + 1], radii[k]) for k in range(len(radii))]
+    volumes.append((flange_pose.translation, tool, S.TOOL_BRACKET_RADIUS))
+    volumes.append((tool, tool, S.XRAY_DEVICE_RADIUS))
+    return volumes
+
+
+def segment_frame(a, b):
+    """(length, coal frame) of the segment a-b: coal's capsules and boxes are centred, along z."""
+    length = float(np.linalg.norm(b - a))
+    z = (b - a) / length if length > 0 else np.array([0.0, 0.0, 1.0])
+    x = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
+    x /= np.linalg.norm(x)
+    return length, coal.Transform3s(np.column_stack([x, np.cross(z, x), z]), (a + b) / 2)
+
+
+def coal_capsule_to(volume, other):
+    """coal's signed distance from a capsule (a, b, r) to `other`: ("capsule", a, b, r),
+    ("box", centre, size) or ("floor", z). Capsule-capsule as in case(): the capsule grown by
+    the other's radius against the other's core segment, a box of zero width."""
+    a, b, r = volume
+    length, frame = segment_frame(a, b)
+    if other[0] == "capsule":
+        _, a2, b2, r2 = other
+        length2, frame2 = segment_frame(a2, b2)
+        return coal_distance(coal.Capsule(r + r2, length), frame, coal.Box(0.0, 0.0, length2), frame2)
+    if other[0] == "box":
+        _, centre, size = other
+        return coal_distance(coal.Capsule(r, length), frame, coal.Box(*size),
+                             coal.Transform3s(np.eye(3), np.array(centre, dtype=float)))
+    floor = coal.Halfspace(np.array([0.0, 0.0, 1.0]), other[1])
+    return coal_distance(coal.Capsule(r, length), frame, floor, coal.Transform3s(np.eye(3), np.zeros(3)))
+
+
+@pytest.mark.parametrize("name", XRAY)
+def test_fmu_clearances_agree_with_pinocchio_and_coal(orchestrator, tmp_path, name):  # noqa: F811
+    """The whole check, independently: Pinocchio's kinematics places the same volumes at the
+    recorded joint positions, coal measures every pair; the Safety's outputs agree within 1e-9 m."""
+    pin = pytest.importorskip("pinocchio")
+    s = scenario(name)
+    r = run(orchestrator, tmp_path, name)
+    env = S.XRAY_ENVIRONMENT
+    obstacles = [("box", b["center"], b["size"]) for b in env["box"]]
+    obstacles += [("capsule", np.array(c["a"]), np.array(c["b"]), c["radius"]) for c in env["capsule"]]
+    obstacles.append(("floor", env["floor_z"]))
+    worst = 0.0
+    rows = np.linspace(0, len(r.t) - 1, 60).astype(int)
+    for k in rows:
+        q = {role: [r[f"{role}_plant.q[{i}]"][k] for i in range(1, 8)] for role in ("leader", "follower")}
+        leader = pinocchio_volumes(pin, s.leader, q["leader"])
+        follower = pinocchio_volumes(pin, s.follower, q["follower"])
+        robot_robot = min(coal_capsule_to(a, ("capsule", *b)) for a in leader for b in follower)
+        environment = min(coal_capsule_to(v, o) for v in leader + follower for o in obstacles)
+        worst = max(worst, abs(robot_robot - r["safety.min_distance_robot_robot"][k]),
+                    abs(environment - r["safety.min_distance_robot_environment"][k]))
+    print(f"{name}: {len(rows)} rows, largest |Safety - Pinocchio+coal| = {worst:.2e} m")
+    assert worst <= AGREEMENT_M
