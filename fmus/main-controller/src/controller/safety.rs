@@ -6,15 +6,13 @@
 use super::{Inputs, MainController, stop_code};
 
 impl MainController {
-    /// Sets the Safety's speed scale for the next steps; refuses a value outside [0, 1] (a
-    /// scale above 1 would raise the speed beyond V_EE, a negative one means nothing).
+    /// Sets the Safety's speed scale for the next steps, capped to [0, 1] (a scale above 1 would
+    /// raise the speed beyond V_EE; below 0 means stop moving, as 0); refuses a non-finite one.
     pub fn set_safety_speed_scale(&mut self, scale: f64) -> Result<(), String> {
-        if !(0.0..=1.0).contains(&scale) {
-            return Err(format!(
-                "input safety_speed_scale = {scale} must be within [0, 1]"
-            ));
+        if !scale.is_finite() {
+            return Err(format!("input safety_speed_scale = {scale} is not finite"));
         }
-        self.safety_speed_scale = scale;
+        self.safety_speed_scale = scale.clamp(0.0, 1.0);
         Ok(())
     }
 
