@@ -1,7 +1,8 @@
 //! The FMI 2.0 Co-Simulation face of the block. Direct feedthrough: the distances are a function
 //! of this step's joint positions, computed when the importer reads the outputs. Its only memory
-//! is the latched stop (with its reason) and whether the current approach below `warn_margin`
-//! has been reported, so the warning comes once per approach, not at every step.
+//! is the latched stop (with its reason), since when the clearance is below `stop_margin` (the
+//! stop comes at the second communication point in a row below it), and whether the current
+//! approach below `warn_margin` has been reported, so the warning comes once per approach.
 
 use std::path::PathBuf;
 
@@ -87,6 +88,8 @@ pub struct Safety {
     published_pairs: Option<(Clearances, bool)>,
     /// Below warn_margin since the last report.
     warned: bool,
+    /// Time of the first of the current run of evaluations below stop_margin (s).
+    below_stop_since_s: Option<f64>,
     /// The latched stop: its reason, empty while none.
     stop_reason: String,
     published_reason: bool,
@@ -188,6 +191,7 @@ impl Block for Safety {
             margins: Margins::new(0.0, 0.0, 0.0).map_err(BlockError::new)?,
             published_pairs: None,
             warned: false,
+            below_stop_since_s: None,
             stop_reason: String::new(),
             published_reason: false,
         })
@@ -220,6 +224,7 @@ impl Block for Safety {
         self.monitor = Some(monitor);
         self.published_pairs = None;
         self.warned = false;
+        self.below_stop_since_s = None;
         self.stop_reason.clear();
         self.published_reason = false;
         Ok(())
@@ -275,7 +280,16 @@ impl Block for Safety {
             ));
         }
         self.warned = warning;
-        if !stopped && self.margins.stops(clearance) {
+        // Stop at the second communication point in a row below the margin: a single sample
+        // may be an importer's start-up value (a Jacobi master's first step sees the plants'
+        // start values, not the robots' state); one step is 0.5 mm of travel at 0.5 m/s.
+        let below_since = if self.margins.stops(clearance) {
+            Some(self.below_stop_since_s.map_or(time_s, |t| t.min(time_s)))
+        } else {
+            None
+        };
+        self.below_stop_since_s = below_since;
+        if !stopped && below_since.is_some_and(|t| time_s > t) {
             self.stop_reason = format!(
                 "t = {time_s} s: {} at {clearance:.4} m, below stop_margin {} m",
                 monitor.closest_name(&c),
@@ -305,11 +319,13 @@ impl Block for Safety {
 
     fn save_state(&self, out: &mut StateWriter<'_>) {
         out.bool(self.warned);
+        out.f64(self.below_stop_since_s.unwrap_or(f64::NAN));
         out.bytes(self.stop_reason.as_bytes());
     }
 
     fn load_state(&mut self, input: &mut StateReader<'_>) -> BlockResult<()> {
         self.warned = input.bool()?;
+        self.below_stop_since_s = Some(input.f64()?).filter(|t| !t.is_nan());
         self.stop_reason = String::from_utf8_lossy(input.bytes()?).into_owned();
         // The restored variables hold the reason output of the same moment.
         self.published_reason = !self.stop_reason.is_empty();
