@@ -16,8 +16,8 @@ use crate::geometry::Capsule;
 pub const MAX_BODIES: usize = MAX_JOINTS + 3;
 
 /// Link radii (m) of a shipped robot, link 0 (the base) first, one per link; `None` for another
-/// name. Estimated from the makers' published outer dimensions of the housings (the casings'
-/// half widths, rounded up to the next 5 mm), not measured: see the crate README.
+/// name. Estimates of the casings' half widths (rounded up to the next 5 mm), not measured and not
+/// from a maker's drawing: see the crate README.
 pub fn shipped_link_radii_m(robot: &str) -> Option<&'static [f64]> {
     match robot {
         // Franka Emika Panda: ~0.13 m wide shoulder and elbow housings, ~0.11 m wrist.
