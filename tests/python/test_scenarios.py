@@ -30,7 +30,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = REPO / "examples"
 FMU_DIR = Path(os.environ.get("FMU_DIR", REPO / "target" / "fmus"))
-FMUS = ["MainController", "TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant"]
+FMUS = ["MainController", "TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant", "Safety"]
 MM = 1e-3
 
 spec = importlib.util.spec_from_file_location("scenarios", EXAMPLES / "scenarios.py")
