@@ -27,7 +27,7 @@ sys.path.insert(0, str(HERE))
 
 from conftest import default_fmu_dir  # noqa: E402
 
-FMUS = ["MainController", "TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant"]
+FMUS = ["MainController", "TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant", "Safety"]
 SEQUENCES = int(os.environ.get("ROBUSTNESS_SEQUENCES", "12"))
 SEED = int(os.environ.get("ROBUSTNESS_SEED", "9"))
 FMI2_ERROR = 3
