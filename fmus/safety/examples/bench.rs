@@ -66,6 +66,7 @@ fn robot(
     let settings = BodySettings {
         role: role.to_owned(),
         link_radii_m: shipped_link_radii_m(&name).ok_or("no radii")?.to_vec(),
+        collision: Vec::new(),
         tool_radius_m: real("tool_radius", 0.04)?,
         device_name: get("device_name").unwrap_or_else(|| "device".into()),
         device_radius_m: real("device_radius", 0.06)?,

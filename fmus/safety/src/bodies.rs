@@ -1,6 +1,7 @@
-//! Collision volumes of one robot: a capsule per link between consecutive joint frames, the
-//! tool bracket (flange to tool frame) and the device at the tool frame (the X-ray source or
-//! detector, a sphere), placed in the world by the robot's forward kinematics.
+//! Collision volumes of one robot: a capsule per link between consecutive joint frames (or the
+//! URDF's collision elements, [`crate::urdf_collision`]), the tool bracket (flange to tool frame)
+//! and the device at the tool frame (the X-ray source or detector, a sphere), placed in the world
+//! by the robot's forward kinematics.
 //!
 //! The shipped URDFs carry no collision elements (robots/README.md), so the links are capsules
 //! on the segments joining the joint frame origins: link 0 from the base frame to joint 1, link
@@ -11,9 +12,7 @@ use rigid_body::nalgebra::{Isometry3, Vector3};
 use rigid_body::{MAX_JOINTS, RobotModel, Workspace, forward_kinematics};
 
 use crate::geometry::Capsule;
-
-/// Volumes per robot: the links (base + one per joint), the tool bracket and the device.
-pub const MAX_BODIES: usize = MAX_JOINTS + 3;
+use crate::urdf_collision::{CollisionCapsule, Frame};
 
 /// Link radii (m) of a shipped robot, link 0 (the base) first, one per link; `None` for another
 /// name. Estimates of the casings' half widths (rounded up to the next 5 mm), not measured and not
@@ -30,13 +29,31 @@ pub fn shipped_link_radii_m(robot: &str) -> Option<&'static [f64]> {
     }
 }
 
+/// Where a volume's end point sits: a frame of the robot and a point in it (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Attachment {
+    frame: AttachedTo,
+    point_m: Vector3<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum AttachedTo {
+    Base,
+    Joint(usize),
+    Flange,
+    Tool,
+}
+
 /// Settings of one robot's volumes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodySettings {
     /// "leader" or "follower": the first word of every body's name.
     pub role: String,
-    /// One radius per link (dof + 1), m.
+    /// One radius per link (dof + 1), m: capsules between consecutive joint frames. Ignored when
+    /// `collision` is not empty.
     pub link_radii_m: Vec<f64>,
+    /// The URDF's collision volumes, used instead of the joint-frame capsules when not empty.
+    pub collision: Vec<CollisionCapsule>,
     /// Radius of the bracket capsule from the flange to the tool frame origin, m.
     pub tool_radius_m: f64,
     /// Name and radius of the device sphere at the tool frame origin (0: none), m.
@@ -52,7 +69,8 @@ pub struct RobotBodies {
     base_in_world: Isometry3<f64>,
     /// "leader link3", ..., "leader tool", "leader source".
     names: Vec<String>,
-    radii_m: Vec<f64>,
+    /// The end points of each volume, in the order of `names`.
+    ends: Vec<(Attachment, Attachment)>,
     /// World-frame capsules, in the order of `names`.
     capsules: Vec<Capsule>,
 }
@@ -61,39 +79,67 @@ impl RobotBodies {
     /// `model` carries the base pose in the world and the tool offset (its options).
     pub fn new(model: RobotModel, settings: &BodySettings) -> Result<Self, String> {
         let dof = model.dof();
-        if settings.link_radii_m.len() != dof + 1 {
-            return Err(format!(
-                "{}: {} link radii for {} links (the base and {dof} joints)",
-                settings.role,
-                settings.link_radii_m.len(),
-                dof + 1
-            ));
-        }
-        for (what, r) in settings
-            .link_radii_m
-            .iter()
-            .map(|r| ("link radius", *r))
-            .chain([
-                ("tool_radius", settings.tool_radius_m),
-                ("device_radius", settings.device_radius_m),
-            ])
-        {
-            if !(r.is_finite() && r >= 0.0) {
+        let role = &settings.role;
+        let origin = |frame| Attachment {
+            frame,
+            point_m: Vector3::zeros(),
+        };
+        let mut names = Vec::new();
+        let mut ends = Vec::new();
+        let mut radii_m = Vec::new();
+        if settings.collision.is_empty() {
+            if settings.link_radii_m.len() != dof + 1 {
                 return Err(format!(
-                    "{}: {what} = {r} m must be finite and >= 0",
-                    settings.role
+                    "{role}: {} link radii for {} links (the base and {dof} joints)",
+                    settings.link_radii_m.len(),
+                    dof + 1
                 ));
             }
+            // Frame origins in order: base, joints 1..dof, flange.
+            let frames: Vec<AttachedTo> = std::iter::once(AttachedTo::Base)
+                .chain((0..dof).map(AttachedTo::Joint))
+                .chain(std::iter::once(AttachedTo::Flange))
+                .collect();
+            for (i, pair) in frames.windows(2).enumerate() {
+                names.push(format!("{role} link{i}"));
+                ends.push((origin(pair[0]), origin(pair[1])));
+                radii_m.push(settings.link_radii_m[i]);
+            }
+        } else {
+            for c in &settings.collision {
+                let frame = match c.frame {
+                    Frame::Base => AttachedTo::Base,
+                    Frame::Joint(k) if k < dof => AttachedTo::Joint(k),
+                    Frame::Joint(k) => {
+                        return Err(format!("{role}: {}: joint {k} beyond {dof}", c.name));
+                    }
+                };
+                names.push(format!("{role} {}", c.name));
+                ends.push((
+                    Attachment {
+                        frame,
+                        point_m: c.a_in_frame_m,
+                    },
+                    Attachment {
+                        frame,
+                        point_m: c.b_in_frame_m,
+                    },
+                ));
+                radii_m.push(c.radius_m);
+            }
         }
-        let mut names: Vec<String> = (0..=dof)
-            .map(|i| format!("{} link{i}", settings.role))
-            .collect();
-        let mut radii_m = settings.link_radii_m.clone();
-        names.push(format!("{} tool", settings.role));
+        names.push(format!("{role} tool"));
+        ends.push((origin(AttachedTo::Flange), origin(AttachedTo::Tool)));
         radii_m.push(settings.tool_radius_m);
         if settings.device_radius_m > 0.0 {
-            names.push(format!("{} {}", settings.role, settings.device_name));
+            names.push(format!("{role} {}", settings.device_name));
+            ends.push((origin(AttachedTo::Tool), origin(AttachedTo::Tool)));
             radii_m.push(settings.device_radius_m);
+        }
+        for (name, r) in names.iter().zip(&radii_m) {
+            if !(r.is_finite() && *r >= 0.0) {
+                return Err(format!("{name}: radius {r} m must be finite and >= 0"));
+            }
         }
         let capsules = radii_m
             .iter()
@@ -108,7 +154,7 @@ impl RobotBodies {
             workspace: model.workspace(),
             model,
             names,
-            radii_m,
+            ends,
             capsules,
         })
     }
@@ -126,29 +172,32 @@ impl RobotBodies {
         &self.capsules
     }
 
+    /// World position of an attachment point after the last kinematics pass.
+    fn world(&self, at: &Attachment) -> Vector3<f64> {
+        let ws = &self.workspace;
+        let in_base = match at.frame {
+            AttachedTo::Base => at.point_m,
+            AttachedTo::Joint(i) => {
+                ws.link_rotation_in_base(i) * at.point_m + ws.link_position_in_base_m(i)
+            }
+            AttachedTo::Flange => {
+                ws.flange_rotation_in_base() * at.point_m + ws.flange_position_in_base_m()
+            }
+            AttachedTo::Tool => {
+                ws.tool_rotation_in_base() * at.point_m + ws.tool_position_in_base_m()
+            }
+        };
+        self.base_in_world.transform_point(&in_base.into()).coords
+    }
+
     /// Places every volume at joint positions `q` (rad; the first `dof` entries are used).
     pub fn update(&mut self, q: &[f64; MAX_JOINTS]) {
         let dof = self.model.dof();
         forward_kinematics(&self.model, &mut self.workspace, &q[..dof]);
-        let world = |p: &Vector3<f64>| self.base_in_world.transform_point(&(*p).into()).coords;
-        // Frame origins in order: base, joints 1..dof, flange, tool.
-        let mut previous = world(&Vector3::zeros());
-        for i in 0..dof {
-            let next = world(self.workspace.link_position_in_base_m(i));
-            self.capsules[i].a_m = previous;
-            self.capsules[i].b_m = next;
-            previous = next;
+        for k in 0..self.capsules.len() {
+            let (a, b) = self.ends[k];
+            self.capsules[k].a_m = self.world(&a);
+            self.capsules[k].b_m = self.world(&b);
         }
-        let flange = world(self.workspace.flange_position_in_base_m());
-        self.capsules[dof].a_m = previous;
-        self.capsules[dof].b_m = flange;
-        let tool = world(self.workspace.tool_position_in_base_m());
-        self.capsules[dof + 1].a_m = flange;
-        self.capsules[dof + 1].b_m = tool;
-        if let Some(device) = self.capsules.get_mut(dof + 2) {
-            device.a_m = tool;
-            device.b_m = tool;
-        }
-        debug_assert_eq!(self.radii_m.len(), self.capsules.len());
     }
 }

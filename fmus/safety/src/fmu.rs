@@ -14,6 +14,7 @@ use rigid_body::{EffortLimitSet, MAX_JOINTS, RobotSpec};
 
 use crate::bodies::{BodySettings, RobotBodies, shipped_link_radii_m};
 use crate::monitor::{Clearances, Margins, SafetyMonitor, obstacles_of};
+use crate::urdf_collision::collision_capsules;
 
 mod generated {
     fmi2_export::include_model!();
@@ -132,12 +133,29 @@ fn read_robot(
         .map_err(|e| BlockError::new(format!("{}: {e}", name(e.parameter()))))?;
     let dof = model.dof();
     let link_radius = vars.real(p.link_radius);
+    // A user's URDF: its collision elements, unless capsules between the joint frames are asked
+    // for by a link radius.
+    let collision = if link_radius > 0.0 || spec.urdf_path.is_empty() {
+        Vec::new()
+    } else {
+        let text = std::fs::read_to_string(&spec.urdf_path).map_err(|e| {
+            BlockError::new(format!(
+                "parameter {} = \"{}\": {e}",
+                name("urdf_path"),
+                spec.urdf_path
+            ))
+        })?;
+        collision_capsules(&text, &spec.urdf_path, &model)
+            .map_err(|e| BlockError::new(format!("parameter {}: {e}", name("urdf_path"))))?
+    };
     let link_radii_m = if link_radius > 0.0 {
         vec![link_radius; dof + 1]
+    } else if !collision.is_empty() {
+        Vec::new()
     } else if !spec.urdf_path.is_empty() {
         return Err(BlockError::new(format!(
-            "parameter {} = {link_radius} m: a user's URDF ({}) has no documented link radii; \
-             set it > 0",
+            "parameter {} = {link_radius} m: the URDF {} has no collision elements in the chain; \
+             set it > 0 for capsules between the joint frames",
             name("link_radius"),
             spec.urdf_path
         )));
@@ -155,6 +173,7 @@ fn read_robot(
     let settings = BodySettings {
         role: p.role.to_owned(),
         link_radii_m,
+        collision,
         tool_radius_m: vars.real(p.tool_radius),
         device_name: vars.string(p.device_name).trim().to_owned(),
         device_radius_m: vars.real(p.device_radius),

@@ -5,12 +5,13 @@
 //!
 //! [`geometry`] holds the closed-form distances between the primitives, [`bodies`] one robot's
 //! collision volumes placed by its forward kinematics, [`monitor`] the pairs and the policy,
-//! free of FMI; [`fmu`] is the thin FMI 2.0 Co-Simulation wrapper (ports and parameters:
+//! free of FMI; [`urdf_collision`] a user's URDF collision elements as capsules; [`fmu`] is the thin FMI 2.0 Co-Simulation wrapper (ports and parameters:
 //! `modelDescriptions/Safety.xml`).
 
 pub mod bodies;
 pub mod fmu;
 pub mod geometry;
 pub mod monitor;
+pub mod urdf_collision;
 
 fmi2_export::export_fmi2!(fmu::Safety, fmu::MODEL);

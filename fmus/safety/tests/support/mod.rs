@@ -34,6 +34,7 @@ pub fn panda(role: &str, y_m: f64, yaw_rad: f64) -> RobotBodies {
     let settings = BodySettings {
         role: role.into(),
         link_radii_m: shipped_link_radii_m("panda").unwrap().to_vec(),
+        collision: Vec::new(),
         tool_radius_m: 0.04,
         device_name: if role == "leader" {
             "source"

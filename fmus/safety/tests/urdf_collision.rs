@@ -1,0 +1,116 @@
+//! A user's URDF collision elements become capsules on the right frames, each holding its
+//! primitive; a mesh is refused by name.
+
+use rigid_body::nalgebra::Vector3;
+use rigid_body::{ChainSpec, MAX_JOINTS, ModelOptions, RobotModel};
+use safety::bodies::{BodySettings, RobotBodies};
+use safety::geometry::{Capsule, capsule_capsule};
+use safety::urdf_collision::collision_capsules;
+
+const INERTIAL: &str = r#"<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>"#;
+
+fn urdf(l1_geometry: &str) -> String {
+    format!(
+        r#"<robot name="two_link">
+  <link name="base"><collision><geometry><box size="0.2 0.2 0.1"/></geometry></collision></link>
+  <link name="l1">{INERTIAL}<collision><origin xyz="0 0 0.2"/><geometry>{l1_geometry}</geometry></collision></link>
+  <link name="l2">{INERTIAL}<collision><origin xyz="0.15 0 0"/><geometry><box size="0.3 0.1 0.05"/></geometry></collision></link>
+  <link name="tip">
+    <collision><geometry><sphere radius="0.04"/></geometry></collision>
+    <collision><geometry><capsule radius="0.02" length="0.1"/></geometry></collision>
+  </link>
+  <link name="finger">{INERTIAL}<collision><geometry><sphere radius="0.5"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.3 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="tip_joint" type="fixed"><parent link="l2"/><child link="tip"/><origin xyz="0.3 0 0"/></joint>
+  <joint name="finger_joint" type="prismatic"><parent link="tip"/><child link="finger"/><axis xyz="1 0 0"/><limit lower="0" upper="0.1" effort="10" velocity="1"/></joint>
+</robot>"#
+    )
+}
+
+fn model(text: &str) -> RobotModel {
+    RobotModel::from_urdf_str(
+        text,
+        "two_link.urdf",
+        &ChainSpec::new("base", "tip"),
+        &ModelOptions::default(),
+    )
+    .unwrap()
+}
+
+// Positions of order 1 m through one rotation: rounding only.
+const ROUNDING_M: f64 = 1e-12;
+
+#[test]
+fn every_primitive_of_the_chain_sits_on_its_frame() {
+    let text = urdf(r#"<cylinder radius="0.05" length="0.4"/>"#);
+    let m = model(&text);
+    let collision = collision_capsules(&text, "two_link.urdf", &m).unwrap();
+    let names: Vec<&str> = collision.iter().map(|c| c.name.as_str()).collect();
+    // The finger hangs off a joint outside the chain: left out.
+    assert_eq!(names, ["base", "l1", "l2", "tip#1", "tip#2"]);
+    let settings = BodySettings {
+        role: "leader".into(),
+        link_radii_m: Vec::new(),
+        collision,
+        tool_radius_m: 0.0,
+        device_name: String::new(),
+        device_radius_m: 0.0,
+    };
+    let mut bodies = RobotBodies::new(m, &settings).unwrap();
+    let mut q = [0.0; MAX_JOINTS];
+    q[0] = std::f64::consts::FRAC_PI_2;
+    bodies.update(&q);
+    let c = bodies.capsules();
+    let v = Vector3::new;
+    let expect = [
+        (v(-0.1, 0.0, 0.0), v(0.1, 0.0, 0.0), 0.5 * 0.2f64.hypot(0.1)),
+        (v(0.0, 0.0, 0.5), v(0.0, 0.0, 0.9), 0.05),
+        (v(0.0, 0.3, 0.5), v(0.0, 0.6, 0.5), 0.5 * 0.1f64.hypot(0.05)),
+        (v(0.0, 0.6, 0.5), v(0.0, 0.6, 0.5), 0.04),
+        (v(0.0, 0.6, 0.45), v(0.0, 0.6, 0.55), 0.02),
+    ];
+    for (k, (a, b, r)) in expect.iter().enumerate() {
+        let got = &c[k];
+        let same = |p: &Vector3<f64>, w: &Vector3<f64>| (p - w).norm() < ROUNDING_M;
+        assert!(
+            (same(&got.a_m, a) && same(&got.b_m, b)) || (same(&got.a_m, b) && same(&got.b_m, a)),
+            "{}: {got:?}",
+            bodies.names()[k]
+        );
+        assert!(
+            (got.radius_m - r).abs() < ROUNDING_M,
+            "{}",
+            bodies.names()[k]
+        );
+    }
+    assert_eq!(bodies.names()[1], "leader l1");
+    // The box's capsule holds every corner of the box (l2: 0.3 x 0.1 x 0.05 about (0.15, 0.45, 0.5)
+    // after the quarter turn, its long edge along world y).
+    for sx in [-1.0, 1.0] {
+        for sy in [-1.0, 1.0] {
+            for sz in [-1.0, 1.0] {
+                let corner = v(0.05 * sy, 0.45 + 0.15 * sx, 0.5 + 0.025 * sz);
+                let point = Capsule {
+                    a_m: corner,
+                    b_m: corner,
+                    radius_m: 0.0,
+                };
+                assert!(capsule_capsule(&c[2], &point) <= ROUNDING_M);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_mesh_is_refused_with_its_link() {
+    let text = urdf(r#"<mesh filename="package://two_link/l1.stl"/>"#);
+    let e = collision_capsules(&text, "two_link.urdf", &model(&text)).unwrap_err();
+    assert!(
+        e.contains("two_link.urdf") && e.contains("link 'l1'") && e.contains("mesh"),
+        "{e}"
+    );
+    let text = urdf(r#"<sphere radius="-0.1"/>"#);
+    let e = collision_capsules(&text, "two_link.urdf", &model(&text)).unwrap_err();
+    assert!(e.contains("link 'l1'") && e.contains("> 0"), "{e}");
+}
