@@ -296,3 +296,77 @@ def test_fmu_clearances_agree_with_pinocchio_and_coal(orchestrator, tmp_path, na
                     abs(environment - r["safety.min_distance_robot_environment"][k]))
     print(f"{name}: {len(rows)} rows, largest |Safety - Pinocchio+coal| = {worst:.2e} m")
     assert worst <= AGREEMENT_M
+
+
+TWO_LINK = """<robot name="two_link">
+  <link name="base"/>
+  <link name="l1">{inertial}<collision><origin xyz="0 0 0.2"/><geometry>{geometry}</geometry></collision></link>
+  <link name="tip">{inertial}<collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="tip"/><origin xyz="0.3 0 0.4"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+</robot>"""
+INERTIAL = '<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>'
+
+
+def open_safety(tmp_path, params, messages=None):
+    """A Safety instance in initialization mode with `params` set; log messages into `messages`."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+    from conftest import default_fmu_dir
+
+    fmu = default_fmu_dir() / "Safety.fmu"
+    if not fmu.is_file():
+        pytest.skip("Safety.fmu not built (cargo xtask fmus)")
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), unzipdir=str(tmp_path / "safety")),
+                      modelIdentifier="Safety", instanceName="safety")
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(
+        lambda _env, _name, _status, _category, message: (messages if messages is not None else []).append(message.decode()))
+    slave.instantiate(callbacks=callbacks, loggingOn=True)
+    slave.callbacks_kept_alive = callbacks  # ctypes callbacks must outlive the instance
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    for name, value in params.items():
+        if isinstance(value, str):
+            slave.setString([vr[name]], [value])
+        else:
+            slave.setReal([vr[name]], [float(value)])
+    return slave, vr
+
+
+def test_a_users_urdf_collision_elements_are_the_followers_volumes(tmp_path):
+    """The FMU with a follower from a user's URDF: its collision elements are its volumes (named
+    by link), a mesh is refused at initialization naming the link."""
+    from fmpy.fmi1 import FMICallException
+
+    urdf = tmp_path / "two_link.urdf"
+    urdf.write_text(TWO_LINK.format(inertial=INERTIAL, geometry='<cylinder radius="0.05" length="0.4"/>'))
+    params = {"follower_urdf_path": str(urdf), "follower_base_link": "base", "follower_tip_link": "tip",
+              "follower_base_p_world[1]": 1.0, "follower_base_rpy_world[3]": 0.0,
+              "follower_device_radius": 0.0, "follower_tool_radius": 0.0}
+    slave, vr = open_safety(tmp_path, params)
+    slave.exitInitializationMode()
+    # The leader Panda upright at the origin (q = 0: its wrist ~0.09 m off the z axis); the
+    # two-link arm 1 m along x, its cylinder on its vertical axis 0.5-0.9 m up, its tip sphere
+    # 0.3 m further out, away from the leader.
+    slave.setReal([vr[f"leader_q[{i}]"] for i in range(1, 8)], [0.0] * 7)
+    slave.setReal([vr[f"follower_q[{i}]"] for i in range(1, 8)], [0.0] * 7)
+    pair = slave.getString([vr["closest_pair_robot_robot"]])[0].decode()
+    assert pair.startswith("leader ") and pair.endswith("follower l1"), pair
+    # Half a turn about j1 (the vertical axis) swings the tip towards the leader: now the closest.
+    slave.setReal([vr["follower_q[1]"]], [3.0])
+    pair = slave.getString([vr["closest_pair_robot_robot"]])[0].decode()
+    assert pair.endswith("follower tip"), pair
+    slave.terminate()
+    slave.freeInstance()
+
+    urdf.write_text(TWO_LINK.format(inertial=INERTIAL, geometry='<mesh filename="l1.stl"/>'))
+    messages = []
+    slave, vr = open_safety(tmp_path / "mesh", params, messages)
+    with pytest.raises(FMICallException):
+        slave.exitInitializationMode()
+    slave.freeInstance()
+    assert any("follower_urdf_path" in m and "link 'l1'" in m and "mesh 'l1.stl'" in m for m in messages), messages
