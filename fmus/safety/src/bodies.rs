@@ -175,8 +175,13 @@ impl RobotBodies {
     /// World position of an attachment point after the last kinematics pass.
     fn world(&self, at: &Attachment) -> Vector3<f64> {
         let ws = &self.workspace;
+        // Most points are frame origins: no rotation needed.
+        let origin = at.point_m == Vector3::zeros();
         let in_base = match at.frame {
             AttachedTo::Base => at.point_m,
+            AttachedTo::Joint(i) if origin => *ws.link_position_in_base_m(i),
+            AttachedTo::Flange if origin => *ws.flange_position_in_base_m(),
+            AttachedTo::Tool if origin => *ws.tool_position_in_base_m(),
             AttachedTo::Joint(i) => {
                 ws.link_rotation_in_base(i) * at.point_m + ws.link_position_in_base_m(i)
             }
