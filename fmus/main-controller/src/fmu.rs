@@ -239,6 +239,11 @@ impl Block for MainControllerFmu {
             // The tools at time_s against the phase they were in at time_s.
             q.update(phase_before, &inputs.leader.tool, &inputs.follower.tool);
         }
+        mc.set_safety_speed_scale(vars.real(vr::SAFETY_SPEED_SCALE))
+            .map_err(BlockError::new)?;
+        if vars.boolean(vr::SAFETY_STOP) {
+            mc.stop_for_safety(vars.string(vr::SAFETY_STOP_REASON), &inputs);
+        }
         mc.step(time_s, step_s, &inputs);
         for w in mc.drain_warnings() {
             ctx.log.warning(format_args!("t = {time_s} s: {w}"));
