@@ -37,6 +37,9 @@ pub struct RunOptions {
     /// Run each component's FMU in its own process (`orchestrator proxy-fmu`), so a crashing
     /// FMU cannot take the master down.
     pub process_per_fmu: bool,
+    /// Write the run's phase times and every component's time per step to this file
+    /// (`--timings`, read by `cargo xtask bench`).
+    pub timings: Option<PathBuf>,
 }
 
 /// Outcome of a successful run.
@@ -207,6 +210,7 @@ pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
             default_plots: true,
             overrides: Vec::new(),
             process_per_fmu: false,
+            timings: None,
         };
         settings(&system, &defaults)?;
     }
@@ -420,6 +424,7 @@ fn load_system(input: &Path, fmu_dirs: &[PathBuf]) -> Result<(ResolvedSystem, Ve
 
 /// `orchestrator run`.
 pub fn run(options: &RunOptions) -> Result<RunReport> {
+    let run_called_monotonic_ns = master::monotonic_ns();
     // With a process per FMU the master never loads a binary (the children do); the opened SSP
     // is kept so an extracted .ssp stays on disk for them.
     let (mut system, loaded, _opened) = if options.process_per_fmu {
@@ -531,14 +536,20 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     .map_err(Error::Simulation)?;
 
     let mut progress = Progress::new(options.show_progress);
-    let outcome = master::simulate(
+    let mut timer = match options.timings {
+        Some(_) => master::StepTimer::new(slaves.len(), settings.step_count()),
+        None => master::StepTimer::disabled(),
+    };
+    let outcome = master::simulate_timed(
         &plan,
         &mut slaves,
         settings,
         &mut writer,
         &mut |n, total| progress.update(n, total),
+        &mut timer,
     );
     progress.finish();
+    let plots_started = Instant::now();
 
     // Plots also after a failure: what was simulated is worth seeing. The simulation's error, if
     // any, is the one reported.
@@ -608,6 +619,19 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     let summary = outcome?;
     if let Some(e) = plot_error {
         return Err(e);
+    }
+    if let Some(path) = &options.timings {
+        let phases = master::timing::RunPhases {
+            first_step_monotonic_ns: summary.first_step_monotonic_ns,
+            setup_s: summary.first_step_monotonic_ns.map_or(0.0, |ns| {
+                ns.saturating_sub(run_called_monotonic_ns) as f64 * 1e-9
+            }),
+            loop_s: summary.loop_wall_time.as_secs_f64(),
+            plots_s: plots_started.elapsed().as_secs_f64(),
+            simulated_s: summary.simulated_time,
+        };
+        master::timing::write_report(path, &plan.component_names, &phases, &timer)
+            .map_err(Error::Simulation)?;
     }
     Ok(RunReport {
         summary,

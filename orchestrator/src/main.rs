@@ -92,6 +92,10 @@ enum Command {
         /// only its process and the run fails cleanly (exit 4) with its rows kept.
         #[arg(long)]
         process_per_fmu: bool,
+        /// Write the run's phase times (set-up, loop, plots) and every component's wall time per
+        /// step (its doStep and get/set calls, ns) to FILE; `cargo xtask bench` reads it.
+        #[arg(long, value_name = "FILE")]
+        timings: Option<PathBuf>,
     },
     /// Run a system over axes of parameter and scenario values: a table of metrics per run
     /// (sweep.csv, sweep.md) and plots; re-running skips what is done. Format: README, "Sweeps".
@@ -155,6 +159,7 @@ fn main() {
             no_default_plots,
             set,
             process_per_fmu,
+            timings,
         } => {
             let options = RunOptions {
                 input,
@@ -170,6 +175,7 @@ fn main() {
                 default_plots: !no_default_plots,
                 overrides: set,
                 process_per_fmu,
+                timings,
             };
             app::run(&options).map(|report| {
                 if let Some(line) = report.end_line() {

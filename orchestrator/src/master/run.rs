@@ -19,6 +19,7 @@
 
 use super::plan::{Algorithm, Buffers, Op, OpKind, Plan};
 use super::slave::{CallError, Slave};
+use super::timing::{StepTimer, monotonic_ns};
 use crate::error::Error;
 use crate::value::Value;
 use std::time::{Duration, Instant};
@@ -70,6 +71,11 @@ pub struct Summary {
     pub wall_time: Duration,
     /// Set when a component asked to end the run before the stop time.
     pub ended_by: Option<EndRequest>,
+    /// CLOCK_MONOTONIC (ns, [`monotonic_ns`]) just before the first doStep, if one ran: the end
+    /// of the set-up.
+    pub first_step_monotonic_ns: Option<u64>,
+    /// From the first doStep to the end of the loop (the simulation loop alone).
+    pub loop_wall_time: Duration,
 }
 
 /// A component's request to end the run (fmi2Discard + fmi2Terminated).
@@ -114,31 +120,42 @@ pub fn simulate(
     observer: &mut dyn Observer,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<Summary, Error> {
+    simulate_timed(
+        plan,
+        slaves,
+        settings,
+        observer,
+        progress,
+        &mut StepTimer::disabled(),
+    )
+}
+
+/// [`simulate`], timing each component's calls per step into `timer` (when it is enabled).
+pub fn simulate_timed(
+    plan: &Plan,
+    slaves: &mut [Box<dyn Slave + '_>],
+    settings: Settings,
+    observer: &mut dyn Observer,
+    progress: &mut dyn FnMut(u64, u64),
+    timer: &mut StepTimer,
+) -> Result<Summary, Error> {
     assert_eq!(slaves.len(), plan.component_names.len());
     let started = Instant::now();
     let mut buffers = plan.buffers();
     let mut state = RunState::default();
-    let result = match plan.algorithm {
-        Algorithm::Sorted => run_sorted(
-            plan,
-            slaves,
-            settings,
-            &mut buffers,
-            observer,
-            progress,
-            &mut state,
-        ),
-        Algorithm::Jacobi => run_jacobi(
-            plan,
-            slaves,
-            settings,
-            &mut buffers,
-            observer,
-            progress,
-            &mut state,
-        ),
+    let mut run = Run {
+        plan,
+        observer,
+        progress,
+        state: &mut state,
+        timer,
     };
-    let finished = observer.finish();
+    let result = match plan.algorithm {
+        Algorithm::Sorted => run.sorted(slaves, settings, &mut buffers),
+        Algorithm::Jacobi => run.jacobi(slaves, settings, &mut buffers),
+    };
+    let loop_end = Instant::now();
+    let finished = run.observer.finish();
     match result {
         Err(RunError::Call(f)) => Err(Error::Simulation(format!(
             "simulation failed at t = {} s in component '{}': {}",
@@ -200,6 +217,8 @@ pub fn simulate(
                 simulated_time: settings.time(steps_done) - settings.start_time,
                 wall_time: started.elapsed(),
                 ended_by,
+                first_step_monotonic_ns: state.first_step_monotonic_ns,
+                loop_wall_time: state.first_step_at.map_or(Duration::ZERO, |t| loop_end - t),
             })
         }
     }
@@ -215,6 +234,25 @@ enum RunError {
 struct RunState {
     steps: u64,
     ended: Option<Ended>,
+    first_step_monotonic_ns: Option<u64>,
+    first_step_at: Option<Instant>,
+}
+
+impl RunState {
+    /// Notes the end of the set-up, just before the first doStep.
+    fn start_loop(&mut self) {
+        self.first_step_monotonic_ns = Some(monotonic_ns());
+        self.first_step_at = Some(Instant::now());
+    }
+}
+
+/// What the loop of one run works with besides the slaves and buffers.
+struct Run<'r, 'p> {
+    plan: &'p Plan,
+    observer: &'r mut dyn Observer,
+    progress: &'r mut dyn FnMut(u64, u64),
+    state: &'r mut RunState,
+    timer: &'r mut StepTimer,
 }
 
 /// The first end request of a run, as the loop saw it.
@@ -347,6 +385,7 @@ fn evaluate_sorted(
     b: &mut Buffers,
     t: f64,
     frozen: Option<usize>,
+    timer: &mut StepTimer,
 ) -> Result<(), Failure> {
     for op in &plan.ops {
         let slave = slaves[op.component].as_mut();
@@ -354,137 +393,153 @@ fn evaluate_sorted(
             OpKind::Set if frozen == Some(op.component) => {}
             OpKind::Set => {
                 transfer(plan, op, b);
-                set_inputs(plan, op, slave, b).map_err(at(op.component, t))?;
+                timer
+                    .time(op.component, || set_inputs(plan, op, slave, b))
+                    .map_err(at(op.component, t))?;
             }
-            OpKind::Get => get_outputs(plan, op, slave, b).map_err(at(op.component, t))?,
+            OpKind::Get => timer
+                .time(op.component, || get_outputs(plan, op, slave, b))
+                .map_err(at(op.component, t))?,
         }
     }
     Ok(())
 }
 
-fn record(
-    plan: &Plan,
-    slaves: &mut [Box<dyn Slave + '_>],
-    b: &mut Buffers,
-    t: f64,
-    observer: &mut dyn Observer,
-) -> Result<(), RunError> {
-    for op in &plan.record_ops {
-        get_outputs(plan, op, slaves[op.component].as_mut(), b).map_err(at(op.component, t))?;
+impl Run<'_, '_> {
+    fn record(
+        &mut self,
+        slaves: &mut [Box<dyn Slave + '_>],
+        b: &mut Buffers,
+        t: f64,
+    ) -> Result<(), RunError> {
+        let plan = self.plan;
+        for op in &plan.record_ops {
+            let slave = slaves[op.component].as_mut();
+            self.timer
+                .time(op.component, || get_outputs(plan, op, slave, b))
+                .map_err(at(op.component, t))?;
+        }
+        self.observer.record(t, b).map_err(RunError::Observer)
     }
-    observer.record(t, b).map_err(RunError::Observer)
-}
 
-fn run_sorted(
-    plan: &Plan,
-    slaves: &mut [Box<dyn Slave + '_>],
-    settings: Settings,
-    b: &mut Buffers,
-    observer: &mut dyn Observer,
-    progress: &mut dyn FnMut(u64, u64),
-    state: &mut RunState,
-) -> Result<(), RunError> {
-    let t0 = settings.start_time;
-    initialize_common(plan, slaves, settings)?;
-    match &plan.init {
-        // Connections to parameters: the initialization pass has its own order and buffers.
-        Some(init) => evaluate_sorted(init, slaves, &mut init.buffers(), t0, None)?,
-        None => evaluate_sorted(plan, slaves, b, t0, None)?,
-    }
-    for (k, s) in slaves.iter_mut().enumerate() {
-        s.exit_initialization_mode().map_err(at(k, t0))?;
-    }
-    evaluate_sorted(plan, slaves, b, t0, None)?;
-    record(plan, slaves, b, t0, observer)?;
-    let total = settings.step_count();
-    let h = settings.step_size;
-    for n in 0..total {
-        let t = settings.time(n);
-        let t_next = settings.time(n + 1);
+    fn sorted(
+        &mut self,
+        slaves: &mut [Box<dyn Slave + '_>],
+        settings: Settings,
+        b: &mut Buffers,
+    ) -> Result<(), RunError> {
+        let plan = self.plan;
+        let t0 = settings.start_time;
+        initialize_common(plan, slaves, settings)?;
+        match &plan.init {
+            // Connections to parameters: the initialization pass has its own order and buffers.
+            Some(init) => evaluate_sorted(init, slaves, &mut init.buffers(), t0, None, self.timer)?,
+            None => evaluate_sorted(plan, slaves, b, t0, None, self.timer)?,
+        }
         for (k, s) in slaves.iter_mut().enumerate() {
-            if step_one(s.as_mut(), k, t, h)? {
-                note_end(&mut state.ended, s.as_ref(), k, t_next);
+            s.exit_initialization_mode().map_err(at(k, t0))?;
+        }
+        evaluate_sorted(plan, slaves, b, t0, None, self.timer)?;
+        self.record(slaves, b, t0)?;
+        self.timer.discard_step();
+        let total = settings.step_count();
+        let h = settings.step_size;
+        self.state.start_loop();
+        for n in 0..total {
+            let t = settings.time(n);
+            let t_next = settings.time(n + 1);
+            for (k, s) in slaves.iter_mut().enumerate() {
+                if self.timer.time(k, || step_one(s.as_mut(), k, t, h))? {
+                    note_end(&mut self.state.ended, s.as_ref(), k, t_next);
+                }
+            }
+            self.state.steps = n + 1;
+            let frozen = self.state.ended.as_ref().map(|e| e.component);
+            evaluate_sorted(plan, slaves, b, t_next, frozen, self.timer)?;
+            if frozen.is_some() || (n + 1) % settings.record_every == 0 {
+                self.record(slaves, b, t_next)?;
+            }
+            self.timer.end_step();
+            if frozen.is_some() {
+                (self.progress)(n + 1, n + 1);
+                return Ok(());
+            }
+            if n % 64 == 0 {
+                (self.progress)(n + 1, total);
             }
         }
-        state.steps = n + 1;
-        let frozen = state.ended.as_ref().map(|e| e.component);
-        evaluate_sorted(plan, slaves, b, t_next, frozen)?;
-        if frozen.is_some() || (n + 1) % settings.record_every == 0 {
-            record(plan, slaves, b, t_next, observer)?;
-        }
-        if frozen.is_some() {
-            progress(n + 1, n + 1);
-            return Ok(());
-        }
-        if n % 64 == 0 {
-            progress(n + 1, total);
-        }
+        (self.progress)(total, total);
+        Ok(())
     }
-    progress(total, total);
-    Ok(())
-}
 
-fn run_jacobi(
-    plan: &Plan,
-    slaves: &mut [Box<dyn Slave + '_>],
-    settings: Settings,
-    b: &mut Buffers,
-    observer: &mut dyn Observer,
-    progress: &mut dyn FnMut(u64, u64),
-    state: &mut RunState,
-) -> Result<(), RunError> {
-    let t0 = settings.start_time;
-    let jacobi = JacobiOps::new(plan);
+    fn jacobi(
+        &mut self,
+        slaves: &mut [Box<dyn Slave + '_>],
+        settings: Settings,
+        b: &mut Buffers,
+    ) -> Result<(), RunError> {
+        let plan = self.plan;
+        let t0 = settings.start_time;
+        let jacobi = JacobiOps::new(plan);
 
-    initialize_common(plan, slaves, settings)?;
-    // Connections to parameters: the initialization passes have their own ops and buffers.
-    let (init, mut init_buffers) = match &plan.init {
-        Some(init) => (JacobiOps::new(init), Some(init.buffers())),
-        None => (JacobiOps::new(plan), None),
-    };
-    let ib = init_buffers.as_mut().unwrap_or(&mut *b);
-    for pass in 0..slaves.len() {
-        for (k, s) in slaves.iter_mut().enumerate() {
-            if pass > 0 {
-                init.set_component(k, s.as_mut(), ib).map_err(at(k, t0))?;
+        initialize_common(plan, slaves, settings)?;
+        // Connections to parameters: the initialization passes have their own ops and buffers.
+        let (init, mut init_buffers) = match &plan.init {
+            Some(init) => (JacobiOps::new(init), Some(init.buffers())),
+            None => (JacobiOps::new(plan), None),
+        };
+        let ib = init_buffers.as_mut().unwrap_or(&mut *b);
+        for pass in 0..slaves.len() {
+            for (k, s) in slaves.iter_mut().enumerate() {
+                if pass > 0 {
+                    init.set_component(k, s.as_mut(), ib).map_err(at(k, t0))?;
+                }
+                init.get_component(k, s.as_mut(), ib).map_err(at(k, t0))?;
             }
-            init.get_component(k, s.as_mut(), ib).map_err(at(k, t0))?;
+            init.transfer_all(ib);
         }
-        init.transfer_all(ib);
-    }
-    for (k, s) in slaves.iter_mut().enumerate() {
-        s.exit_initialization_mode().map_err(at(k, t0))?;
-        jacobi.get_component(k, s.as_mut(), b).map_err(at(k, t0))?;
-    }
-    jacobi.transfer_all(b);
-    record(plan, slaves, b, t0, observer)?;
-    let total = settings.step_count();
-    let h = settings.step_size;
-    for n in 0..total {
-        let t = settings.time(n);
-        let t_next = settings.time(n + 1);
         for (k, s) in slaves.iter_mut().enumerate() {
-            jacobi.set_component(k, s.as_mut(), b).map_err(at(k, t))?;
-            if step_one(s.as_mut(), k, t, h)? {
-                note_end(&mut state.ended, s.as_ref(), k, t_next);
-            }
-            jacobi.get_component(k, s.as_mut(), b).map_err(at(k, t))?;
+            s.exit_initialization_mode().map_err(at(k, t0))?;
+            jacobi.get_component(k, s.as_mut(), b).map_err(at(k, t0))?;
         }
         jacobi.transfer_all(b);
-        state.steps = n + 1;
-        if state.ended.is_some() || (n + 1) % settings.record_every == 0 {
-            record(plan, slaves, b, t_next, observer)?;
+        self.record(slaves, b, t0)?;
+        self.timer.discard_step();
+        let total = settings.step_count();
+        let h = settings.step_size;
+        self.state.start_loop();
+        for n in 0..total {
+            let t = settings.time(n);
+            let t_next = settings.time(n + 1);
+            for (k, s) in slaves.iter_mut().enumerate() {
+                let slave = s.as_mut();
+                let ended = self.timer.time(k, || -> Result<bool, Failure> {
+                    jacobi.set_component(k, slave, b).map_err(at(k, t))?;
+                    let ended = step_one(slave, k, t, h)?;
+                    jacobi.get_component(k, slave, b).map_err(at(k, t))?;
+                    Ok(ended)
+                })?;
+                if ended {
+                    note_end(&mut self.state.ended, s.as_ref(), k, t_next);
+                }
+            }
+            jacobi.transfer_all(b);
+            self.state.steps = n + 1;
+            if self.state.ended.is_some() || (n + 1) % settings.record_every == 0 {
+                self.record(slaves, b, t_next)?;
+            }
+            self.timer.end_step();
+            if self.state.ended.is_some() {
+                (self.progress)(n + 1, n + 1);
+                return Ok(());
+            }
+            if n % 64 == 0 {
+                (self.progress)(n + 1, total);
+            }
         }
-        if state.ended.is_some() {
-            progress(n + 1, n + 1);
-            return Ok(());
-        }
-        if n % 64 == 0 {
-            progress(n + 1, total);
-        }
+        (self.progress)(total, total);
+        Ok(())
     }
-    progress(total, total);
-    Ok(())
 }
 
 /// A plan's ops split for the Jacobi algorithm: per component, set its inputs, get its outputs.
