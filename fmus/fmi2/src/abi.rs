@@ -286,36 +286,6 @@ pub unsafe fn reset<B: Block>(c: fmi2Component) -> fmi2Status {
     unsafe { with_instance::<B>(c, "fmi2Reset", mask::RESET, Instance::reset) }
 }
 
-/// Shared body of fmi2Get{Real,Integer,Boolean}: refresh outputs, then copy by reference.
-unsafe fn get_values<B: Block, T>(
-    c: fmi2Component,
-    func: &str,
-    ty: VarType,
-    vr: *const fmi2ValueReference,
-    nvr: size_t,
-    value: *mut T,
-    read: impl Fn(&Instance<B>, u32) -> T,
-) -> fmi2Status {
-    unsafe {
-        with_instance::<B>(c, func, mask::GET, |inst| {
-            let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(value, nvr)) else {
-                return inst.fail(func, format_args!("null array with nvr = {nvr}"));
-            };
-            let status = inst.refresh_outputs(func);
-            if status != fmi2OK {
-                return status;
-            }
-            for (&r, slot) in vrs.iter().zip(out.iter_mut()) {
-                if let Err(status) = inst.readable(func, ty, r) {
-                    return status;
-                }
-                *slot = read(inst, r);
-            }
-            fmi2OK
-        })
-    }
-}
-
 pub unsafe fn get_real<B: Block>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -323,8 +293,8 @@ pub unsafe fn get_real<B: Block>(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        get_values::<B, _>(c, "fmi2GetReal", VarType::Real, vr, nvr, value, |i, r| {
-            i.core.vars.reals[r as usize]
+        with_slices_out::<B, _>(c, "fmi2GetReal", mask::GET, vr, nvr, value, |i, v, o| {
+            i.get_reals(v, o)
         })
     }
 }
@@ -336,15 +306,9 @@ pub unsafe fn get_integer<B: Block>(
     value: *mut fmi2Integer,
 ) -> fmi2Status {
     unsafe {
-        get_values::<B, _>(
-            c,
-            "fmi2GetInteger",
-            VarType::Integer,
-            vr,
-            nvr,
-            value,
-            |i, r| i.core.vars.integers[r as usize],
-        )
+        with_slices_out::<B, _>(c, "fmi2GetInteger", mask::GET, vr, nvr, value, |i, v, o| {
+            i.get_integers(v, o)
+        })
     }
 }
 
@@ -355,15 +319,9 @@ pub unsafe fn get_boolean<B: Block>(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     unsafe {
-        get_values::<B, _>(
-            c,
-            "fmi2GetBoolean",
-            VarType::Boolean,
-            vr,
-            nvr,
-            value,
-            |i, r| fmi2Boolean::from(i.core.vars.booleans[r as usize]),
-        )
+        with_slices_out::<B, _>(c, "fmi2GetBoolean", mask::GET, vr, nvr, value, |i, v, o| {
+            i.get_booleans(v, o)
+        })
     }
 }
 
@@ -375,47 +333,53 @@ pub unsafe fn get_string<B: Block>(
 ) -> fmi2Status {
     // The pointers stay valid until the variable is set again (the store owns the strings).
     unsafe {
-        get_values::<B, _>(
-            c,
-            "fmi2GetString",
-            VarType::String,
-            vr,
-            nvr,
-            value,
-            |i, r| i.core.vars.c_string(r).as_ptr(),
-        )
-    }
-}
-
-/// Shared body of fmi2Set*: check every reference first (nothing is written on error).
-unsafe fn set_values<B: Block, T: Copy>(
-    c: fmi2Component,
-    func: &str,
-    ty: VarType,
-    vr: *const fmi2ValueReference,
-    nvr: size_t,
-    value: *const T,
-    write: impl Fn(&mut Instance<B>, u32, T) -> Result<(), &'static str>,
-) -> fmi2Status {
-    unsafe {
-        with_instance::<B>(c, func, mask::SET, |inst| {
-            let (Some(vrs), Some(values)) = (slice(vr, nvr), slice(value, nvr)) else {
-                return inst.fail(func, format_args!("null array with nvr = {nvr}"));
-            };
-            for &r in vrs {
-                if let Err(status) = inst.writable(func, ty, r) {
-                    return status;
-                }
-            }
-            for (&r, &v) in vrs.iter().zip(values) {
-                if let Err(why) = write(inst, r, v) {
-                    return inst.fail(func, format_args!("value for vr {r}: {why}"));
-                }
-                if let Some(def) = inst.core.vars.definition(inst.model, ty, r) {
-                    inst.note_set(def);
+        with_slices_out::<B, _>(c, "fmi2GetString", mask::GET, vr, nvr, value, |i, v, o| {
+            for (&r, slot) in v.iter().zip(o.iter_mut()) {
+                match i.get_string(r) {
+                    Ok(s) => *slot = s.as_ptr(),
+                    Err(status) => return status,
                 }
             }
             fmi2OK
+        })
+    }
+}
+
+/// The instance and the C arrays of a get (`vr` in, `value` out) as slices of `nvr`.
+unsafe fn with_slices_out<B: Block, T>(
+    c: fmi2Component,
+    func: &str,
+    allowed: u32,
+    vr: *const fmi2ValueReference,
+    nvr: size_t,
+    value: *mut T,
+    body: impl FnOnce(&mut Instance<B>, &[u32], &mut [T]) -> fmi2Status,
+) -> fmi2Status {
+    unsafe {
+        with_instance::<B>(c, func, allowed, |inst| {
+            match (slice(vr, nvr), slice_mut(value, nvr)) {
+                (Some(vrs), Some(out)) => body(inst, vrs, out),
+                _ => inst.fail(func, format_args!("null array with nvr = {nvr}")),
+            }
+        })
+    }
+}
+
+/// The instance and the C arrays of a set (`vr` and `value` in) as slices of `nvr`.
+unsafe fn with_slices_in<B: Block, T>(
+    c: fmi2Component,
+    func: &str,
+    vr: *const fmi2ValueReference,
+    nvr: size_t,
+    value: *const T,
+    body: impl FnOnce(&mut Instance<B>, &[u32], &[T]) -> fmi2Status,
+) -> fmi2Status {
+    unsafe {
+        with_instance::<B>(c, func, mask::SET, |inst| {
+            match (slice(vr, nvr), slice(value, nvr)) {
+                (Some(vrs), Some(values)) => body(inst, vrs, values),
+                _ => inst.fail(func, format_args!("null array with nvr = {nvr}")),
+            }
         })
     }
 }
@@ -427,18 +391,9 @@ pub unsafe fn set_real<B: Block>(
     value: *const fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        set_values::<B, _>(
-            c,
-            "fmi2SetReal",
-            VarType::Real,
-            vr,
-            nvr,
-            value,
-            |i, r, v| {
-                i.core.vars.reals[r as usize] = v;
-                Ok(())
-            },
-        )
+        with_slices_in::<B, _>(c, "fmi2SetReal", vr, nvr, value, |i, v, x| {
+            i.set_reals(v, x)
+        })
     }
 }
 
@@ -449,18 +404,9 @@ pub unsafe fn set_integer<B: Block>(
     value: *const fmi2Integer,
 ) -> fmi2Status {
     unsafe {
-        set_values::<B, _>(
-            c,
-            "fmi2SetInteger",
-            VarType::Integer,
-            vr,
-            nvr,
-            value,
-            |i, r, v| {
-                i.core.vars.integers[r as usize] = v;
-                Ok(())
-            },
-        )
+        with_slices_in::<B, _>(c, "fmi2SetInteger", vr, nvr, value, |i, v, x| {
+            i.set_integers(v, x)
+        })
     }
 }
 
@@ -471,18 +417,9 @@ pub unsafe fn set_boolean<B: Block>(
     value: *const fmi2Boolean,
 ) -> fmi2Status {
     unsafe {
-        set_values::<B, _>(
-            c,
-            "fmi2SetBoolean",
-            VarType::Boolean,
-            vr,
-            nvr,
-            value,
-            |i, r, v| {
-                i.core.vars.booleans[r as usize] = v != fmi2False;
-                Ok(())
-            },
-        )
+        with_slices_in::<B, _>(c, "fmi2SetBoolean", vr, nvr, value, |i, v, x| {
+            i.set_booleans(v, x)
+        })
     }
 }
 
@@ -493,14 +430,8 @@ pub unsafe fn set_string<B: Block>(
     value: *const fmi2String,
 ) -> fmi2Status {
     unsafe {
-        set_values::<B, _>(
-            c,
-            "fmi2SetString",
-            VarType::String,
-            vr,
-            nvr,
-            value,
-            |i, r, v| {
+        with_slices_in::<B, _>(c, "fmi2SetString", vr, nvr, value, |inst, vrs, values| {
+            inst.set_values("fmi2SetString", VarType::String, vrs, values, |i, r, v| {
                 if v.is_null() {
                     return Err("null string");
                 }
@@ -511,8 +442,8 @@ pub unsafe fn set_string<B: Block>(
                 }
                 i.core.vars.set_c_string(r, s);
                 Ok(())
-            },
-        )
+            })
+        })
     }
 }
 

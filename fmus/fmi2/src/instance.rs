@@ -322,6 +322,145 @@ impl<B: Block> Instance<B> {
         }
     }
 
+    /// fmi2Get* after the pointers are slices: refresh the outputs, then copy each value by
+    /// reference (`read`); an unknown reference is an error naming it.
+    pub fn get_values<T>(
+        &mut self,
+        func: &str,
+        ty: VarType,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&Self, u32) -> T,
+    ) -> fmi2Status {
+        let status = self.refresh_outputs(func);
+        if status != fmi2Status::fmi2OK {
+            return status;
+        }
+        for (&r, slot) in vrs.iter().zip(out.iter_mut()) {
+            if let Err(status) = self.readable(func, ty, r) {
+                return status;
+            }
+            *slot = read(self, r);
+        }
+        fmi2Status::fmi2OK
+    }
+
+    /// fmi2Set* after the pointers are slices: every reference is checked first (nothing is
+    /// written on error), then each value is stored (`write`) and its change noted.
+    pub fn set_values<T: Copy>(
+        &mut self,
+        func: &str,
+        ty: VarType,
+        vrs: &[u32],
+        values: &[T],
+        write: impl Fn(&mut Self, u32, T) -> Result<(), &'static str>,
+    ) -> fmi2Status {
+        for &r in vrs {
+            if let Err(status) = self.writable(func, ty, r) {
+                return status;
+            }
+        }
+        for (&r, &v) in vrs.iter().zip(values) {
+            if let Err(why) = write(self, r, v) {
+                return self.fail(func, format_args!("value for vr {r}: {why}"));
+            }
+            if let Some(def) = self.core.vars.definition(self.model, ty, r) {
+                self.note_set(def);
+            }
+        }
+        fmi2Status::fmi2OK
+    }
+
+    /// fmi2GetReal on slices of equal length.
+    pub fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
+        self.get_values("fmi2GetReal", VarType::Real, vrs, out, |i, r| {
+            i.core.vars.reals[r as usize]
+        })
+    }
+
+    /// fmi2GetInteger on slices of equal length.
+    pub fn get_integers(&mut self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
+        self.get_values("fmi2GetInteger", VarType::Integer, vrs, out, |i, r| {
+            i.core.vars.integers[r as usize]
+        })
+    }
+
+    /// fmi2GetBoolean on slices of equal length (fmi2Boolean: 0 or 1).
+    pub fn get_booleans(&mut self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
+        self.get_values("fmi2GetBoolean", VarType::Boolean, vrs, out, |i, r| {
+            i32::from(i.core.vars.booleans[r as usize])
+        })
+    }
+
+    /// fmi2GetString of one variable: its value, valid until the variable is set again.
+    pub fn get_string(&mut self, vr: u32) -> Result<&std::ffi::CStr, fmi2Status> {
+        let mut found = [false];
+        let status = self.get_values(
+            "fmi2GetString",
+            VarType::String,
+            &[vr],
+            &mut found,
+            |_, _| true,
+        );
+        if status != fmi2Status::fmi2OK {
+            return Err(status);
+        }
+        Ok(self.core.vars.c_string(vr))
+    }
+
+    /// fmi2SetReal on slices of equal length.
+    pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
+        self.set_values("fmi2SetReal", VarType::Real, vrs, values, |i, r, v| {
+            i.core.vars.reals[r as usize] = v;
+            Ok(())
+        })
+    }
+
+    /// fmi2SetInteger on slices of equal length.
+    pub fn set_integers(&mut self, vrs: &[u32], values: &[i32]) -> fmi2Status {
+        self.set_values(
+            "fmi2SetInteger",
+            VarType::Integer,
+            vrs,
+            values,
+            |i, r, v| {
+                i.core.vars.integers[r as usize] = v;
+                Ok(())
+            },
+        )
+    }
+
+    /// fmi2SetBoolean on slices of equal length (any nonzero fmi2Boolean is true).
+    pub fn set_booleans(&mut self, vrs: &[u32], values: &[i32]) -> fmi2Status {
+        self.set_values(
+            "fmi2SetBoolean",
+            VarType::Boolean,
+            vrs,
+            values,
+            |i, r, v| {
+                i.core.vars.booleans[r as usize] = v != 0;
+                Ok(())
+            },
+        )
+    }
+
+    /// fmi2SetString of one variable (allocates: parameters, not per step).
+    pub fn set_string(&mut self, vr: u32, value: &std::ffi::CStr) -> fmi2Status {
+        self.set_values(
+            "fmi2SetString",
+            VarType::String,
+            &[vr],
+            &[()],
+            |i, r, ()| {
+                if value.to_str().is_err() {
+                    return Err("not UTF-8");
+                }
+                i.core.vars.set_c_string(r, value);
+                Ok(())
+            },
+        )
+    }
+
     pub fn do_step(&mut self, current_s: f64, step_s: f64) -> fmi2Status {
         let func = "fmi2DoStep";
         if step_s.is_nan() || step_s <= 0.0 || !step_s.is_finite() {

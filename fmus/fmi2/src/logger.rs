@@ -55,6 +55,13 @@ impl Logger {
         }
     }
 
+    /// A logger without an importer callback: every message is dropped unformatted. For a Rust
+    /// program that drives an [`Instance`](crate::instance::Instance) directly (no C
+    /// importer), which learns of a failure from the returned status alone.
+    pub fn without_callback(instance_name: &str, categories: &'static [&'static str]) -> Self {
+        Self::new(None, std::ptr::null_mut(), instance_name, false, categories)
+    }
+
     /// fmi2SetDebugLogging: `None` categories = all. Unknown names are refused (the error
     /// names the first one) and leave the settings unchanged.
     pub(crate) fn configure(&mut self, on: bool, names: Option<&[&str]>) -> Result<(), String> {
