@@ -630,7 +630,16 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
             plots_s: plots_started.elapsed().as_secs_f64(),
             simulated_s: summary.simulated_time,
         };
-        master::timing::write_report(path, &plan.component_names, &phases, &timer)
+        let components: Vec<(&str, &str)> = system
+            .components
+            .iter()
+            .map(|c| {
+                let md = &system.fmus[c.fmu].model_description;
+                let id = md.co_simulation.as_ref().map_or("", |cs| &cs.model_identifier);
+                (id, c.name.as_str())
+            })
+            .collect();
+        master::timing::write_report(path, &components, &phases, &timer)
             .map_err(Error::Simulation)?;
     }
     Ok(RunReport {

@@ -10,9 +10,13 @@
 //!   `<target-dir>/ssp/<example>.ssp`: the example folder's files and each FMU at its component's
 //!   `source` path. The FMUs come from `cargo xtask fmus` (built first, a no-op when up to date),
 //!   or from the given `--fmu-dir`s as they are.
+//! - `cargo xtask bench [--runs N] [--quick] [--python PATH] [--rigid-body]`: the speed figures
+//!   (README "Performance"): scenarios, per-FMU step times, controller latency, the FMI
+//!   boundary, libcosim and fmpy beside our orchestrator, the rigid-body kernels; see `bench`.
 //! - `cargo xtask test-fmu --out <dir>`: builds and packs the export layer's test block
 //!   (`fmus/fmi2/tests/test-block`) into `<dir>` (for the conformance tests; never shipped).
 
+mod bench;
 mod build;
 mod docs;
 mod pack;
@@ -46,7 +50,7 @@ fn main() -> ExitCode {
 }
 
 fn usage() -> &'static str {
-    "usage: cargo xtask fmus [--only <ModelIdentifier>]... [--out <dir>]\n       cargo xtask run <example> [--out <dir>] [-- <orchestrator run options>]\n       cargo xtask ssp [<example>...] [--out <dir>] [--fmu-dir <dir>]...\n       cargo xtask test-fmu --out <dir>"
+    "usage: cargo xtask fmus [--only <ModelIdentifier>]... [--out <dir>]\n       cargo xtask run <example> [--out <dir>] [-- <orchestrator run options>]\n       cargo xtask ssp [<example>...] [--out <dir>] [--fmu-dir <dir>]...\n       cargo xtask bench [--runs N] [--quick] [--python PATH] [--rigid-body]\n       cargo xtask test-fmu --out <dir>"
 }
 
 fn repo_root() -> PathBuf {
@@ -94,6 +98,7 @@ fn run(args: Vec<String>) -> Result<()> {
         }
         "run" => run_example(&root, rest),
         "ssp" => pack_ssps(&root, rest),
+        "bench" => bench::bench(&root, rest),
         "test-fmu" => {
             let options = parse_options(rest)?;
             if !options.only.is_empty() {

@@ -144,6 +144,11 @@ impl LoadedFmu {
         })
     }
 
+    /// The extracted FMU's `resources/` folder (what fmuResourceLocation points to).
+    pub fn resources_dir(&self) -> PathBuf {
+        self._folder.path().join("resources")
+    }
+
     pub fn instantiate(
         &self,
         instance_name: &str,

@@ -113,10 +113,11 @@ pub struct RunPhases {
 }
 
 /// Writes the `--timings` file: `key value` lines, then `step_ns` and one line per timed step
-/// with each component's ns, in the order of the `component` lines.
+/// with each component's ns, in the order of the `component` lines. `components`: (FMU
+/// modelIdentifier, component name) in the plan's order.
 pub fn write_report(
     path: &std::path::Path,
-    component_names: &[String],
+    components: &[(&str, &str)],
     phases: &RunPhases,
     timer: &StepTimer,
 ) -> Result<(), String> {
@@ -138,9 +139,10 @@ pub fn write_report(
     writeln!(out, "simulated_s {}", phases.simulated_s).map_err(fail)?;
     writeln!(out, "timed_steps {}", timer.steps()).map_err(fail)?;
     writeln!(out, "untimed_steps {}", timer.untimed_steps()).map_err(fail)?;
-    // One line each: an SSP component name may hold spaces.
-    for name in component_names {
-        writeln!(out, "component {name}").map_err(fail)?;
+    // One line each, `component <modelIdentifier> <name>`: the identifier is a C name, the
+    // component's SSP name may hold spaces.
+    for (model_identifier, name) in components {
+        writeln!(out, "component {model_identifier} {name}").map_err(fail)?;
     }
     writeln!(out, "step_ns").map_err(fail)?;
     for n in 0..timer.steps() {
