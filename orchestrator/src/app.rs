@@ -394,11 +394,12 @@ fn load_system(input: &Path, fmu_dirs: &[PathBuf]) -> Result<(ResolvedSystem, Ve
     let structure = opened.structure.clone();
     let mut problems = Vec::new();
     let mut loaded: Vec<Option<LoadedFmu>> = Vec::new();
-    for path in system::fmu_paths(&structure) {
-        match LoadedFmu::load(&path) {
+    let paths = system::fmu_paths(&structure);
+    for (path, result) in paths.iter().zip(LoadedFmu::load_all(&paths)) {
+        match result {
             Ok(f) => loaded.push(Some(f)),
             Err(p) => {
-                problems.extend(label_fmu_problems(&structure, &path, p));
+                problems.extend(label_fmu_problems(&structure, path, p));
                 loaded.push(None);
             }
         }
@@ -635,7 +636,10 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
             .iter()
             .map(|c| {
                 let md = &system.fmus[c.fmu].model_description;
-                let id = md.co_simulation.as_ref().map_or("", |cs| &cs.model_identifier);
+                let id = md
+                    .co_simulation
+                    .as_ref()
+                    .map_or("", |cs| &cs.model_identifier);
                 (id, c.name.as_str())
             })
             .collect();

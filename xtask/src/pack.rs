@@ -62,11 +62,16 @@ fn write_archive(
         &std::fs::read(xml)?,
         options,
     )?;
+    // The binary is stored, not deflated: every importer unpacks it before loading it, and
+    // inflating the five binaries was most of a run's set-up (about 20 of 45 ms of CPU for the
+    // dual scan), for 0.8 MB saved per FMU.
     add_file(
         &mut zip,
         &format!("binaries/linux64/{id}.so"),
         so,
-        options.unix_permissions(0o755),
+        options
+            .compression_method(zip::CompressionMethod::Stored)
+            .unix_permissions(0o755),
     )?;
     zip.add_directory("resources/", options)?;
     for (source, under) in resources {
@@ -224,6 +229,18 @@ mod tests {
             "{html}"
         );
         assert!(!dir.path().join("out/Fmi2TestBlock.fmu.partial").exists());
+        // The binary is stored (nothing to inflate when a run unpacks it), the text deflated.
+        let method = |archive: &mut zip::ZipArchive<File>, name: &str| {
+            archive.by_name(name).unwrap().compression()
+        };
+        assert_eq!(
+            method(&mut archive, "binaries/linux64/Fmi2TestBlock.so"),
+            zip::CompressionMethod::Stored
+        );
+        assert_eq!(
+            method(&mut archive, "modelDescription.xml"),
+            zip::CompressionMethod::Deflated
+        );
     }
 
     #[test]

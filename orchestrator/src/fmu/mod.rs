@@ -94,8 +94,20 @@ pub struct LoadedFmu {
     _folder: tempfile::TempDir,
 }
 
-impl LoadedFmu {
-    pub fn load(fmu: &Path) -> Result<Self, Vec<Problem>> {
+/// An FMU checked and extracted to its own temporary folder, its library not loaded yet. `Send`,
+/// so several FMUs can be extracted in parallel.
+pub struct ExtractedFmu {
+    path: PathBuf,
+    model_description: ModelDescription,
+    folder: tempfile::TempDir,
+}
+
+/// Most threads [`LoadedFmu::load_all`] extracts with (each inflates one FMU at a time).
+pub const MAX_EXTRACTION_THREADS: usize = 8;
+
+impl ExtractedFmu {
+    /// Reads and checks `fmu` ([`inspect`]) and unpacks it into a new temporary folder.
+    pub fn extract(fmu: &Path) -> Result<Self, Vec<Problem>> {
         let here = || Some(Location::file(fmu));
         let model_description = inspect(fmu)?;
         let folder = tempfile::Builder::new()
@@ -119,12 +131,23 @@ impl LoadedFmu {
             };
             vec![Problem::new(here(), message)]
         })?;
-        let id = &model_description
+        Ok(Self {
+            path: fmu.to_path_buf(),
+            model_description,
+            folder,
+        })
+    }
+
+    /// Loads the extracted library and checks its version.
+    pub fn load_library(self) -> Result<LoadedFmu, Vec<Problem>> {
+        let here = || Some(Location::file(&self.path));
+        let id = &self
+            .model_description
             .co_simulation
             .as_ref()
             .expect("inspect checked CoSimulation")
             .model_identifier;
-        let library_path = folder.path().join(binary_entry(id));
+        let library_path = self.folder.path().join(binary_entry(id));
         let library =
             Fmi2Library::load(&library_path).map_err(|m| vec![Problem::new(here(), m)])?;
         let version = library.version();
@@ -134,14 +157,69 @@ impl LoadedFmu {
                 format!("fmi2GetVersion returned \"{version}\", expected \"2.0\""),
             )]);
         }
-        let resource_uri = file_uri(&folder.path().join("resources"));
-        Ok(Self {
-            path: fmu.to_path_buf(),
-            model_description,
+        let resource_uri = file_uri(&self.folder.path().join("resources"));
+        Ok(LoadedFmu {
+            path: self.path,
+            model_description: self.model_description,
             library: Rc::new(library),
             resource_uri,
-            _folder: folder,
+            _folder: self.folder,
         })
+    }
+}
+
+impl LoadedFmu {
+    pub fn load(fmu: &Path) -> Result<Self, Vec<Problem>> {
+        ExtractedFmu::extract(fmu)?.load_library()
+    }
+
+    /// [`LoadedFmu::load`] of every file, in order: each is unpacked once (its instances share
+    /// the folder), the unpacking spread over up to [`MAX_EXTRACTION_THREADS`] threads (the
+    /// inflating is most of a run's set-up), the libraries then loaded on this thread.
+    pub fn load_all(fmus: &[PathBuf]) -> Vec<Result<Self, Vec<Problem>>> {
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .clamp(1, MAX_EXTRACTION_THREADS)
+            .min(fmus.len());
+        let extracted: Vec<Result<ExtractedFmu, Vec<Problem>>> = if threads <= 1 {
+            fmus.iter().map(|f| ExtractedFmu::extract(f)).collect()
+        } else {
+            let next = std::sync::atomic::AtomicUsize::new(0);
+            let mut slots: Vec<Option<Result<ExtractedFmu, Vec<Problem>>>> =
+                (0..fmus.len()).map(|_| None).collect();
+            std::thread::scope(|scope| {
+                let workers: Vec<_> = (0..threads)
+                    .map(|_| {
+                        scope.spawn(|| {
+                            let mut done = Vec::new();
+                            loop {
+                                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                                let Some(fmu) = fmus.get(k) else { break };
+                                done.push((k, ExtractedFmu::extract(fmu)));
+                            }
+                            done
+                        })
+                    })
+                    .collect();
+                for worker in workers {
+                    // A panicking extraction is a bug; re-raise it here rather than lose an FMU.
+                    let done = worker
+                        .join()
+                        .unwrap_or_else(|p| std::panic::resume_unwind(p));
+                    for (k, result) in done {
+                        slots[k] = Some(result);
+                    }
+                }
+            });
+            slots
+                .into_iter()
+                .map(|s| s.expect("every index was taken by one worker"))
+                .collect()
+        };
+        extracted
+            .into_iter()
+            .map(|e| e.and_then(ExtractedFmu::load_library))
+            .collect()
     }
 
     /// The extracted FMU's `resources/` folder (what fmuResourceLocation points to).

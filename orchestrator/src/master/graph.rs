@@ -5,6 +5,7 @@
 //! cycle left over is an algebraic loop, reported with its components and variables.
 
 use crate::system::{Port, ResolvedSystem};
+use std::collections::{BTreeSet, HashMap};
 
 /// One step of the evaluation order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -79,20 +80,31 @@ fn order_over(
 ) -> Result<Vec<Node>, AlgebraicLoop> {
     let mut nodes: Vec<Node> = outputs.iter().map(|p| Node::Output(*p)).collect();
     nodes.extend(connections.iter().map(|&c| Node::Input(c)));
-    let index_of_output = |p: Port| outputs.iter().position(|o| *o == p);
+    let index_of_output: HashMap<Port, usize> = outputs
+        .iter()
+        .enumerate()
+        .rev() // the first of duplicates wins, as a search from the start finds it
+        .map(|(i, p)| (*p, i))
+        .collect();
+    let n_components = system.components.len();
+    // Output node indices per component, ascending.
+    let mut outputs_of: Vec<Vec<usize>> = vec![Vec::new(); n_components];
+    for (oi, out) in outputs.iter().enumerate() {
+        outputs_of[out.component].push(oi);
+    }
     let n_out = outputs.len();
     // successors[i]: nodes that must come after node i.
     let mut successors: Vec<Vec<usize>> = vec![Vec::new(); nodes.len()];
     for (k, &ci) in connections.iter().enumerate() {
         let conn = &system.connections[ci];
         let input_node = n_out + k;
-        let source = index_of_output(conn.from).expect("every connection source is an output node");
+        let source = *index_of_output
+            .get(&conn.from)
+            .expect("every connection source is an output node");
         successors[source].push(input_node);
-        for (oi, out) in outputs.iter().enumerate() {
-            if out.component == conn.to.component
-                && (conn.init_only
-                    || system.depends_on(out.component, out.variable, conn.to.variable))
-            {
+        for &oi in &outputs_of[conn.to.component] {
+            let out = outputs[oi];
+            if conn.init_only || system.depends_on(out.component, out.variable, conn.to.variable) {
                 successors[input_node].push(oi);
             }
         }
@@ -103,34 +115,46 @@ fn order_over(
             in_degree[j] += 1;
         }
     }
+    let component_of: Vec<usize> = nodes.iter().map(|n| n.component(system)).collect();
+    // Per component, its ready nodes by (is an output, index): inputs first, then outputs, each
+    // in node order; `busy` holds the components with ready nodes.
+    let key = |i: usize| (matches!(nodes[i], Node::Output(_)), i);
+    let mut ready: Vec<BTreeSet<(bool, usize)>> = vec![BTreeSet::new(); n_components];
+    let mut busy: BTreeSet<usize> = BTreeSet::new();
+    for (i, &d) in in_degree.iter().enumerate() {
+        if d == 0 {
+            ready[component_of[i]].insert(key(i));
+            busy.insert(component_of[i]);
+        }
+    }
     let mut done = vec![false; nodes.len()];
     let mut order = Vec::with_capacity(nodes.len());
     let mut current: Option<usize> = None;
     while order.len() < nodes.len() {
-        let ready = |i: usize| !done[i] && in_degree[i] == 0;
-        let component_of = |i: usize| nodes[i].component(system);
-        let is_input = |i: usize| matches!(nodes[i], Node::Input(_));
         // Keep working on the current component (inputs first, then outputs) so its calls batch;
         // otherwise move on to the first component (SSD order) with ready work.
-        let pick = current
-            .and_then(|c| {
-                (0..nodes.len())
-                    .filter(|&i| ready(i) && component_of(i) == c)
-                    .min_by_key(|&i| (!is_input(i), i))
-            })
-            .or_else(|| {
-                (0..nodes.len())
-                    .filter(|&i| ready(i))
-                    .min_by_key(|&i| (component_of(i), !is_input(i), i))
-            });
-        let Some(i) = pick else {
-            return Err(find_cycle(system, &nodes, &successors, &done));
+        let c = match current {
+            Some(c) if !ready[c].is_empty() => c,
+            _ => match busy.first() {
+                Some(&c) => c,
+                None => return Err(find_cycle(system, &nodes, &successors, &done)),
+            },
         };
+        let (_, i) = ready[c]
+            .pop_first()
+            .expect("a busy component has ready nodes");
+        if ready[c].is_empty() {
+            busy.remove(&c);
+        }
         done[i] = true;
-        current = Some(component_of(i));
+        current = Some(c);
         order.push(nodes[i]);
         for &j in &successors[i] {
             in_degree[j] -= 1;
+            if in_degree[j] == 0 {
+                ready[component_of[j]].insert(key(j));
+                busy.insert(component_of[j]);
+            }
         }
     }
     Ok(order)
