@@ -132,12 +132,148 @@ fn write_text(w: &mut impl Write, text: &str) -> std::io::Result<()> {
 }
 
 /// Writes a float round-trippably; scientific notation for very small or large magnitudes.
+/// The text is `{v}` (1e-4 ≤ |v| < 1e15) or `{v:e}` of std's formatting, made from Ryu's
+/// shortest digits: formatting floats was a fifth of the dual scan's loop with std's.
 fn write_real(w: &mut impl Write, v: f64) -> std::io::Result<()> {
-    let a = v.abs();
-    if v == 0.0 || (1e-4..1e15).contains(&a) || !v.is_finite() {
-        write!(w, "{v}")
-    } else {
-        write!(w, "{v:e}")
+    let fixed = (1e-4..1e15).contains(&v.abs());
+    if v == 0.0 || !v.is_finite() || decimal::may_tie(v) {
+        return if fixed || v == 0.0 || !v.is_finite() {
+            write!(w, "{v}")
+        } else {
+            write!(w, "{v:e}")
+        };
+    }
+    let mut ryu = ryu::Buffer::new();
+    let mut text = [0u8; decimal::MAX_LEN];
+    let n = decimal::std_text(ryu.format_finite(v), fixed, &mut text);
+    w.write_all(&text[..n])
+}
+
+/// Std's text of a float from another shortest-digits formatter's (Ryu's): the same digits,
+/// laid out as `Display` (`0.00012`, `1`, `123.5`) or `LowerExp` (`1.5e-7`, `1e20`) does.
+mod decimal {
+    /// Longest text: a sign, 17 significant digits, a point and up to 14 zeros before the
+    /// digits (|v| ≥ 1e-4 in fixed notation, `0.0001…`) or a 4-character exponent.
+    pub const MAX_LEN: usize = 40;
+
+    /// Whether Ryu and std may choose different last digits for `v` (finite, nonzero): when
+    /// `v` lies exactly halfway between two shortest candidates, Ryu rounds to even and std
+    /// up. That needs an exact decimal expansion of at most 18 significant digits (one more
+    /// than the longest shortest text): an integer-valued `v`, or m·2^-k (m odd) with
+    /// m·5^k below 10^18. Such `v` are left to std; every other `v` has one shortest candidate.
+    pub fn may_tie(v: f64) -> bool {
+        let bits = v.to_bits();
+        let biased_exponent = ((bits >> 52) & 0x7ff) as i32;
+        let fraction = bits & ((1u64 << 52) - 1);
+        let (mut m, mut e) = if biased_exponent == 0 {
+            (fraction, -1074)
+        } else {
+            (fraction | (1u64 << 52), biased_exponent - 1075)
+        };
+        let zeros = m.trailing_zeros();
+        m >>= zeros;
+        e += zeros as i32;
+        if e >= 0 {
+            return true;
+        }
+        // log10 of the exact digits m·5^k (log10 5 = 1 - log10 2), with half a digit of margin
+        // for the estimate.
+        let log10_5 = 1.0 - std::f64::consts::LOG10_2;
+        (m as f64).log10() + f64::from(-e) * log10_5 < 18.5
+    }
+
+    /// Writes into `out` the text of the nonzero finite number Ryu formatted as `ryu` (e.g.
+    /// `-1.25e-7`, `0.001`, `123.0`, `1e16`): fixed notation when `fixed`, else scientific.
+    /// Returns the length written.
+    pub fn std_text(ryu: &str, fixed: bool, out: &mut [u8; MAX_LEN]) -> usize {
+        let (negative, rest) = match ryu.strip_prefix('-') {
+            Some(r) => (true, r),
+            None => (false, ryu),
+        };
+        let (mantissa, exponent) = match rest.split_once('e') {
+            Some((m, e)) => (m, e.parse::<i32>().unwrap_or(0)),
+            None => (rest, 0),
+        };
+        let (int_part, frac_part) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+        // All significant digits, without leading and trailing zeros; the value is
+        // 0.DIGITS × 10^point.
+        let mut digits = [0u8; 20];
+        let mut count = 0;
+        let mut point = int_part.len() as i32 + exponent;
+        for &d in int_part.as_bytes().iter().chain(frac_part.as_bytes()) {
+            if count == 0 && d == b'0' {
+                point -= 1;
+                continue;
+            }
+            if count < digits.len() {
+                digits[count] = d;
+                count += 1;
+            }
+        }
+        while count > 1 && digits[count - 1] == b'0' {
+            count -= 1;
+        }
+        let digits = &digits[..count];
+        let mut n = 0;
+        let mut put = |bytes: &[u8]| {
+            out[n..n + bytes.len()].copy_from_slice(bytes);
+            n += bytes.len();
+        };
+        if negative {
+            put(b"-");
+        }
+        if fixed {
+            if point <= 0 {
+                put(b"0.");
+                for _ in 0..-point {
+                    put(b"0");
+                }
+                put(digits);
+            } else if point as usize >= digits.len() {
+                put(digits);
+                for _ in 0..point as usize - digits.len() {
+                    put(b"0");
+                }
+            } else {
+                put(&digits[..point as usize]);
+                put(b".");
+                put(&digits[point as usize..]);
+            }
+        } else {
+            put(&digits[..1]);
+            if digits.len() > 1 {
+                put(b".");
+                put(&digits[1..]);
+            }
+            put(b"e");
+            let mut exp = itoa_buffer();
+            let e = write_i32(point - 1, &mut exp);
+            put(e);
+        }
+        n
+    }
+
+    fn itoa_buffer() -> [u8; 12] {
+        [0; 12]
+    }
+
+    /// Decimal text of `x` in `buf`.
+    fn write_i32(x: i32, buf: &mut [u8; 12]) -> &[u8] {
+        let mut k = buf.len();
+        let mut m = x.unsigned_abs();
+        loop {
+            k -= 1;
+            buf[k] = b'0' + (m % 10) as u8;
+            m /= 10;
+            if m == 0 {
+                break;
+            }
+        }
+        if x < 0 {
+            k -= 1;
+            buf[k] = b'-';
+        }
+        &buf[k..]
     }
 }
 
@@ -197,6 +333,73 @@ mod tests {
         let mut out = Vec::new();
         write_text(&mut out, text).unwrap();
         String::from_utf8(out).unwrap()
+    }
+
+    fn real(v: f64) -> String {
+        let mut out = Vec::new();
+        write_real(&mut out, v).unwrap();
+        String::from_utf8(out).unwrap()
+    }
+
+    /// What the results held before the fast formatter: std's text.
+    fn std_real(v: f64) -> String {
+        if v == 0.0 || (1e-4..1e15).contains(&v.abs()) || !v.is_finite() {
+            format!("{v}")
+        } else {
+            format!("{v:e}")
+        }
+    }
+
+    #[test]
+    fn reals_are_written_as_std_formats_them() {
+        for v in [
+            1.0,
+            -1.0,
+            0.1,
+            1e-4,
+            9.999e-5,
+            1e15,
+            999999999999999.9,
+            1.5e-7,
+            123.456,
+            1e300,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            0.30000000000000004,
+            -0.0,
+            0.0,
+            1e-5,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1442.0,
+            0.001,
+            2.5e16,
+            // exactly halfway between two shortest candidates (Ryu: to even, std: up)
+            f64::from_bits(0x4317_9085_685d_83c9),
+            f64::from_bits(0x4306_6d13_de51_1b02),
+        ] {
+            assert_eq!(real(v), std_real(v), "{v:?}");
+        }
+        // Random bit patterns (every exponent) and random values at the signals' scales: a
+        // fixed-seed xorshift, so a failure reproduces.
+        const TRIALS: usize = 300_000;
+        let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..TRIALS {
+            let bits = f64::from_bits(next());
+            let scaled =
+                (next() as f64 / u64::MAX as f64 - 0.5) * 10f64.powi((next() % 24) as i32 - 12);
+            for v in [bits, scaled] {
+                assert_eq!(real(v), std_real(v), "{v:?} (bits {:#x})", v.to_bits());
+            }
+        }
     }
 
     #[test]
