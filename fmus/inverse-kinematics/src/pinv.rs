@@ -32,7 +32,17 @@ pub fn damped_solve(
     r: &Vector6<f64>,
     lambda2: f64,
 ) -> Option<(JointVector, Vector6<f64>)> {
-    let a = j * j.transpose() + Matrix6::identity() * lambda2;
+    damped_solve_with(j, &(j * j.transpose()), r, lambda2)
+}
+
+/// [`damped_solve`] with J Jᵀ already computed (`jjt`).
+fn damped_solve_with(
+    j: &Jacobian,
+    jjt: &Matrix6<f64>,
+    r: &Vector6<f64>,
+    lambda2: f64,
+) -> Option<(JointVector, Vector6<f64>)> {
+    let a = jjt + Matrix6::identity() * lambda2;
     let y = a.cholesky()?.solve(r);
     Some((j.transpose() * y, y))
 }
@@ -60,9 +70,18 @@ impl Default for PinvDamping {
 impl PinvDamping {
     /// λ² for J (from the eigenvalues σ² of J Jᵀ; fixed-size, no allocation).
     pub fn lambda2(&self, j: &Jacobian) -> f64 {
-        let jjt: Matrix6<f64> = j * j.transpose();
-        let sigma2_min = jjt.symmetric_eigenvalues().min().max(0.0);
+        self.lambda2_of(&(j * j.transpose()))
+    }
+
+    /// λ² from `jjt` = J Jᵀ. Away from singularities (the usual case) a Cholesky factorisation
+    /// of J Jᵀ − ε² I succeeds, which says σ²_min > ε² and λ² = 0, for a fraction of the cost
+    /// of the eigenvalues; only when it fails is σ²_min computed.
+    fn lambda2_of(&self, jjt: &Matrix6<f64>) -> f64 {
         let eps2 = self.singular_threshold * self.singular_threshold;
+        if (jjt - Matrix6::identity() * eps2).cholesky().is_some() {
+            return 0.0;
+        }
+        let sigma2_min = jjt.symmetric_eigenvalues().min().max(0.0);
         if sigma2_min >= eps2 {
             0.0
         } else {
@@ -73,9 +92,12 @@ impl PinvDamping {
     /// (J⁺ x, y) with J⁺ = Jᵀ(J Jᵀ + λ² I)⁻¹ and y = (J Jᵀ + λ² I)⁻¹ x. Falls back to λ_max when
     /// the factorisation fails.
     pub fn apply(&self, j: &Jacobian, x: &Vector6<f64>) -> (JointVector, Vector6<f64>) {
-        let lambda2 = self.lambda2(j);
-        damped_solve(j, x, lambda2)
-            .or_else(|| damped_solve(j, x, (self.max_damping * self.max_damping).max(1e-12)))
+        let jjt = j * j.transpose();
+        let lambda2 = self.lambda2_of(&jjt);
+        damped_solve_with(j, &jjt, x, lambda2)
+            .or_else(|| {
+                damped_solve_with(j, &jjt, x, (self.max_damping * self.max_damping).max(1e-12))
+            })
             .unwrap_or((JointVector::zeros(), Vector6::zeros()))
     }
 }
@@ -107,5 +129,36 @@ mod tests {
         assert_eq!(d.lambda2(&j), 0.0);
         j[(5, 5)] = 0.0;
         assert!((d.lambda2(&j) - 1e-4).abs() < 1e-12);
+    }
+
+    /// The Cholesky shortcut gives what the eigenvalues give, on both sides of ε and at it.
+    #[test]
+    fn lambda2_matches_the_eigenvalue_formula_across_the_threshold() {
+        let d = PinvDamping::default();
+        let by_eigenvalues = |j: &Jacobian| {
+            let sigma2_min = (j * j.transpose()).symmetric_eigenvalues().min().max(0.0);
+            let eps2 = d.singular_threshold * d.singular_threshold;
+            if sigma2_min >= eps2 {
+                0.0
+            } else {
+                d.max_damping * d.max_damping * (1.0 - sigma2_min / eps2)
+            }
+        };
+        let base = Jacobian::from_fn(|r, c| (((r * 7 + c) as f64).powi(2) * 0.37).sin());
+        // Scale the smallest singular direction of J through ε: σ_min from 10 ε down to 0.
+        let svd = base.svd(true, true);
+        let (u, v_t) = (svd.u.unwrap(), svd.v_t.unwrap());
+        for k in 0..=40 {
+            let mut sigma = svd.singular_values;
+            let smallest = sigma.imin();
+            sigma[smallest] = d.singular_threshold * 10.0 * (1.0 - k as f64 / 40.0);
+            let j: Jacobian = u * Matrix6::from_diagonal(&sigma) * v_t;
+            let (fast, slow) = (d.lambda2(&j), by_eigenvalues(&j));
+            // λ² ≤ λ_max² = 1e-4: agree within rounding of the eigenvalue solver at that scale.
+            assert!(
+                (fast - slow).abs() <= 1e-12 * 1e-4 + 1e-18,
+                "k {k}: {fast} vs {slow}"
+            );
+        }
     }
 }
