@@ -464,16 +464,36 @@ fn linear_transformation_and_unit_conversion_apply_to_connections() {
 fn the_step_loop_allocates_nothing() {
     let system = chain();
     let recorded = select_signals(&system, &[]).unwrap();
-    for algorithm in [Algorithm::Sorted, Algorithm::Jacobi] {
+    // Also with every step timed (`run --timings`): the timer is sized before the run.
+    for (algorithm, timed) in [
+        (Algorithm::Sorted, false),
+        (Algorithm::Jacobi, false),
+        (Algorithm::Sorted, true),
+        (Algorithm::Jacobi, true),
+    ] {
         let plan = build(&system, algorithm, &recorded).unwrap();
         let count = |stop: f64| {
             let mut slaves = mocks(&system);
             let mut observer = SumObserver::default();
             let s = settings(0.0, stop);
+            let mut timer = if timed {
+                super::StepTimer::new(slaves.len(), s.step_count())
+            } else {
+                super::StepTimer::disabled()
+            };
             let n = allocations_during(|| {
-                simulate(&plan, &mut slaves, s, &mut observer, &mut |_, _| {}).unwrap();
+                super::simulate_timed(
+                    &plan,
+                    &mut slaves,
+                    s,
+                    &mut observer,
+                    &mut |_, _| {},
+                    &mut timer,
+                )
+                .unwrap();
             });
             assert_eq!(observer.rows, s.step_count() + 1);
+            assert_eq!(timer.steps() as u64, if timed { s.step_count() } else { 0 });
             n
         };
         let short = count(1.0);
@@ -481,7 +501,7 @@ fn the_step_loop_allocates_nothing() {
         assert!(short > 0, "the counter sees the setup's buffers");
         assert_eq!(
             short, long,
-            "{algorithm:?}: 10 steps made {short} allocations, 1000 steps {long}"
+            "{algorithm:?} (timed: {timed}): 10 steps made {short} allocations, 1000 steps {long}"
         );
     }
 }
