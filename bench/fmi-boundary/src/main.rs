@@ -6,8 +6,9 @@
 //!   as `orchestrator run` does.
 //!
 //! Both use the orchestrator's own reader, plan and loop, so the order of calls and the values
-//! are the same; the difference is the FMI boundary. Prints one `boundary ...` line per run
-//! (the loop's wall time) and whether every recorded value of every run is bitwise equal to the
+//! are the same; the difference is the FMI boundary. Prints one `boundary run ...` line per run
+//! (the loop's wall time, every step timed per component as `orchestrator run --timings` does),
+//! one `boundary component ...` line per run and component (its mean ns per step) and whether every recorded value of every run is bitwise equal to the
 //! first shared-library run's; `cargo xtask bench` reads the lines. Exit 1 on any difference.
 
 mod in_process;
@@ -190,20 +191,38 @@ fn slaves<'a>(
     Ok(out)
 }
 
-/// One run: the loop's wall time (s) and every recorded value.
+/// One run: the loop's wall time (s), every recorded value and each component's mean time per
+/// step (ns, its doStep and get/set calls).
 fn run_once(
     system: &ResolvedSystem,
     loaded: &[LoadedFmu],
     plan: &Plan,
     settings: Settings,
     mode: Mode,
-) -> Result<(f64, Recording), String> {
+) -> Result<(f64, Recording, Vec<f64>), String> {
     let mut slaves = slaves(system, loaded, mode)?;
     let rows = (settings.step_count() / settings.record_every + 2) as usize;
     let mut recording = Recording::with_capacity(rows, &plan.buffers())?;
-    let summary = master::simulate(plan, &mut slaves, settings, &mut recording, &mut |_, _| {})
-        .map_err(|e| format!("{} run: {e}", mode.label()))?;
-    Ok((summary.loop_wall_time.as_secs_f64(), recording))
+    let mut timer = master::StepTimer::new(slaves.len(), settings.step_count());
+    let summary = master::simulate_timed(
+        plan,
+        &mut slaves,
+        settings,
+        &mut recording,
+        &mut |_, _| {},
+        &mut timer,
+    )
+    .map_err(|e| format!("{} run: {e}", mode.label()))?;
+    let steps = timer.steps().max(1) as f64;
+    let mean_ns = (0..timer.components())
+        .map(|k| {
+            (0..timer.steps())
+                .map(|n| timer.step(n)[k] as f64)
+                .sum::<f64>()
+                / steps
+        })
+        .collect();
+    Ok((summary.loop_wall_time.as_secs_f64(), recording, mean_ns))
 }
 
 fn main() {
@@ -247,12 +266,19 @@ fn bench() -> Result<(), String> {
             [Mode::SharedLibrary, Mode::InProcess]
         };
         for mode in order {
-            let (loop_s, recording) = run_once(&system, &loaded, &plan, settings, mode)?;
+            let (loop_s, recording, mean_ns) = run_once(&system, &loaded, &plan, settings, mode)?;
             println!(
                 "boundary run {run} {} loop_s {loop_s} rows {}",
                 mode.label(),
                 recording.rows
             );
+            for (c, ns) in system.components.iter().zip(&mean_ns) {
+                println!(
+                    "boundary component {run} {} mean_step_ns {ns:.0} {}",
+                    mode.label(),
+                    c.name
+                );
+            }
             match &reference {
                 None => reference = Some(recording),
                 Some(first) => {
