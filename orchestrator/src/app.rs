@@ -42,6 +42,29 @@ pub struct RunOptions {
     pub timings: Option<PathBuf>,
 }
 
+impl RunOptions {
+    /// The options of `orchestrator run INPUT` with nothing else given (no progress bar):
+    /// every setting from the SSD.
+    pub fn for_input(input: &Path) -> Self {
+        RunOptions {
+            input: input.to_path_buf(),
+            stop_time: None,
+            step_size: None,
+            algorithm: Algorithm::Sorted,
+            out_dir: PathBuf::new(),
+            signals: Vec::new(),
+            plots: Vec::new(),
+            output_interval: None,
+            fmu_dirs: Vec::new(),
+            show_progress: false,
+            default_plots: true,
+            overrides: Vec::new(),
+            process_per_fmu: false,
+            timings: None,
+        }
+    }
+}
+
 /// Outcome of a successful run.
 #[derive(Debug, Clone)]
 pub struct RunReport {
@@ -196,23 +219,7 @@ pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
     // here: `run` takes them from --stop and --step).
     let de = &system.structure.default_experiment;
     if de.stop_time.is_some() && de.step_size.is_some() {
-        let defaults = RunOptions {
-            input: input.to_path_buf(),
-            stop_time: None,
-            step_size: None,
-            algorithm: Algorithm::Sorted,
-            out_dir: PathBuf::new(),
-            signals: Vec::new(),
-            plots: Vec::new(),
-            output_interval: None,
-            fmu_dirs: Vec::new(),
-            show_progress: false,
-            default_plots: true,
-            overrides: Vec::new(),
-            process_per_fmu: false,
-            timings: None,
-        };
-        settings(&system, &defaults)?;
+        settings(&system, &RunOptions::for_input(input))?;
     }
     Ok(format!(
         "ok: {} components, {} FMUs, {} connections, {} parameter bindings",

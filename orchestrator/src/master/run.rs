@@ -422,6 +422,47 @@ impl Run<'_, '_> {
         self.observer.record(t, b).map_err(RunError::Observer)
     }
 
+    /// The communication steps after initialization, the same for both algorithms: record t0,
+    /// then per step `advance(run, slaves, buffers, t, t_next)` (every component's step and
+    /// the outputs at t_next), record, stop after an end request.
+    fn steps<'s>(
+        &mut self,
+        slaves: &mut [Box<dyn Slave + 's>],
+        settings: Settings,
+        b: &mut Buffers,
+        mut advance: impl FnMut(
+            &mut Self,
+            &mut [Box<dyn Slave + 's>],
+            &mut Buffers,
+            f64,
+            f64,
+        ) -> Result<(), RunError>,
+    ) -> Result<(), RunError> {
+        self.record(slaves, b, settings.start_time)?;
+        self.timer.discard_step();
+        let total = settings.step_count();
+        self.state.start_loop();
+        for n in 0..total {
+            let (t, t_next) = (settings.time(n), settings.time(n + 1));
+            advance(self, slaves, b, t, t_next)?;
+            self.state.steps = n + 1;
+            let ended = self.state.ended.is_some();
+            if ended || (n + 1) % settings.record_every == 0 {
+                self.record(slaves, b, t_next)?;
+            }
+            self.timer.end_step();
+            if ended {
+                (self.progress)(n + 1, n + 1);
+                return Ok(());
+            }
+            if n % 64 == 0 {
+                (self.progress)(n + 1, total);
+            }
+        }
+        (self.progress)(total, total);
+        Ok(())
+    }
+
     fn sorted(
         &mut self,
         slaves: &mut [Box<dyn Slave + '_>],
@@ -440,36 +481,18 @@ impl Run<'_, '_> {
             s.exit_initialization_mode().map_err(at(k, t0))?;
         }
         evaluate_sorted(plan, slaves, b, t0, None, self.timer)?;
-        self.record(slaves, b, t0)?;
-        self.timer.discard_step();
-        let total = settings.step_count();
         let h = settings.step_size;
-        self.state.start_loop();
-        for n in 0..total {
-            let t = settings.time(n);
-            let t_next = settings.time(n + 1);
+        self.steps(slaves, settings, b, |run, slaves, b, t, t_next| {
             for (k, s) in slaves.iter_mut().enumerate() {
-                if self.timer.time(k, || step_one(s.as_mut(), k, t, h))? {
-                    note_end(&mut self.state.ended, s.as_ref(), k, t_next);
+                if run.timer.time(k, || step_one(s.as_mut(), k, t, h))? {
+                    note_end(&mut run.state.ended, s.as_ref(), k, t_next);
                 }
             }
-            self.state.steps = n + 1;
-            let frozen = self.state.ended.as_ref().map(|e| e.component);
-            evaluate_sorted(plan, slaves, b, t_next, frozen, self.timer)?;
-            if frozen.is_some() || (n + 1) % settings.record_every == 0 {
-                self.record(slaves, b, t_next)?;
-            }
-            self.timer.end_step();
-            if frozen.is_some() {
-                (self.progress)(n + 1, n + 1);
-                return Ok(());
-            }
-            if n % 64 == 0 {
-                (self.progress)(n + 1, total);
-            }
-        }
-        (self.progress)(total, total);
-        Ok(())
+            // A component that asked to end the run: its inputs may no longer be set.
+            let frozen = run.state.ended.as_ref().map(|e| e.component);
+            evaluate_sorted(plan, slaves, b, t_next, frozen, run.timer)?;
+            Ok(())
+        })
     }
 
     fn jacobi(
@@ -503,42 +526,23 @@ impl Run<'_, '_> {
             jacobi.get_component(k, s.as_mut(), b).map_err(at(k, t0))?;
         }
         jacobi.transfer_all(b);
-        self.record(slaves, b, t0)?;
-        self.timer.discard_step();
-        let total = settings.step_count();
         let h = settings.step_size;
-        self.state.start_loop();
-        for n in 0..total {
-            let t = settings.time(n);
-            let t_next = settings.time(n + 1);
+        self.steps(slaves, settings, b, |run, slaves, b, t, t_next| {
             for (k, s) in slaves.iter_mut().enumerate() {
                 let slave = s.as_mut();
-                let ended = self.timer.time(k, || -> Result<bool, Failure> {
+                let ended = run.timer.time(k, || -> Result<bool, Failure> {
                     jacobi.set_component(k, slave, b).map_err(at(k, t))?;
                     let ended = step_one(slave, k, t, h)?;
                     jacobi.get_component(k, slave, b).map_err(at(k, t))?;
                     Ok(ended)
                 })?;
                 if ended {
-                    note_end(&mut self.state.ended, s.as_ref(), k, t_next);
+                    note_end(&mut run.state.ended, s.as_ref(), k, t_next);
                 }
             }
             jacobi.transfer_all(b);
-            self.state.steps = n + 1;
-            if self.state.ended.is_some() || (n + 1) % settings.record_every == 0 {
-                self.record(slaves, b, t_next)?;
-            }
-            self.timer.end_step();
-            if self.state.ended.is_some() {
-                (self.progress)(n + 1, n + 1);
-                return Ok(());
-            }
-            if n % 64 == 0 {
-                (self.progress)(n + 1, total);
-            }
-        }
-        (self.progress)(total, total);
-        Ok(())
+            Ok(())
+        })
     }
 }
 
