@@ -38,6 +38,33 @@ pub struct RunOptions {
     pub process_per_fmu: bool,
     /// Write the 3-D view (`view.html`, with `view-input.json`) after the run.
     pub view: bool,
+    /// Write the run's phase times and every component's time per step to this file
+    /// (`--timings`, read by `cargo xtask bench`).
+    pub timings: Option<PathBuf>,
+}
+
+impl RunOptions {
+    /// The options of `orchestrator run INPUT` with nothing else given (no progress bar):
+    /// every setting from the SSD.
+    pub fn for_input(input: &Path) -> Self {
+        RunOptions {
+            input: input.to_path_buf(),
+            stop_time: None,
+            step_size: None,
+            algorithm: Algorithm::Sorted,
+            out_dir: PathBuf::new(),
+            signals: Vec::new(),
+            plots: Vec::new(),
+            output_interval: None,
+            fmu_dirs: Vec::new(),
+            show_progress: false,
+            default_plots: true,
+            overrides: Vec::new(),
+            process_per_fmu: false,
+            timings: None,
+            view: true,
+        }
+    }
 }
 
 /// Outcome of a successful run.
@@ -201,23 +228,7 @@ pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
     // here: `run` takes them from --stop and --step).
     let de = &system.structure.default_experiment;
     if de.stop_time.is_some() && de.step_size.is_some() {
-        let defaults = RunOptions {
-            input: input.to_path_buf(),
-            stop_time: None,
-            step_size: None,
-            algorithm: Algorithm::Sorted,
-            out_dir: PathBuf::new(),
-            signals: Vec::new(),
-            plots: Vec::new(),
-            output_interval: None,
-            fmu_dirs: Vec::new(),
-            show_progress: false,
-            default_plots: true,
-            overrides: Vec::new(),
-            process_per_fmu: false,
-            view: false,
-        };
-        settings(&system, &defaults)?;
+        settings(&system, &RunOptions::for_input(input))?;
     }
     Ok(format!(
         "ok: {} components, {} FMUs, {} connections, {} parameter bindings",
@@ -399,11 +410,12 @@ fn load_system(input: &Path, fmu_dirs: &[PathBuf]) -> Result<(ResolvedSystem, Ve
     let structure = opened.structure.clone();
     let mut problems = Vec::new();
     let mut loaded: Vec<Option<LoadedFmu>> = Vec::new();
-    for path in system::fmu_paths(&structure) {
-        match LoadedFmu::load(&path) {
+    let paths = system::fmu_paths(&structure);
+    for (path, result) in paths.iter().zip(LoadedFmu::load_all(&paths)) {
+        match result {
             Ok(f) => loaded.push(Some(f)),
             Err(p) => {
-                problems.extend(label_fmu_problems(&structure, &path, p));
+                problems.extend(label_fmu_problems(&structure, path, p));
                 loaded.push(None);
             }
         }
@@ -429,6 +441,7 @@ fn load_system(input: &Path, fmu_dirs: &[PathBuf]) -> Result<(ResolvedSystem, Ve
 
 /// `orchestrator run`.
 pub fn run(options: &RunOptions) -> Result<RunReport> {
+    let run_called_monotonic_ns = master::monotonic_ns();
     // With a process per FMU the master never loads a binary (the children do); the opened SSP
     // is kept so an extracted .ssp stays on disk for them.
     let (mut system, loaded, _opened) = if options.process_per_fmu {
@@ -542,12 +555,17 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     .map_err(Error::Simulation)?;
 
     let mut progress = Progress::new(options.show_progress);
-    let outcome = master::simulate(
+    let mut timer = match options.timings {
+        Some(_) => master::StepTimer::new(slaves.len(), settings.step_count()),
+        None => master::StepTimer::disabled(),
+    };
+    let outcome = master::simulate_timed(
         &plan,
         &mut slaves,
         settings,
         &mut writer,
         &mut |n, total| progress.update(n, total),
+        &mut timer,
     );
     progress.finish();
 
@@ -666,6 +684,31 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     let summary = outcome?;
     if let Some(e) = plot_error {
         return Err(e);
+    }
+    if let Some(path) = &options.timings {
+        let phases = master::timing::RunPhases {
+            first_step_monotonic_ns: summary.first_step_monotonic_ns,
+            setup_s: summary.first_step_monotonic_ns.map_or(0.0, |ns| {
+                ns.saturating_sub(run_called_monotonic_ns) as f64 * 1e-9
+            }),
+            loop_s: summary.loop_wall_time.as_secs_f64(),
+            plots_s: plots_started.elapsed().as_secs_f64(),
+            simulated_s: summary.simulated_time,
+        };
+        let components: Vec<(&str, &str)> = system
+            .components
+            .iter()
+            .map(|c| {
+                let md = &system.fmus[c.fmu].model_description;
+                let id = md
+                    .co_simulation
+                    .as_ref()
+                    .map_or("", |cs| &cs.model_identifier);
+                (id, c.name.as_str())
+            })
+            .collect();
+        master::timing::write_report(path, &components, &phases, &timer)
+            .map_err(Error::Simulation)?;
     }
     Ok(RunReport {
         summary,
@@ -893,6 +936,8 @@ mod end_line_tests {
                 steps: 1040,
                 simulated_time: 1.04,
                 wall_time: std::time::Duration::from_secs(1),
+                first_step_monotonic_ns: None,
+                loop_wall_time: std::time::Duration::from_secs(1),
                 ended_by: Some(EndRequest {
                     component: "main".into(),
                     time: 1.04,

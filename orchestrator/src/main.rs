@@ -95,6 +95,10 @@ enum Command {
         /// Do not write the 3-D view (view.html and view-input.json).
         #[arg(long)]
         no_view: bool,
+        /// Write the run's phase times (set-up, loop, plots) and every component's wall time per
+        /// step (its doStep and get/set calls, ns) to FILE; `cargo xtask bench` reads it.
+        #[arg(long, value_name = "FILE")]
+        timings: Option<PathBuf>,
     },
     /// Write the 3-D view (view.html) of an existing results folder again, from its
     /// results.csv and the view-input.json the run wrote.
@@ -165,6 +169,7 @@ fn main() {
             set,
             process_per_fmu,
             no_view,
+            timings,
         } => {
             let options = RunOptions {
                 input,
@@ -181,6 +186,7 @@ fn main() {
                 overrides: set,
                 process_per_fmu,
                 view: !no_view,
+                timings,
             };
             app::run(&options).map(|report| {
                 if let Some(line) = report.end_line() {
