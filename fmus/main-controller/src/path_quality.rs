@@ -159,12 +159,29 @@ impl PathQuality {
                 isocentre_world_m: Vector3::from(c),
                 relation_p_m: ee.translation.vector,
             });
+        // Before the first step nothing is measured yet: the closest points start where the
+        // intended paths do (every robot starts on its path, thesis 4.1.4), not at the world
+        // origin, so a drawing of the intended path does not begin with a jump from (0, 0, 0).
+        let start_of = |path: &IntendedPath| {
+            path.pieces()
+                .first()
+                .map_or_else(Vector3::zeros, |piece| piece.position_m(0.0))
+        };
+        let outputs = QualityOutputs {
+            leader_path_point_world_m: paths
+                .first()
+                .map_or_else(Vector3::zeros, |p| start_of(&p.leader)),
+            follower_path_point_world_m: paths
+                .first()
+                .map_or_else(Vector3::zeros, |p| start_of(&p.follower)),
+            ..QualityOutputs::default()
+        };
         Self {
             paths: paths.into(),
             leader_base_world: *leader_base_world,
             follower_base_world: leader_base_world * relation.follower_base_in_leader_base,
             beam,
-            outputs: QualityOutputs::default(),
+            outputs,
             largest: Largest::default(),
             summary: String::with_capacity(SUMMARY_CAPACITY),
             scratch: String::with_capacity(SUMMARY_CAPACITY),
@@ -392,6 +409,25 @@ mod tests {
 
     fn monitor(isocentre: Option<[f64; 3]>) -> PathQuality {
         PathQuality::new(&shapes(), &relation(), &leader_base(), isocentre)
+    }
+
+    #[test]
+    fn before_the_first_step_the_closest_points_are_the_path_starts() {
+        let q = monitor(Some(ISOCENTRE));
+        let PathShape::Line { start, .. } = &shapes()[0] else {
+            panic!("the first test shape is a line")
+        };
+        let leader_start = (leader_base() * start).translation.vector;
+        let follower_start = (leader_base() * start * relation().follower_ee_in_leader_ee)
+            .translation
+            .vector;
+        let o = q.outputs();
+        assert!((o.leader_path_point_world_m - leader_start).norm() < TOL_M);
+        assert!((o.follower_path_point_world_m - follower_start).norm() < TOL_M);
+        assert!(
+            leader_start.norm() > 0.1,
+            "the test path must not start at the origin"
+        );
     }
 
     #[test]

@@ -234,13 +234,35 @@ fn robot_data(
 }
 
 fn curve(table: &Table, column: &str, label: &str, scale: f64) -> Option<Curve> {
-    let values = table.column(column)?;
+    Some(curve_of(table, table.column(column)?, label, scale))
+}
+
+/// The curve of `a - b` (both recorded), else of `a` alone.
+fn difference_curve(
+    table: &Table,
+    a: &str,
+    b: &str,
+    label_difference: &str,
+    label_a: &str,
+    scale: f64,
+) -> Option<Curve> {
+    let va = table.column(a)?;
+    match table.column(b) {
+        Some(vb) => {
+            let d: Vec<f64> = va.iter().zip(vb).map(|(x, y)| x - y).collect();
+            Some(curve_of(table, &d, label_difference, scale))
+        }
+        None => Some(curve_of(table, va, label_a, scale)),
+    }
+}
+
+fn curve_of(table: &Table, values: &[f64], label: &str, scale: f64) -> Curve {
     let kept = min_max_indices(&table.times_s, values, MAX_CURVE_BUCKETS);
-    Some(Curve {
+    Curve {
         label: label.to_string(),
         t: base64_f32(kept.iter().map(|&i| table.times_s[i] as f32)),
         v: base64_f32(kept.iter().map(|&i| (values[i] * scale) as f32)),
-    })
+    }
 }
 
 /// The charts: tool position errors (mm) with the 1 mm tolerance, beam distances (mm) and the
@@ -270,12 +292,26 @@ fn panels(input: &ViewInput, table: &Table) -> Vec<Panel> {
         "total error",
         mm,
     ));
+    // The approach aims the beam off the isocentre by plan: the error is the offset beyond the
+    // plan's (beam_isocentre_offset_planned) when the MainController records it.
     let beam: Vec<Curve> = [
-        ("beam_distance_error", "source-detector distance error"),
-        ("beam_isocentre_offset", "isocentre offset from the beam"),
+        curve(
+            table,
+            &format!("{main}.beam_distance_error"),
+            "source-detector distance error",
+            mm,
+        ),
+        difference_curve(
+            table,
+            &format!("{main}.beam_isocentre_offset"),
+            &format!("{main}.beam_isocentre_offset_planned"),
+            "isocentre offset beyond plan",
+            "isocentre offset from the beam",
+            mm,
+        ),
     ]
-    .iter()
-    .filter_map(|(c, l)| curve(table, &format!("{main}.{c}"), l, mm))
+    .into_iter()
+    .flatten()
     .collect();
     let angle: Vec<Curve> = curve(
         table,
@@ -302,7 +338,10 @@ fn panels(input: &ViewInput, table: &Table) -> Vec<Panel> {
             title: "Beam geometry error".into(),
             unit: "mm".into(),
             curves: beam,
-            limits: Vec::new(),
+            limits: vec![Limit {
+                value: POSITION_TOLERANCE_M * mm,
+                label: "1 mm".into(),
+            }],
         });
     }
     if !angle.is_empty() {
@@ -310,7 +349,12 @@ fn panels(input: &ViewInput, table: &Table) -> Vec<Panel> {
             title: "Beam axis angle error".into(),
             unit: "deg".into(),
             curves: angle,
-            limits: Vec::new(),
+            // The examples' limit: a 0.1 deg tilt moves the central ray ~1 mm on a detector
+            // 0.6 m away.
+            limits: vec![Limit {
+                value: 0.1,
+                label: "limit 0.1 deg".into(),
+            }],
         });
     }
     out

@@ -262,4 +262,41 @@ mod tests {
         let e = write_view(dir.path()).unwrap_err();
         assert!(e.contains("view-input.json") && e.contains("robotz"), "{e}");
     }
+
+    #[test]
+    fn the_isocentre_chart_shows_the_offset_beyond_the_plan() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut text =
+            String::from("time,main.beam_isocentre_offset,main.beam_isocentre_offset_planned");
+        for r in ["leader_plant", "follower_plant"] {
+            for i in 1..=7 {
+                text += &format!(",{r}.q[{i}]");
+            }
+        }
+        text.push('\n');
+        for k in 0..=10 {
+            // 0.1 m planned (the approach), 0.3 mm beyond it.
+            text += &format!("{},{},{}", k as f64 * 1e-3, 0.1003, 0.1);
+            text += &",0.1".repeat(14);
+            text.push('\n');
+        }
+        std::fs::write(dir.path().join("results.csv"), text).unwrap();
+        let input = input();
+        let table = table::Table::read(&dir.path().join("results.csv"), |n| {
+            data::wanted_column(&input, n)
+        })
+        .unwrap();
+        let page = data::page_data(&input, &table).unwrap();
+        let beam = page
+            .panels
+            .iter()
+            .find(|p| p.title == "Beam geometry error")
+            .expect("a beam panel");
+        assert_eq!(beam.curves.len(), 1);
+        assert_eq!(beam.curves[0].label, "isocentre offset beyond plan");
+        // 0.3 mm in the chart's mm, to f32 precision of the page data.
+        for v in decode_f32(&beam.curves[0].v) {
+            assert!((v - 0.3).abs() < 1e-4, "{v}");
+        }
+    }
 }
