@@ -156,8 +156,9 @@ pub fn simulate_timed(
         Algorithm::Sorted => run.sorted(slaves, settings, &mut buffers),
         Algorithm::Jacobi => run.jacobi(slaves, settings, &mut buffers),
     };
-    let loop_end = Instant::now();
+    // The observer's last rows count as the loop's work (the results are written beside it).
     let finished = run.observer.finish();
+    let loop_end = Instant::now();
     match result {
         Err(RunError::Call(f)) => Err(Error::Simulation(format!(
             "simulation failed at t = {} s in component '{}': {}",

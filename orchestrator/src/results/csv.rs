@@ -7,13 +7,16 @@
 //! first row is on disk (so an older results file stays until the new run has rows); they are
 //! flushed at least every [`FLUSH_INTERVAL`] so a crashing FMU costs at most the last rows, and
 //! a received SIGINT/SIGTERM/SIGHUP stops the run before the next row (the file then ends with
-//! complete rows).
+//! complete rows). The step loop only copies each row into a block; a thread formats the blocks
+//! as text and writes them, so on two cores the text costs the loop almost nothing.
 
 use crate::master::{Buffers, Column, Observer};
 use crate::value::ScalarType;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// Longest wall time rows stay in the write buffer.
@@ -22,21 +25,189 @@ pub const FLUSH_INTERVAL: Duration = Duration::from_millis(500);
 /// The error `record` returns when a signal asked the run to stop.
 pub const INTERRUPTED: &str = "interrupted";
 
-/// Writes rows as they come and keeps the series that will be plotted.
-pub struct ResultsWriter {
+/// Rows copied into one block before it goes to the formatting thread: formatting every output
+/// as text cost more than the simulation itself on the dual scan (~400 columns at 1 kHz), so it
+/// runs beside the step loop, on the other core.
+const ROWS_PER_BLOCK: usize = 32;
+
+/// Blocks in rotation: one filling while the others are formatted or wait. The step loop waits
+/// only when all are taken, so the rows in flight are bounded (the memory too).
+const BLOCKS: usize = 4;
+
+/// Wall time after which a partly filled block is handed over anyway, so the file is never more
+/// than about [`FLUSH_INTERVAL`] behind the run.
+const HAND_OVER_INTERVAL: Duration = Duration::from_millis(100);
+
+/// Rows of values as the step loop recorded them (column order, split by type), for the
+/// formatting thread. Allocated once; Strings keep their capacity from block to block.
+struct RowBlock {
+    times: Vec<f64>,
+    reals: Vec<f64>,
+    integers: Vec<i32>,
+    strings: Vec<String>,
+    rows: usize,
+}
+
+impl RowBlock {
+    fn new(layout: &Layout) -> Self {
+        Self {
+            times: Vec::with_capacity(ROWS_PER_BLOCK),
+            reals: Vec::with_capacity(ROWS_PER_BLOCK * layout.reals),
+            integers: Vec::with_capacity(ROWS_PER_BLOCK * layout.integers),
+            strings: vec![String::new(); ROWS_PER_BLOCK * layout.strings],
+            rows: 0,
+        }
+    }
+
+    fn clear(&mut self) {
+        self.times.clear();
+        self.reals.clear();
+        self.integers.clear();
+        self.rows = 0;
+    }
+
+    fn push_row(&mut self, time: f64, columns: &[Column], b: &Buffers, layout: &Layout) {
+        self.times.push(time);
+        let mut text = self.rows * layout.strings;
+        for c in columns {
+            match c.ty {
+                ScalarType::Real => self.reals.push(b.real_out[c.slot]),
+                ScalarType::Boolean => self.integers.push(b.boolean_out[c.slot]),
+                ScalarType::String => {
+                    let s = &mut self.strings[text];
+                    s.clear();
+                    s.push_str(&b.string_out[c.slot]);
+                    text += 1;
+                }
+                _ => self.integers.push(b.integer_out[c.slot]),
+            }
+        }
+        self.rows += 1;
+    }
+}
+
+/// How many columns of each kind a row has, and their types in column order.
+#[derive(Clone)]
+struct Layout {
+    types: Vec<ScalarType>,
+    reals: usize,
+    integers: usize,
+    strings: usize,
+}
+
+impl Layout {
+    fn of(columns: &[Column]) -> Self {
+        let count = |f: fn(&ScalarType) -> bool| columns.iter().filter(|c| f(&c.ty)).count();
+        Self {
+            types: columns.iter().map(|c| c.ty).collect(),
+            reals: count(|t| matches!(t, ScalarType::Real)),
+            strings: count(|t| matches!(t, ScalarType::String)),
+            integers: count(|t| !matches!(t, ScalarType::Real | ScalarType::String)),
+        }
+    }
+}
+
+/// The file side, owned by the formatting thread: the temporary file until its first rows are
+/// on disk, then the results' name.
+struct FileSink {
     writer: BufWriter<File>,
-    /// The temporary file, until it is renamed to `path`.
     pending: Option<tempfile::TempPath>,
     path: PathBuf,
     last_flush: Instant,
-    /// Rows written so far.
+}
+
+impl FileSink {
+    fn write_block(&mut self, layout: &Layout, block: &RowBlock) -> Result<(), String> {
+        let io = |e: std::io::Error| format!("cannot write {}: {e}", self.path.display());
+        let w = &mut self.writer;
+        let (mut r, mut i, mut s) = (0, 0, 0);
+        for row in 0..block.rows {
+            write_real(w, block.times[row]).map_err(io)?;
+            for ty in &layout.types {
+                match ty {
+                    ScalarType::Real => {
+                        w.write_all(b",").map_err(io)?;
+                        write_real(w, block.reals[r]).map_err(io)?;
+                        r += 1;
+                    }
+                    ScalarType::String => {
+                        w.write_all(b",").map_err(io)?;
+                        write_text(w, &block.strings[s]).map_err(io)?;
+                        s += 1;
+                    }
+                    _ => {
+                        write!(w, ",{}", block.integers[i]).map_err(io)?;
+                        i += 1;
+                    }
+                }
+            }
+            w.write_all(b"\n").map_err(io)?;
+        }
+        if self.pending.is_some() || self.last_flush.elapsed() >= FLUSH_INTERVAL {
+            self.flush_and_publish()?;
+        }
+        Ok(())
+    }
+
+    /// Writes the buffer out; the first time, the file takes its final name.
+    fn flush_and_publish(&mut self) -> Result<(), String> {
+        self.writer
+            .flush()
+            .map_err(|e| format!("cannot write {}: {e}", self.path.display()))?;
+        self.last_flush = Instant::now();
+        if let Some(pending) = self.pending.take() {
+            pending.persist(&self.path).map_err(|e| {
+                format!("cannot rename the results to {}: {e}", self.path.display())
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The formatting thread: blocks in, formatted, handed back; at the end (the step loop
+    /// closed its side) the last flush. An error ends it at once, so the loop's next hand-over
+    /// fails and the error is reported.
+    fn serve(
+        mut self,
+        layout: Layout,
+        blocks: Receiver<RowBlock>,
+        free: SyncSender<RowBlock>,
+        published: SyncSender<()>,
+    ) -> Result<(), String> {
+        for mut block in blocks {
+            let first = self.pending.is_some();
+            self.write_block(&layout, &block)?;
+            if first {
+                let _ = published.send(());
+            }
+            block.clear();
+            // The loop may have finished and dropped its side: nothing waits for the block.
+            let _ = free.send(block);
+        }
+        self.flush_and_publish()
+    }
+}
+
+/// Writes rows as they come and keeps the series that will be plotted. The step loop copies
+/// each row into a block; a thread formats the blocks and writes them (see [`ROWS_PER_BLOCK`]).
+pub struct ResultsWriter {
+    path: PathBuf,
+    /// Rows recorded so far.
     pub rows: u64,
     columns: Vec<Column>,
+    layout: Layout,
     /// Indices into `columns` of the series to keep in memory.
     kept: Vec<usize>,
     pub times: Vec<f64>,
     /// One series per entry of `kept`.
     pub series: Vec<Vec<f64>>,
+    filling: Option<RowBlock>,
+    to_sink: Option<SyncSender<RowBlock>>,
+    free: Receiver<RowBlock>,
+    sink: Option<JoinHandle<Result<(), String>>>,
+    /// Until the first row is on disk under the results' name: the loop waits for it, so a
+    /// run that dies right after (an FMU calling exit(), a crash) still leaves its first row.
+    published: Option<Receiver<()>>,
+    last_hand_over: Instant,
 }
 
 impl ResultsWriter {
@@ -70,17 +241,41 @@ impl ResultsWriter {
             header.push_str(&quote(&c.name));
         }
         writeln!(writer, "{header}").map_err(|e| e.to_string())?;
-        let series = kept.iter().map(|_| Vec::with_capacity(capacity)).collect();
-        Ok(Self {
+        let sink = FileSink {
             writer,
             pending: Some(pending),
             path: path.to_path_buf(),
             last_flush: Instant::now(),
+        };
+        let layout = Layout::of(&columns);
+        let (to_sink, blocks) = sync_channel(BLOCKS);
+        let (free_sender, free) = sync_channel(BLOCKS);
+        for _ in 0..BLOCKS {
+            free_sender
+                .send(RowBlock::new(&layout))
+                .expect("the channel holds every block");
+        }
+        let (published_sender, published) = sync_channel(1);
+        let thread_layout = layout.clone();
+        let sink = std::thread::Builder::new()
+            .name("results-csv".into())
+            .spawn(move || sink.serve(thread_layout, blocks, free_sender, published_sender))
+            .map_err(|e| format!("cannot start the results writer: {e}"))?;
+        let series = kept.iter().map(|_| Vec::with_capacity(capacity)).collect();
+        Ok(Self {
+            path: path.to_path_buf(),
             rows: 0,
             columns,
+            layout,
             kept,
-            times: Vec::with_capacity(if capacity > 0 { capacity } else { 0 }),
+            times: Vec::with_capacity(capacity),
             series,
+            filling: None,
+            to_sink: Some(to_sink),
+            free,
+            sink: Some(sink),
+            published: Some(published),
+            last_hand_over: Instant::now(),
         })
     }
 
@@ -92,18 +287,46 @@ impl ResultsWriter {
         &self.kept
     }
 
-    /// Writes the buffer out; the first time, the file takes its final name.
-    fn flush_and_publish(&mut self) -> Result<(), String> {
-        self.writer
-            .flush()
-            .map_err(|e| format!("cannot write {}: {e}", self.path.display()))?;
-        self.last_flush = Instant::now();
-        if let Some(pending) = self.pending.take() {
-            pending.persist(&self.path).map_err(|e| {
-                format!("cannot rename the results to {}: {e}", self.path.display())
-            })?;
+    /// The formatting thread's outcome once it has ended (its error, if any).
+    fn join_sink(&mut self) -> Result<(), String> {
+        self.to_sink = None;
+        match self.sink.take() {
+            Some(thread) => thread.join().unwrap_or_else(|_| {
+                Err(format!(
+                    "the results writer of {} failed",
+                    self.path.display()
+                ))
+            }),
+            None => Ok(()),
         }
-        Ok(())
+    }
+
+    fn hand_over(&mut self) -> Result<(), String> {
+        let Some(block) = self.filling.take() else {
+            return Ok(());
+        };
+        self.last_hand_over = Instant::now();
+        let sent = self.to_sink.as_ref().map(|s| s.send(block));
+        let published = match (&sent, self.published.take()) {
+            (Some(Ok(())), Some(first)) => first.recv().is_ok(),
+            _ => true,
+        };
+        match sent {
+            Some(Ok(())) if published => Ok(()),
+            // The thread ended early: it says why.
+            _ => self.join_sink().and(Err(format!(
+                "the results writer of {} stopped",
+                self.path.display()
+            ))),
+        }
+    }
+}
+
+impl Drop for ResultsWriter {
+    fn drop(&mut self) {
+        // Rows recorded are written even when the caller did not call finish (an error path).
+        let _ = self.hand_over();
+        let _ = self.join_sink();
     }
 }
 
@@ -291,37 +514,36 @@ impl Observer for ResultsWriter {
         if crate::interrupt::received() != 0 {
             return Err(INTERRUPTED.into());
         }
-        let w = &mut self.writer;
-        let io = |e: std::io::Error| e.to_string();
-        write_real(w, time).map_err(io)?;
-        for c in &self.columns {
-            match c.ty {
-                ScalarType::Real => {
-                    w.write_all(b",").map_err(io)?;
-                    write_real(w, b.real_out[c.slot]).map_err(io)?;
+        if self.filling.is_none() {
+            match self.free.recv() {
+                Ok(block) => self.filling = Some(block),
+                // Every block is gone only when the thread ended early: it says why.
+                Err(_) => {
+                    return self.join_sink().and(Err(format!(
+                        "the results writer of {} stopped",
+                        self.path.display()
+                    )));
                 }
-                ScalarType::Boolean => write!(w, ",{}", b.boolean_out[c.slot]).map_err(io)?,
-                ScalarType::String => {
-                    w.write_all(b",").map_err(io)?;
-                    write_text(w, &b.string_out[c.slot]).map_err(io)?;
-                }
-                _ => write!(w, ",{}", b.integer_out[c.slot]).map_err(io)?,
             }
         }
-        w.write_all(b"\n").map_err(io)?;
+        let block = self.filling.as_mut().expect("a block to fill");
+        block.push_row(time, &self.columns, b, &self.layout);
+        let full = block.rows == ROWS_PER_BLOCK;
         self.rows += 1;
-        if self.pending.is_some() || self.last_flush.elapsed() >= FLUSH_INTERVAL {
-            self.flush_and_publish()?;
-        }
         self.times.push(time);
         for (k, &ci) in self.kept.iter().enumerate() {
             self.series[k].push(value_of(&self.columns[ci], b));
+        }
+        // The first row at once, so the file takes its name as soon as the run has a row.
+        if full || self.rows == 1 || self.last_hand_over.elapsed() >= HAND_OVER_INTERVAL {
+            self.hand_over()?;
         }
         Ok(())
     }
 
     fn finish(&mut self) -> Result<(), String> {
-        self.flush_and_publish()
+        self.hand_over()?;
+        self.join_sink()
     }
 }
 
@@ -411,5 +633,71 @@ mod tests {
         assert_eq!(field("two\nlines"), "\"two\nlines\"");
         assert_eq!(field("cr\r"), "\"cr\r\"");
         assert_eq!(quote("main.q[1]"), "main.q[1]");
+    }
+
+    fn column(name: &str, ty: ScalarType, slot: usize) -> Column {
+        Column {
+            name: name.into(),
+            unit: None,
+            ty,
+            slot,
+        }
+    }
+
+    #[test]
+    fn rows_through_the_formatting_thread_are_written_in_order_and_whole() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("results.csv");
+        let columns = vec![
+            column("a.x", ScalarType::Real, 0),
+            column("a.on", ScalarType::Boolean, 0),
+            column("a.n", ScalarType::Integer, 0),
+            column("a.why", ScalarType::String, 0),
+            column("a.y", ScalarType::Real, 1),
+        ];
+        let mut w = ResultsWriter::create(&path, columns, vec![4], 0).unwrap();
+        let mut b = Buffers {
+            real_out: vec![0.0; 2],
+            integer_out: vec![0],
+            boolean_out: vec![0],
+            string_out: vec![String::new()],
+            real_in: Vec::new(),
+            integer_in: Vec::new(),
+            boolean_in: Vec::new(),
+        };
+        // More rows than the blocks in rotation hold, so blocks are reused.
+        let rows = 5 * BLOCKS * ROWS_PER_BLOCK + 7;
+        let mut expected = String::from("time,a.x,a.on,a.n,a.why,a.y\n");
+        for k in 0..rows {
+            let t = k as f64 * 1e-3;
+            b.real_out[0] = 0.1 * k as f64;
+            b.real_out[1] = -1.5e-7 * k as f64;
+            b.boolean_out[0] = (k % 2) as i32;
+            b.integer_out[0] = k as i32 - 3;
+            b.string_out[0] = if k % 3 == 0 {
+                format!("row {k}, quoted")
+            } else {
+                String::new()
+            };
+            w.record(t, &b).unwrap();
+            if k == 0 {
+                // The first row is on disk under the results' name before the run goes on.
+                let text = std::fs::read_to_string(&path).unwrap();
+                assert_eq!(text.lines().count(), 2, "{text}");
+            }
+            expected += &format!(
+                "{},{},{},{},{},{}\n",
+                real(t),
+                real(b.real_out[0]),
+                b.boolean_out[0],
+                b.integer_out[0],
+                field(&b.string_out[0]),
+                real(b.real_out[1])
+            );
+        }
+        w.finish().unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), expected);
+        assert_eq!(w.rows as usize, rows);
+        assert_eq!(w.series[0].len(), rows);
     }
 }
