@@ -339,7 +339,8 @@ def open_safety(tmp_path, params, messages=None):
 
 def test_a_users_urdf_collision_elements_are_the_followers_volumes(tmp_path):
     """The FMU with a follower from a user's URDF: its collision elements are its volumes (named
-    by link), a mesh is refused at initialization naming the link."""
+    by link), an STL mesh as the capsule of its vertex box, a mesh it cannot read refused at
+    initialization naming the link."""
     from fmpy.fmi1 import FMICallException
 
     urdf = tmp_path / "two_link.urdf"
@@ -363,10 +364,30 @@ def test_a_users_urdf_collision_elements_are_the_followers_volumes(tmp_path):
     slave.terminate()
     slave.freeInstance()
 
-    urdf.write_text(TWO_LINK.format(inertial=INERTIAL, geometry='<mesh filename="l1.stl"/>'))
+    # A mesh next to the URDF (relative path): the capsule of its vertex box. An ASCII STL
+    # spanning the same axis segment as the cylinder above (0.05 m around it) gives the same
+    # closest pair.
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes" / "l1.stl").write_text(
+        "solid l1\n facet normal 0 0 1\n  outer loop\n   vertex -0.035 -0.035 -0.2\n"
+        "   vertex 0.035 0.035 0.2\n   vertex 0.035 -0.035 0.0\n  endloop\n endfacet\nendsolid l1\n")
+    urdf.write_text(TWO_LINK.format(inertial=INERTIAL, geometry='<mesh filename="meshes/l1.stl"/>'))
+    slave, vr = open_safety(tmp_path / "stl", params)
+    slave.exitInitializationMode()
+    slave.setReal([vr[f"leader_q[{i}]"] for i in range(1, 8)], [0.0] * 7)
+    slave.setReal([vr[f"follower_q[{i}]"] for i in range(1, 8)], [0.0] * 7)
+    pair = slave.getString([vr["closest_pair_robot_robot"]])[0].decode()
+    assert pair.startswith("leader ") and pair.endswith("follower l1"), pair
+    slave.terminate()
+    slave.freeInstance()
+
+    # A mesh it cannot read (COLLADA) is refused at initialization naming the link and the file.
+    (tmp_path / "meshes" / "l1.dae").write_text("<COLLADA/>")
+    urdf.write_text(TWO_LINK.format(inertial=INERTIAL, geometry='<mesh filename="meshes/l1.dae"/>'))
     messages = []
     slave, vr = open_safety(tmp_path / "mesh", params, messages)
     with pytest.raises(FMICallException):
         slave.exitInitializationMode()
     slave.freeInstance()
-    assert any("follower_urdf_path" in m and "link 'l1'" in m and "mesh 'l1.stl'" in m for m in messages), messages
+    assert any("follower_urdf_path" in m and "link 'l1'" in m and "l1.dae" in m and "'.dae'" in m
+               for m in messages), messages

@@ -145,8 +145,13 @@ fn read_robot(
                 spec.urdf_path
             ))
         })?;
-        collision_capsules(&text, &spec.urdf_path, &model)
-            .map_err(|e| BlockError::new(format!("parameter {}: {e}", name("urdf_path"))))?
+        collision_capsules(
+            &text,
+            &spec.urdf_path,
+            std::path::Path::new(&spec.urdf_path).parent(),
+            &model,
+        )
+        .map_err(|e| BlockError::new(format!("parameter {}: {e}", name("urdf_path"))))?
     };
     let link_radii_m = if link_radius > 0.0 {
         vec![link_radius; dof + 1]

@@ -11,6 +11,7 @@
 pub mod bodies;
 pub mod fmu;
 pub mod geometry;
+pub mod mesh_bounds;
 pub mod monitor;
 pub mod urdf_collision;
 

@@ -2,11 +2,13 @@
 //! of the chain (and every link fixed to one) that carries collision geometry. Each primitive
 //! becomes the capsule that holds it, so a clearance is never overstated: a sphere and a capsule
 //! exactly, a cylinder as the capsule on its axis with its radius, a box as the capsule along its
-//! longest edge with half its cross-section's diagonal as radius. Meshes are refused (their
-//! extent would need the mesh file).
+//! longest edge with half its cross-section's diagonal as radius, a mesh (STL or OBJ) as the
+//! capsule holding the box of its vertices (module mesh_bounds).
 
+use crate::mesh_bounds::{mesh_bounds, mesh_path};
 use rigid_body::nalgebra::{Isometry3, Vector3};
 use rigid_body::{RobotModel, pose_from_xyz_rpy};
+use std::path::Path;
 
 /// Most collision volumes one robot may have: each is checked against every volume of the other
 /// robot and every obstacle at each step.
@@ -32,11 +34,13 @@ pub struct CollisionCapsule {
     pub radius_m: f64,
 }
 
-/// The collision capsules of the chain of `model` in the URDF text (`source` names it in errors).
-/// An empty list when no link of the chain has collision elements.
+/// The collision capsules of the chain of `model` in the URDF text (`source` names it in errors;
+/// `base_dir`, the URDF file's folder, resolves relative mesh paths). An empty list when no link
+/// of the chain has collision elements.
 pub fn collision_capsules(
     urdf_xml: &str,
     source: &str,
+    base_dir: Option<&Path>,
     model: &RobotModel,
 ) -> Result<Vec<CollisionCapsule>, String> {
     let robot = urdf_rs::read_from_string(urdf_xml).map_err(|e| format!("{source}: {e}"))?;
@@ -94,7 +98,7 @@ pub fn collision_capsules(
             }
             let what = format!("{source}: link '{link_name}' collision {}", k + 1);
             let pose = link_in_frame * pose_from_xyz_rpy(&c.origin.xyz.0, &c.origin.rpy.0);
-            let (half_axis, radius) = bounding_capsule(&c.geometry, &what)?;
+            let (center, half_axis, radius) = bounding_capsule(&c.geometry, base_dir, &what)?;
             out.push(CollisionCapsule {
                 name: if link.collision.len() > 1 {
                     format!("{link_name}#{}", k + 1)
@@ -102,8 +106,8 @@ pub fn collision_capsules(
                     link_name.clone()
                 },
                 frame: *frame,
-                a_in_frame_m: pose.transform_point(&(-half_axis).into()).coords,
-                b_in_frame_m: pose.transform_point(&half_axis.into()).coords,
+                a_in_frame_m: pose.transform_point(&(center - half_axis).into()).coords,
+                b_in_frame_m: pose.transform_point(&(center + half_axis).into()).coords,
                 radius_m: radius,
             });
         }
@@ -111,12 +115,13 @@ pub fn collision_capsules(
     Ok(out)
 }
 
-/// The capsule holding a primitive, in the primitive's frame: half its axis (the segment is
-/// ±half_axis) and its radius (m).
+/// The capsule holding a primitive, in the primitive's frame: its centre, half its axis (the
+/// segment is centre ± half_axis) and its radius (m).
 fn bounding_capsule(
     geometry: &urdf_rs::Geometry,
+    base_dir: Option<&Path>,
     what: &str,
-) -> Result<(Vector3<f64>, f64), String> {
+) -> Result<(Vector3<f64>, Vector3<f64>, f64), String> {
     let positive = |values: &[f64]| -> Result<(), String> {
         if values.iter().all(|v| v.is_finite() && *v > 0.0) {
             Ok(())
@@ -129,33 +134,55 @@ fn bounding_capsule(
     match geometry {
         urdf_rs::Geometry::Sphere { radius } => {
             positive(&[*radius])?;
-            Ok((Vector3::zeros(), *radius))
+            Ok((Vector3::zeros(), Vector3::zeros(), *radius))
         }
         // The URDF capsule (and cylinder) axis is z; `length` is the cylindrical part.
         urdf_rs::Geometry::Capsule { radius, length }
         | urdf_rs::Geometry::Cylinder { radius, length } => {
             positive(&[*radius, *length])?;
-            Ok((Vector3::new(0.0, 0.0, 0.5 * length), *radius))
+            Ok((
+                Vector3::zeros(),
+                Vector3::new(0.0, 0.0, 0.5 * length),
+                *radius,
+            ))
         }
         urdf_rs::Geometry::Box { size } => {
             let s = size.0;
             positive(&s)?;
-            let longest = if s[0] >= s[1] && s[0] >= s[2] {
-                0
-            } else if s[1] >= s[2] {
-                1
-            } else {
-                2
-            };
-            let mut half_axis = Vector3::zeros();
-            half_axis[longest] = 0.5 * s[longest];
-            let (i, j) = ((longest + 1) % 3, (longest + 2) % 3);
-            Ok((half_axis, 0.5 * s[i].hypot(s[j])))
+            let (half_axis, radius) = box_capsule(Vector3::from(s));
+            Ok((Vector3::zeros(), half_axis, radius))
         }
-        urdf_rs::Geometry::Mesh { filename, .. } => Err(format!(
-            "{what}: mesh '{filename}' is not supported (its extent is not read): give the link a \
-             box, cylinder, sphere or capsule collision element, or set <r>_link_radius > 0 for \
-             capsules between the joint frames"
-        )),
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let scale = scale.map_or([1.0; 3], |s| s.0);
+            if !scale.iter().all(|x| x.is_finite() && *x != 0.0) {
+                return Err(format!(
+                    "{what}: mesh '{filename}' scale {scale:?} must be finite and nonzero"
+                ));
+            }
+            let bounds = mesh_path(filename, base_dir)
+                .and_then(|path| mesh_bounds(&path, scale))
+                .map_err(|e| format!("{what}: {e}"))?;
+            let (min, max) = (Vector3::from(bounds.min_m), Vector3::from(bounds.max_m));
+            // A flat mesh (one extent 0) is held by a capsule of the box's other two extents.
+            let (half_axis, radius) = box_capsule(max - min);
+            Ok((0.5 * (min + max), half_axis, radius))
+        }
     }
+}
+
+/// The capsule holding a box of edge lengths `size` centred at the origin: along its longest
+/// edge, radius half the diagonal of the other two.
+fn box_capsule(size: Vector3<f64>) -> (Vector3<f64>, f64) {
+    let s = size;
+    let longest = if s[0] >= s[1] && s[0] >= s[2] {
+        0
+    } else if s[1] >= s[2] {
+        1
+    } else {
+        2
+    };
+    let mut half_axis = Vector3::zeros();
+    half_axis[longest] = 0.5 * s[longest];
+    let (i, j) = ((longest + 1) % 3, (longest + 2) % 3);
+    (half_axis, 0.5 * s[i].hypot(s[j]))
 }

@@ -1,5 +1,5 @@
 //! A user's URDF collision elements become capsules on the right frames, each holding its
-//! primitive; a mesh is refused by name.
+//! primitive or mesh; a mesh that cannot be read is refused by name.
 
 use rigid_body::nalgebra::Vector3;
 use rigid_body::{ChainSpec, MAX_JOINTS, ModelOptions, RobotModel};
@@ -45,7 +45,7 @@ const ROUNDING_M: f64 = 1e-12;
 fn every_primitive_of_the_chain_sits_on_its_frame() {
     let text = urdf(r#"<cylinder radius="0.05" length="0.4"/>"#);
     let m = model(&text);
-    let collision = collision_capsules(&text, "two_link.urdf", &m).unwrap();
+    let collision = collision_capsules(&text, "two_link.urdf", None, &m).unwrap();
     let names: Vec<&str> = collision.iter().map(|c| c.name.as_str()).collect();
     // The finger hangs off a joint outside the chain: left out.
     assert_eq!(names, ["base", "l1", "l2", "tip#1", "tip#2"]);
@@ -103,14 +103,65 @@ fn every_primitive_of_the_chain_sits_on_its_frame() {
 }
 
 #[test]
-fn a_mesh_is_refused_with_its_link() {
+fn a_mesh_is_held_by_the_capsule_of_its_vertex_box() {
+    let dir = tempfile::tempdir().unwrap();
+    // An L-shaped, off-centre set of vertices in the mesh frame (m before the 0.5 scale).
+    let vertices = [
+        [0.1, -0.2, 0.0],
+        [0.5, -0.2, 0.1],
+        [0.1, 0.3, 0.0],
+        [0.3, 0.0, 0.4],
+    ];
+    let mut obj = String::new();
+    for v in vertices {
+        obj += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+    }
+    std::fs::create_dir_all(dir.path().join("meshes")).unwrap();
+    std::fs::write(dir.path().join("meshes/l1.obj"), obj).unwrap();
+    let text = urdf(r#"<mesh filename="meshes/l1.obj" scale="0.5 0.5 0.5"/>"#);
+    let m = model(&text);
+    let collision = collision_capsules(&text, "two_link.urdf", Some(dir.path()), &m).unwrap();
+    let l1 = collision.iter().find(|c| c.name == "l1").unwrap();
+    let segment = Capsule {
+        a_m: l1.a_in_frame_m,
+        b_m: l1.b_in_frame_m,
+        radius_m: 0.0,
+    };
+    // Every vertex, scaled and placed by the collision origin (0, 0, 0.2) in joint 1's frame,
+    // lies inside the capsule: its distance from the axis is at most the radius.
+    for v in vertices {
+        let p = Vector3::new(0.5 * v[0], 0.5 * v[1], 0.5 * v[2] + 0.2);
+        let point = Capsule {
+            a_m: p,
+            b_m: p,
+            radius_m: 0.0,
+        };
+        let d = capsule_capsule(&segment, &point);
+        assert!(
+            d <= l1.radius_m + ROUNDING_M,
+            "{v:?}: {d} > {}",
+            l1.radius_m
+        );
+    }
+    // And no looser than the box's: axis along y (0.25 m long), radius half the x-z diagonal.
+    assert!((l1.radius_m - 0.5 * 0.2f64.hypot(0.2)).abs() < ROUNDING_M);
+    assert!(((l1.b_in_frame_m - l1.a_in_frame_m).norm() - 0.25).abs() < ROUNDING_M);
+}
+
+#[test]
+fn a_mesh_that_cannot_be_read_is_refused_with_its_link() {
     let text = urdf(r#"<mesh filename="package://two_link/l1.stl"/>"#);
-    let e = collision_capsules(&text, "two_link.urdf", &model(&text)).unwrap_err();
+    let e = collision_capsules(&text, "two_link.urdf", None, &model(&text)).unwrap_err();
     assert!(
-        e.contains("two_link.urdf") && e.contains("link 'l1'") && e.contains("mesh"),
+        e.contains("two_link.urdf") && e.contains("link 'l1'") && e.contains("package://"),
         "{e}"
     );
+    let dir = tempfile::tempdir().unwrap();
+    let text = urdf(r#"<mesh filename="l1.stl"/>"#);
+    let e =
+        collision_capsules(&text, "two_link.urdf", Some(dir.path()), &model(&text)).unwrap_err();
+    assert!(e.contains("link 'l1'") && e.contains("l1.stl"), "{e}");
     let text = urdf(r#"<sphere radius="-0.1"/>"#);
-    let e = collision_capsules(&text, "two_link.urdf", &model(&text)).unwrap_err();
+    let e = collision_capsules(&text, "two_link.urdf", None, &model(&text)).unwrap_err();
     assert!(e.contains("link 'l1'") && e.contains("> 0"), "{e}");
 }
