@@ -91,8 +91,8 @@ impl Accumulator {
         if !v.iter().all(|x| x.is_finite()) {
             return Err(format!("vertex {} is not finite: {v:?}", self.count + 1));
         }
-        for i in 0..3 {
-            let x = v[i] * self.scale[i];
+        for (i, (x, s)) in v.iter().zip(self.scale).enumerate() {
+            let x = x * s;
             self.min[i] = self.min[i].min(x);
             self.max[i] = self.max[i].max(x);
         }
