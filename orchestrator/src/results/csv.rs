@@ -367,8 +367,20 @@ fn write_real(w: &mut impl Write, v: f64) -> std::io::Result<()> {
         };
     }
     let mut ryu = ryu::Buffer::new();
+    let shortest = ryu.format_finite(v);
+    // Where Ryu's layout already is std's, its text goes out as it is (most signals): fixed
+    // notation in 1e-4..1e15 but for Ryu's ".0" after an integer; scientific below 1e-5 and
+    // from 1e16 (Ryu switches there, std at 1e-4 and 1e15: the bands between are laid out anew).
+    let magnitude = v.abs();
+    if fixed {
+        let text = shortest.strip_suffix(".0").unwrap_or(shortest);
+        return w.write_all(text.as_bytes());
+    }
+    if !(1e-5..1e16).contains(&magnitude) {
+        return w.write_all(shortest.as_bytes());
+    }
     let mut text = [0u8; decimal::MAX_LEN];
-    let n = decimal::std_text(ryu.format_finite(v), fixed, &mut text);
+    let n = decimal::std_text(shortest, fixed, &mut text);
     w.write_all(&text[..n])
 }
 
@@ -399,10 +411,10 @@ mod decimal {
         if e >= 0 {
             return true;
         }
-        // log10 of the exact digits m·5^k (log10 5 = 1 - log10 2), with half a digit of margin
-        // for the estimate.
-        let log10_5 = 1.0 - std::f64::consts::LOG10_2;
-        (m as f64).log10() + f64::from(-e) * log10_5 < 18.5
+        // The exact digits m·5^k, k = -e, in integers (no logarithm on this path): 5^28 alone
+        // is above 10^19, and 10^19 keeps the margin of the old half-digit estimate.
+        let k = e.unsigned_abs();
+        k <= 27 && u128::from(m) * 5u128.pow(k) < 10u128.pow(19)
     }
 
     /// Writes into `out` the text of the nonzero finite number Ryu formatted as `ryu` (e.g.
