@@ -1,18 +1,19 @@
 //! Value references of every block, generated from its modelDescription as the block's own
 //! build does (some blocks keep theirs private), one folder per block under OUT_DIR.
 //!
-//! The binary links the five block crates, and each exports the same `fmi2*` C names (FMI 2.0
+//! The binary links the six block crates, and each exports the same `fmi2*` C names (FMI 2.0
 //! wants them unprefixed). It never calls those C functions, only the blocks' Rust types, so
 //! any one definition will do: the linker is told to accept the duplicates.
 
 use std::path::PathBuf;
 
-const BLOCKS: [&str; 5] = [
+const BLOCKS: [&str; 6] = [
     "TrajectoryGenerator",
     "InverseKinematics",
     "JointController",
     "RobotPlant",
     "MainController",
+    "Safety",
 ];
 
 fn main() {

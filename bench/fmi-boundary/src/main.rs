@@ -43,6 +43,9 @@ mod models {
     pub mod main_controller {
         include!(concat!(env!("OUT_DIR"), "/MainController/fmi2_model.rs"));
     }
+    pub mod safety {
+        include!(concat!(env!("OUT_DIR"), "/Safety/fmi2_model.rs"));
+    }
 }
 
 /// Most runs of each kind one call makes.
@@ -155,6 +158,11 @@ fn slaves<'a>(
                         ::main_controller::fmu::MainControllerFmu,
                     >::new(
                         &models::main_controller::MODEL,
+                        name,
+                        &resources,
+                    )?),
+                    "Safety" => Box::new(InProcessSlave::<::safety::fmu::Safety>::new(
+                        &models::safety::MODEL,
                         name,
                         &resources,
                     )?),
