@@ -65,18 +65,7 @@ fn run(scale: impl Fn(f64) -> f64, stop_at: Option<f64>) -> (MainController, Vec
             evaluate(&o.leader.segment, t),
             evaluate(&o.follower.segment, t),
         );
-        samples.push(Sample {
-            t_s: t,
-            leader: rl,
-            follower: rf,
-            leader_progress: o.leader.progress,
-            follower_progress: o.follower.progress,
-            leader_seg: o.leader.segment,
-            follower_seg: o.follower.segment,
-            total_error_m: o.scan.total_m,
-            leader_position_error_m: o.leader.error.position_m,
-            phase: o.phase,
-        });
+        samples.push(Sample::of(t, &o, rl, rf));
         if o.done || o.stopped {
             break;
         }

@@ -3,7 +3,7 @@
 //! reference exactly, to drive the MainController in closed loop.
 #![allow(dead_code)]
 
-use main_controller::controller::{Inputs, MainController, RobotInputs};
+use main_controller::controller::{Inputs, MainController, Outputs, RobotInputs};
 use main_controller::pose::{Pose, rotation_vector_base};
 use main_controller::segment::SegmentCommand;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -111,6 +111,24 @@ pub struct Sample {
     pub phase: i32,
 }
 
+impl Sample {
+    /// The sample at `t_s` of the controller's outputs `o` and the two references there.
+    pub fn of(t_s: f64, o: &Outputs, leader: Reference, follower: Reference) -> Self {
+        Sample {
+            t_s,
+            leader,
+            follower,
+            leader_progress: o.leader.progress,
+            follower_progress: o.follower.progress,
+            leader_seg: o.leader.segment,
+            follower_seg: o.follower.segment,
+            total_error_m: o.scan.total_m,
+            leader_position_error_m: o.leader.error.position_m,
+            phase: o.phase,
+        }
+    }
+}
+
 /// How the simulated robot's measured tool pose relates to its reference.
 pub type RobotModel = dyn FnMut(&Reference) -> Pose;
 
@@ -130,18 +148,7 @@ pub fn run(
         let o = mc.outputs().clone();
         let rl = evaluate(&o.leader.segment, t);
         let rf = evaluate(&o.follower.segment, t);
-        samples.push(Sample {
-            t_s: t,
-            leader: rl,
-            follower: rf,
-            leader_progress: o.leader.progress,
-            follower_progress: o.follower.progress,
-            leader_seg: o.leader.segment,
-            follower_seg: o.follower.segment,
-            total_error_m: o.scan.total_m,
-            leader_position_error_m: o.leader.error.position_m,
-            phase: o.phase,
-        });
+        samples.push(Sample::of(t, &o, rl, rf));
         if o.done || o.stopped {
             break;
         }
