@@ -47,19 +47,22 @@ def reference(orchestrator, tmp_path_factory):
                     {"integrator": "rk4", "integration_step": 1e-5})
 
 
-@pytest.mark.parametrize("tolerance", [None, 1e-2])
-def test_dual_scan_tool_positions_within_1um_of_the_reference(orchestrator, reference, tmp_path, tolerance):
+@pytest.mark.parametrize("integrator, tolerance", [(None, None), (None, 1e-2), ("dopri5", None), ("dopri5", 1e-2)])
+def test_dual_scan_tool_positions_within_1um_of_the_reference(orchestrator, reference, tmp_path, integrator, tolerance):
+    """The default (rk43) and dopri5, at the default tolerance and the loosest one."""
     settings = {} if tolerance is None else {"integration_tolerance": tolerance}
-    result = run_scan(orchestrator, tmp_path, f"dopri5_{tolerance or 'default'}", settings)
+    if integrator is not None:
+        settings["integrator"] = integrator
+    result = run_scan(orchestrator, tmp_path, f"{integrator or 'rk43'}_{tolerance or 'default'}", settings)
     assert np.array_equal(result["time"], reference["time"]), "both runs end at the scan's end"
     deviation = np.max(np.abs(tool_positions(result) - tool_positions(reference)))
     steps = np.concatenate([result[f"{p}.integrator_steps"][1:] for p in PLANTS])
     rejected = np.concatenate([result[f"{p}.integrator_rejected_steps"] for p in PLANTS])
-    print(f"tolerance {tolerance or 'default (1e-9)'}: largest tool_p_world deviation {deviation:.3e} m; "
+    print(f"{integrator or 'default (rk43)'}, tolerance {tolerance or 'default (1e-9)'}: largest tool_p_world deviation {deviation:.3e} m; "
           f"internal steps per 1 ms step: mean {steps.mean():.3f}, max {steps.max():.0f}; "
           f"rejected {rejected.sum():.0f}")
     assert deviation < 1 * UM
-    # dopri5 really ran: the reference's outputs say 100 substeps, these one step per 1 ms
+    # The embedded pair really ran: the reference's outputs say 100 substeps, these one step per 1 ms
     # except while the first steps grow from the first trial step (integration_step).
     assert np.all(reference["leader_plant.integrator_steps"][1:] == 100)
     assert np.mean(steps == 1) > 0.99 and steps.max() <= 10

@@ -153,22 +153,23 @@ def test_trajectory_matches_pinocchio_aba_with_the_same_rk4(rp_fmu, case):
     assert dev_q < 1e-9 and dev_dq < 1e-9 and dev_ddq < 1e-9 and dev_pose < 1e-9
 
 
+@pytest.mark.parametrize("integrator", ["rk43", "dopri5"])
 @pytest.mark.parametrize("tolerance", [1e-9, 1e-6])
-def test_default_dopri5_matches_pinocchio_aba_within_its_tolerance(rp_fmu, tolerance):
-    """The profile above (torques saturating, 0.5 s) with the default integrator, against the
+def test_embedded_pairs_match_pinocchio_aba_within_their_tolerance(rp_fmu, tolerance, integrator):
+    """The profile above (torques saturating, 0.5 s) with the default integrator (rk43) and dopri5, against the
     numpy/Pinocchio RK4 at a 1e-5 s substep, whose own error (~1e-13 rad: 1e-4 of the RK4
-    error at 1e-4 s, itself below 1e-9) is negligible. Dormand-Prince bounds its local error
+    error at 1e-4 s, itself below 1e-9) is negligible. Each pair bounds its local error
     per step by tolerance (1 + |x|) (|x| < 10 here); over the ~500 steps they add up to at
     most ~5000 tolerance, and the measured deviation stays far below that bound."""
     reference = RobotReference(**ref_lib.RP_PLANT)
     times = comm_times(0.5, 1e-3)
     taus = ref_lib.rp_torque_profile(reference, times)
-    extra = {"integration_tolerance": tolerance}
+    extra = {"integration_tolerance": tolerance, "integrator": integrator}
     result = simulate(rp_fmu, reference, times, taus, 1e-3, extra, outputs=Q + DQ + INTEGRATOR_STATISTICS)
     q_ref, dq_ref = reference.simulate_plant(times, taus, READY, integration_step=1e-5)
     dev = max(np.max(np.abs(matrix(result, Q) - q_ref)), np.max(np.abs(matrix(result, DQ) - dq_ref)))
     steps = np.asarray(result["integrator_steps"][1:])
-    print(f"\ndopri5 at {tolerance:g}: max deviation {dev:.3e} (rad, rad/s); internal steps per 1 ms: "
+    print(f"\n{integrator} at {tolerance:g}: max deviation {dev:.3e} (rad, rad/s); internal steps per 1 ms: "
           f"mean {steps.mean():.2f}, max {steps.max()}; rejected {np.sum(result['integrator_rejected_steps'])}")
     assert dev < 100 * tolerance
     assert steps.min() >= 1

@@ -138,6 +138,10 @@ fn main() {
             "rk4, integration_step 1e-3 s",
             IntegratorSettings::rk4(1e-3),
         ),
+        ("rk43, tolerance 1e-2", IntegratorSettings::rk43(1e-2)),
+        ("rk43, tolerance 1e-6", IntegratorSettings::rk43(1e-6)),
+        ("rk43, tolerance 1e-9", IntegratorSettings::rk43(1e-9)),
+        ("rk43, tolerance 1e-12", IntegratorSettings::rk43(1e-12)),
         ("dopri5, tolerance 1e-2", IntegratorSettings::dopri5(1e-2)),
         ("dopri5, tolerance 1e-6", IntegratorSettings::dopri5(1e-6)),
         (

@@ -314,7 +314,9 @@ impl Block for RobotPlant {
                 IntegratorKind::Rk4 => {
                     format!("integration_step = {} s", settings.integration_step_s)
                 }
-                IntegratorKind::DormandPrince54 | IntegratorKind::BogackiShampine32 => {
+                IntegratorKind::Rk43
+                | IntegratorKind::DormandPrince54
+                | IntegratorKind::BogackiShampine32 => {
                     format!(
                         "the largest adaptive step MAX_ADAPTIVE_STEP_S = {MAX_ADAPTIVE_STEP_S} s"
                     )

@@ -1,7 +1,7 @@
 //! Integrators of the plant's second-order system x = (q, q̇), ẋ = (q̇, q̈(q, q̇)), over one
 //! communication step with the torque held: classical RK4 with equal substeps, and embedded
-//! Runge–Kutta pairs with first-same-as-last stages and step-size control (Dormand–Prince 5(4),
-//! the default, and Bogacki–Shampine 3(2)).
+//! Runge–Kutta pairs with first-same-as-last stages and step-size control (classical RK4 with
+//! an FSAL third-order estimate, the default; Dormand–Prince 5(4); Bogacki–Shampine 3(2)).
 //!
 //! All end exactly at the end of the communication step, bound their work by
 //! [`MAX_SUBSTEPS_PER_STEP`] and stop at a non-finite state; none allocates (stages are
@@ -38,7 +38,10 @@ pub const MAX_INTEGRATION_TOLERANCE: f64 = 1e-2;
 /// Which integrator advances the plant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum IntegratorKind {
-    /// Dormand–Prince 5(4), error-controlled; the default.
+    /// Classical RK4 with an embedded third-order estimate from its FSAL stage,
+    /// error-controlled; the default.
+    Rk43,
+    /// Dormand–Prince 5(4), error-controlled.
     DormandPrince54,
     /// Bogacki–Shampine 3(2), error-controlled: fewer evaluations per step, lower order.
     BogackiShampine32,
@@ -47,14 +50,16 @@ pub enum IntegratorKind {
 }
 
 impl IntegratorKind {
-    /// The value of the `integrator` parameter: "dopri5" or "rk4".
+    /// The value of the `integrator` parameter: "rk43", "dopri5", "bs3" or "rk4".
     pub fn parse(name: &str) -> Result<Self, String> {
         match name {
+            "rk43" => Ok(Self::Rk43),
             "dopri5" => Ok(Self::DormandPrince54),
             "bs3" => Ok(Self::BogackiShampine32),
             "rk4" => Ok(Self::Rk4),
             other => Err(format!(
-                "parameter integrator = \"{other}\": expected \"dopri5\" (Dormand-Prince 5(4), \
+                "parameter integrator = \"{other}\": expected \"rk43\" (RK4 with an FSAL 3rd-order \
+                 error estimate, error-controlled), \"dopri5\" (Dormand-Prince 5(4), \
                  error-controlled), \"bs3\" (Bogacki-Shampine 3(2), error-controlled) or \"rk4\" (classical RK4, fixed substep integration_step)"
             )),
         }
@@ -62,6 +67,7 @@ impl IntegratorKind {
 
     pub fn name(self) -> &'static str {
         match self {
+            Self::Rk43 => "rk43",
             Self::DormandPrince54 => "dopri5",
             Self::BogackiShampine32 => "bs3",
             Self::Rk4 => "rk4",
@@ -103,6 +109,13 @@ impl IntegratorSettings {
         }
     }
 
+    pub fn rk43(tolerance: f64) -> Self {
+        Self {
+            kind: IntegratorKind::Rk43,
+            ..Self::dopri5(tolerance)
+        }
+    }
+
     pub fn bs3(tolerance: f64) -> Self {
         Self {
             kind: IntegratorKind::BogackiShampine32,
@@ -133,9 +146,9 @@ impl IntegratorSettings {
     pub fn excess_work(&self, step_s: f64) -> Option<f64> {
         let smallest_count = match self.kind {
             IntegratorKind::Rk4 => step_s / self.integration_step_s,
-            IntegratorKind::DormandPrince54 | IntegratorKind::BogackiShampine32 => {
-                step_s / MAX_ADAPTIVE_STEP_S
-            }
+            IntegratorKind::Rk43
+            | IntegratorKind::DormandPrince54
+            | IntegratorKind::BogackiShampine32 => step_s / MAX_ADAPTIVE_STEP_S,
         };
         (smallest_count.is_nan() || smallest_count > MAX_SUBSTEPS_PER_STEP as f64)
             .then_some(smallest_count)
@@ -342,6 +355,28 @@ pub const DORMAND_PRINCE_54: EmbeddedPair = EmbeddedPair {
     error_exponent: 1.0 / 5.0,
 };
 
+/// Classical RK4 (Kutta 1901) with the embedded third-order solution that its first-same-as-last
+/// stage k₅ = f(x_new) makes free: b̂ = (1/6, 1/3, 1/3, 0, 1/6) satisfies the four order-3
+/// conditions (Σb̂ = 1, Σb̂c = 1/2, Σb̂c² = 1/3, Σb̂ac = 1/6) and fails Σb̂ac² = 1/12, so the
+/// estimate x − x̂ = h/6 (k₄ − k₅) is O(h⁴) while the propagated RK4 solution is O(h⁵) locally.
+/// An accepted step costs four evaluations (five stages, the last at the new state), against six
+/// for Dormand–Prince; the unit tests check both orders on a problem with a known solution.
+pub const RK4_FSAL_43: EmbeddedPair = EmbeddedPair {
+    name: "rk43",
+    stages: 5,
+    a: [
+        [0.0; 6],
+        [1.0 / 2.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 1.0 / 2.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+        [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0, 0.0, 0.0],
+        [0.0; 6],
+        [0.0; 6],
+    ],
+    e: [0.0, 0.0, 0.0, 1.0 / 6.0, -1.0 / 6.0, 0.0, 0.0],
+    error_exponent: 1.0 / 4.0,
+};
+
 /// Bogacki & Shampine (1989), "A 3(2) pair of Runge-Kutta formulas": four stages, three
 /// new evaluations per accepted step.
 pub const BOGACKI_SHAMPINE_32: EmbeddedPair = EmbeddedPair {
@@ -522,5 +557,109 @@ pub fn advance_embedded(
             }
             h = smaller;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Runge–Kutta order conditions up to order 4 (the eight rooted trees) that weights `b`
+    /// of the tableau `a` satisfy, each to 1e-14 (exact rationals in floating point): the
+    /// highest order p whose conditions all hold.
+    fn order_of(a: &[[f64; MAX_STAGES - 1]; MAX_STAGES], b: &[f64], stages: usize) -> usize {
+        let coefficient = |i: usize, j: usize| if j < i { a[i][j] } else { 0.0 };
+        let apply = |v: &[f64]| -> Vec<f64> {
+            (0..stages)
+                .map(|i| (0..stages).map(|j| coefficient(i, j) * v[j]).sum())
+                .collect()
+        };
+        let ones = vec![1.0; stages];
+        let c = apply(&ones);
+        let c2: Vec<f64> = c.iter().map(|x| x * x).collect();
+        let c3: Vec<f64> = c.iter().map(|x| x * x * x).collect();
+        let ac = apply(&c);
+        let c_ac: Vec<f64> = c.iter().zip(&ac).map(|(x, y)| x * y).collect();
+        let ac2 = apply(&c2);
+        let aac = apply(&ac);
+        let weigh = |v: &[f64]| -> f64 { b.iter().zip(v).map(|(x, y)| x * y).sum() };
+        let conditions: [&[(f64, f64)]; 4] = [
+            &[(weigh(&ones), 1.0)],
+            &[(weigh(&c), 1.0 / 2.0)],
+            &[(weigh(&c2), 1.0 / 3.0), (weigh(&ac), 1.0 / 6.0)],
+            &[
+                (weigh(&c3), 1.0 / 4.0),
+                (weigh(&c_ac), 1.0 / 8.0),
+                (weigh(&ac2), 1.0 / 12.0),
+                (weigh(&aac), 1.0 / 24.0),
+            ],
+        ];
+        conditions
+            .iter()
+            .take_while(|order| order.iter().all(|(got, want)| (got - want).abs() < 1e-14))
+            .count()
+    }
+
+    /// (order of the propagated weights, order of the embedded ones), each capped at 4.
+    fn orders(pair: &EmbeddedPair) -> (usize, usize) {
+        let s = pair.stages;
+        // First same as last: the propagated weights are the last stage's row (whose own
+        // weight is 0).
+        let b: Vec<f64> = (0..s)
+            .map(|j| if j < s - 1 { pair.a[s - 1][j] } else { 0.0 })
+            .collect();
+        let b_hat: Vec<f64> = (0..s).map(|j| b[j] - pair.e[j]).collect();
+        (order_of(&pair.a, &b, s), order_of(&pair.a, &b_hat, s))
+    }
+
+    #[test]
+    fn the_pairs_have_their_orders() {
+        // RK4 propagates at order 4; its FSAL estimate is order 3, not 4.
+        assert_eq!(orders(&RK4_FSAL_43), (4, 3));
+        // Dormand–Prince: both at least 4 (5 and 4; order 5's trees are not checked here).
+        assert_eq!(orders(&DORMAND_PRINCE_54), (4, 4));
+        assert_eq!(orders(&BOGACKI_SHAMPINE_32), (3, 2));
+        // The controller's exponent is 1 / (embedded order + 1).
+        assert_eq!(RK4_FSAL_43.error_exponent, 1.0 / 4.0);
+        assert_eq!(BOGACKI_SHAMPINE_32.error_exponent, 1.0 / 3.0);
+    }
+
+    #[test]
+    fn rk43_errors_shrink_with_their_orders_on_an_oscillator() {
+        // q̈ = −q from (1, 0), one step h: the propagated error is O(h⁵) and the estimate
+        // O(h⁴), so halving h divides them by ~32 and ~16.
+        let mut acceleration = |q: &JointVector, _: &JointVector| {
+            let mut a = [0.0; MAX_JOINTS];
+            a[0] = -q[0];
+            a
+        };
+        let mut errors = Vec::new();
+        for h in [0.1, 0.05] {
+            let (mut q, mut dq) = ([0.0; MAX_JOINTS], [0.0; MAX_JOINTS]);
+            q[0] = 1.0;
+            // A loose tolerance so the single trial step h is accepted.
+            let mut memory = IntegratorMemory {
+                proposed_step_s: h,
+                accepted_steps: 0,
+                rejected_steps: 0,
+            };
+            advance_embedded(
+                &RK4_FSAL_43,
+                &mut acceleration,
+                &mut q,
+                &mut dq,
+                1,
+                1e-2,
+                &mut memory,
+                0.0,
+                h,
+            )
+            .unwrap();
+            assert_eq!(memory.accepted_steps, 1);
+            let exact = (f64::cos(h), -f64::sin(h));
+            errors.push((q[0] - exact.0).abs().max((dq[0] - exact.1).abs()));
+        }
+        let ratio = errors[0] / errors[1];
+        assert!((24.0..40.0).contains(&ratio), "error ratio {ratio}");
     }
 }

@@ -15,7 +15,7 @@ use rigid_body::{MAX_JOINTS, RobotModel, Workspace, aba, forward_kinematics};
 
 use crate::integrator::{
     BOGACKI_SHAMPINE_32, DORMAND_PRINCE_54, IntegratorKind, IntegratorMemory, IntegratorSettings,
-    JointVector, StepError, advance_embedded, advance_rk4,
+    JointVector, RK4_FSAL_43, StepError, advance_embedded, advance_rk4,
 };
 
 /// Joint positions (rad) and velocities (rad/s); entries beyond the robot's joints stay 0.
@@ -229,23 +229,23 @@ impl PlantDynamics {
                 memory.accepted_steps = substeps;
                 memory.rejected_steps = 0;
             }),
-            IntegratorKind::DormandPrince54 | IntegratorKind::BogackiShampine32 => {
-                advance_embedded(
-                    if settings.kind == IntegratorKind::BogackiShampine32 {
-                        &BOGACKI_SHAMPINE_32
-                    } else {
-                        &DORMAND_PRINCE_54
-                    },
-                    &mut acceleration,
-                    q,
-                    dq,
-                    dof,
-                    settings.tolerance,
-                    &mut memory,
-                    time_s,
-                    step_s,
-                )
-            }
+            IntegratorKind::Rk43
+            | IntegratorKind::DormandPrince54
+            | IntegratorKind::BogackiShampine32 => advance_embedded(
+                match settings.kind {
+                    IntegratorKind::Rk43 => &RK4_FSAL_43,
+                    IntegratorKind::BogackiShampine32 => &BOGACKI_SHAMPINE_32,
+                    _ => &DORMAND_PRINCE_54,
+                },
+                &mut acceleration,
+                q,
+                dq,
+                dof,
+                settings.tolerance,
+                &mut memory,
+                time_s,
+                step_s,
+            ),
         };
         self.memory = memory;
         result

@@ -23,6 +23,7 @@ fn stepping_and_outputs_do_not_allocate() {
     for settings in [
         IntegratorSettings::rk4(1e-4),
         IntegratorSettings::dopri5(IntegratorSettings::DEFAULT_TOLERANCE),
+        IntegratorSettings::rk43(IntegratorSettings::DEFAULT_TOLERANCE),
     ] {
         let mut plant = PlantDynamics::new(model.clone(), [0.1; 7], settings).unwrap();
         let mut state = JointState {
@@ -39,7 +40,7 @@ fn stepping_and_outputs_do_not_allocate() {
             }
         });
         assert_eq!(allocations, 0, "{:?}", settings.kind);
-        if settings.kind == IntegratorKind::DormandPrince54 {
+        if settings.kind != IntegratorKind::Rk4 {
             assert_eq!(plant.integrator_memory().accepted_steps, 1);
         }
     }

@@ -269,27 +269,38 @@ fn swing_reference() -> JointState {
     *REFERENCE.get_or_init(|| swing(rk4(1e-5), 0.05).0)
 }
 
+/// The error-controlled pairs: the default (rk43) and dopri5.
+fn embedded(tolerance: f64) -> [IntegratorSettings; 2] {
+    [IntegratorSettings::rk43(tolerance), dopri5(tolerance)]
+}
+
 #[test]
-fn dopri5_keeps_its_tolerance_and_works_less_for_a_looser_one() {
+fn embedded_pairs_keep_their_tolerance_and_work_less_for_a_looser_one() {
     // Reference: RK4 at 10 µs, whose error (~1e-12 rad, from the fourth-power law of the test
     // above) is far below the tolerances checked.
     let reference = swing_reference();
-    let mut previous_steps = u32::MAX;
-    for tolerance in [1e-11, 1e-9, 1e-7] {
-        // One communication step of 0.05 s: the controller alone picks the step sizes.
-        let (state, steps) = swing(dopri5(tolerance), 0.05);
-        let error = largest_difference(&state, &reference);
-        eprintln!("dopri5 tolerance {tolerance:e}: {steps} steps, error {error:e}");
-        // Local errors of at most tolerance (1 + |x|) (|x| < 3) add up over the steps: the
-        // global error stays within a small multiple of tolerance times the step count.
-        assert!(error < 3.0 * tolerance * steps as f64, "error {error:e}");
-        // And it is not trivially exact: the tolerance is used, not ignored.
-        assert!(
-            error > 1e-3 * tolerance,
-            "error {error:e} suspiciously small"
-        );
-        assert!(steps < previous_steps, "{steps} steps at {tolerance:e}");
-        previous_steps = steps;
+    for k in 0..2 {
+        let mut previous_steps = u32::MAX;
+        for tolerance in [1e-11, 1e-9, 1e-7] {
+            // One communication step of 0.05 s: the controller alone picks the step sizes.
+            let settings = embedded(tolerance)[k];
+            let (state, steps) = swing(settings, 0.05);
+            let error = largest_difference(&state, &reference);
+            eprintln!(
+                "{} tolerance {tolerance:e}: {steps} steps, error {error:e}",
+                settings.kind.name()
+            );
+            // Local errors of at most tolerance (1 + |x|) (|x| < 3) add up over the steps: the
+            // global error stays within a small multiple of tolerance times the step count.
+            assert!(error < 3.0 * tolerance * steps as f64, "error {error:e}");
+            // And it is not trivially exact: the tolerance is used, not ignored.
+            assert!(
+                error > 1e-3 * tolerance,
+                "error {error:e} suspiciously small"
+            );
+            assert!(steps < previous_steps, "{steps} steps at {tolerance:e}");
+            previous_steps = steps;
+        }
     }
 }
 
@@ -322,21 +333,24 @@ fn dopri5_ends_exactly_at_the_step_end_for_any_step_and_carries_its_step_size() 
 }
 
 #[test]
-fn dopri5_is_one_step_per_millisecond_on_the_scan_and_refuses_unbounded_work() {
+fn embedded_pairs_are_one_step_per_millisecond_on_the_scan_and_refuse_unbounded_work() {
     // At the default tolerance a 1 ms communication step of smooth motion is a single step:
     // the carried step size is above 1 ms after the first steps, so none is split or rejected.
-    let (mut state, tau) = swinging();
-    let mut plant = PlantDynamics::new(
-        panda(&ModelOptions::default()),
-        [0.0; 7],
-        dopri5(IntegratorSettings::DEFAULT_TOLERANCE),
-    )
-    .unwrap();
-    for k in 0..200 {
-        plant.step(&mut state, &tau, k as f64 * 1e-3, 1e-3).unwrap();
-        if k >= 5 {
-            let m = plant.integrator_memory();
-            assert_eq!((m.accepted_steps, m.rejected_steps), (1, 0), "step {k}");
+    for settings in embedded(IntegratorSettings::DEFAULT_TOLERANCE) {
+        let (mut state, tau) = swinging();
+        let mut plant =
+            PlantDynamics::new(panda(&ModelOptions::default()), [0.0; 7], settings).unwrap();
+        for k in 0..200 {
+            plant.step(&mut state, &tau, k as f64 * 1e-3, 1e-3).unwrap();
+            if k >= 5 {
+                let m = plant.integrator_memory();
+                assert_eq!(
+                    (m.accepted_steps, m.rejected_steps),
+                    (1, 0),
+                    "{} step {k}",
+                    settings.kind.name()
+                );
+            }
         }
     }
     let settings = dopri5(1e-9);
