@@ -312,10 +312,12 @@ impl<B: Block> Instance<B> {
         }
     }
 
-    /// Bookkeeping after a successful set of `def`.
-    pub fn note_set(&mut self, def: &VarDef) {
+    /// Bookkeeping after a successful set of a variable with these
+    /// [`crate::variables::access`] bits: the outputs depend on it; a non-input set before the
+    /// step mode needs the block initialized again.
+    fn note_set(&mut self, access_bits: u8) {
         self.core.outputs_stale = true;
-        if def.causality != crate::model::Causality::Input
+        if access_bits & crate::variables::access::INPUT == 0
             && self.core.state != ModelState::StepComplete
         {
             self.core.needs_initialize = true;
@@ -337,8 +339,11 @@ impl<B: Block> Instance<B> {
             return status;
         }
         for (&r, slot) in vrs.iter().zip(out.iter_mut()) {
-            if let Err(status) = self.readable(func, ty, r) {
-                return status;
+            if self.core.vars.access_of(ty, r) == 0 {
+                // The slow path only to name the reference in the error.
+                if let Err(status) = self.readable(func, ty, r) {
+                    return status;
+                }
             }
             *slot = read(self, r);
         }
@@ -355,18 +360,27 @@ impl<B: Block> Instance<B> {
         values: &[T],
         write: impl Fn(&mut Self, u32, T) -> Result<(), &'static str>,
     ) -> fmi2Status {
+        use crate::variables::access;
+        let allowed = match self.core.state {
+            ModelState::Instantiated | ModelState::InitializationMode => {
+                access::SETTABLE_BEFORE_INIT
+            }
+            ModelState::StepComplete => access::SETTABLE_AFTER_INIT,
+            _ => 0,
+        };
         for &r in vrs {
-            if let Err(status) = self.writable(func, ty, r) {
-                return status;
+            if self.core.vars.access_of(ty, r) & allowed == 0 {
+                // The slow path names the variable and says why.
+                if let Err(status) = self.writable(func, ty, r) {
+                    return status;
+                }
             }
         }
         for (&r, &v) in vrs.iter().zip(values) {
             if let Err(why) = write(self, r, v) {
                 return self.fail(func, format_args!("value for vr {r}: {why}"));
             }
-            if let Some(def) = self.core.vars.definition(self.model, ty, r) {
-                self.note_set(def);
-            }
+            self.note_set(self.core.vars.access_of(ty, r));
         }
         fmi2Status::fmi2OK
     }

@@ -25,6 +25,30 @@ pub struct Variables {
     integer_defs: Vec<u32>,
     boolean_defs: Vec<u32>,
     string_defs: Vec<u32>,
+    /// Per type, value reference → [`access`] bits of its definition (0: no variable), so that
+    /// every fmi2Get*/fmi2Set* checks a value reference with one load.
+    access: [Vec<u8>; 4],
+}
+
+/// Bits of [`Variables::access_of`].
+pub mod access {
+    /// A variable of that type has this value reference.
+    pub const EXISTS: u8 = 1;
+    /// fmi2Set* may write it before and during initialization.
+    pub const SETTABLE_BEFORE_INIT: u8 = 2;
+    /// fmi2Set* may write it in step mode.
+    pub const SETTABLE_AFTER_INIT: u8 = 4;
+    /// It is an input (setting it needs no re-initialization).
+    pub const INPUT: u8 = 8;
+}
+
+fn type_index(ty: VarType) -> usize {
+    match ty {
+        VarType::Real => 0,
+        VarType::Integer => 1,
+        VarType::Boolean => 2,
+        VarType::String => 3,
+    }
 }
 
 impl Variables {
@@ -48,6 +72,12 @@ impl Variables {
             integer_defs: vec![NO_VARIABLE; size(VarType::Integer)],
             boolean_defs: vec![NO_VARIABLE; size(VarType::Boolean)],
             string_defs: vec![NO_VARIABLE; size(VarType::String)],
+            access: [
+                vec![0; size(VarType::Real)],
+                vec![0; size(VarType::Integer)],
+                vec![0; size(VarType::Boolean)],
+                vec![0; size(VarType::String)],
+            ],
         };
         for (index, def) in model.variables.iter().enumerate() {
             let vr = def.value_reference as usize;
@@ -59,6 +89,14 @@ impl Variables {
             };
             if defs[vr] == NO_VARIABLE {
                 defs[vr] = index as u32;
+                let bit = |yes: bool, b: u8| if yes { b } else { 0 };
+                store.access[type_index(def.var_type)][vr] = access::EXISTS
+                    | bit(def.settable_before_init(), access::SETTABLE_BEFORE_INIT)
+                    | bit(def.settable_after_init(), access::SETTABLE_AFTER_INIT)
+                    | bit(
+                        def.causality == crate::model::Causality::Input,
+                        access::INPUT,
+                    );
             }
             match def.start {
                 Start::Real(x) => store.reals[vr] = x,
@@ -70,6 +108,15 @@ impl Variables {
             }
         }
         store
+    }
+
+    /// The [`access`] bits of the variable of type `ty` with value reference `vr` (0: none).
+    #[inline]
+    pub fn access_of(&self, ty: VarType, vr: u32) -> u8 {
+        self.access[type_index(ty)]
+            .get(vr as usize)
+            .copied()
+            .unwrap_or(0)
     }
 
     /// The definition of the variable of type `ty` with value reference `vr`, if any.
