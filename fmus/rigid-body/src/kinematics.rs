@@ -32,6 +32,37 @@ pub(crate) fn update_kinematics(model: &RobotModel, ws: &mut Workspace, q: &[f64
         q.len()
     );
     debug_assert_eq!(ws.dof, n, "workspace made for another model");
+    // The frame recursion is a function of (model, q) alone: skip it when both are those of
+    // the last pass (bitwise: -0.0 is not 0.0; a NaN matches only its own bit pattern, whose result is the
+    // same NaN frames). The flange and
+    // tool come from the model's options, which may have changed in place: always re-read.
+    let model_address = model as *const RobotModel as usize;
+    let same = ws.kinematics_model == Some(model_address)
+        && ws
+            .kinematics_q_bits
+            .iter()
+            .zip(q)
+            .all(|(b, x)| *b == x.to_bits());
+    if !same {
+        frame_recursion(model, ws, q);
+        ws.kinematics_model = Some(model_address);
+        for (b, x) in ws.kinematics_q_bits.iter_mut().zip(q) {
+            *b = x.to_bits();
+        }
+        for cell in ws.link_pose_cache.iter_mut() {
+            cell.take();
+        }
+    }
+    ws.flange_in_last_joint = (model.flange_rotation, model.flange_translation_m);
+    ws.tool_in_last_joint = (model.tool_rotation, model.tool_translation_m);
+    ws.flange_cache.take();
+    ws.tool_cache.take();
+    ws.flange_pose_cache.take();
+}
+
+/// Joint frames and motion subspaces at `q`.
+#[inline]
+fn frame_recursion(model: &RobotModel, ws: &mut Workspace, q: &[f64]) {
     for (i, joint) in model.joints.iter().enumerate() {
         if joint.kind.is_rotational() {
             let (s, c) = crate::trig::sin_cos(q[i]);
@@ -76,12 +107,58 @@ pub(crate) fn update_kinematics(model: &RobotModel, ws: &mut Workspace, q: &[f64
         r_parent = r;
         p_parent = p;
     }
-    ws.flange_in_last_joint = (model.flange_rotation, model.flange_translation_m);
-    ws.tool_in_last_joint = (model.tool_rotation, model.tool_translation_m);
-    ws.flange_cache.take();
-    ws.tool_cache.take();
-    for cell in ws.link_pose_cache.iter_mut() {
-        cell.take();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ModelOptions;
+    use crate::test_support::{PANDA_READY_RAD, repo_robots_dir};
+
+    fn panda(options: &ModelOptions) -> RobotModel {
+        RobotModel::shipped("panda", &repo_robots_dir(), options).unwrap()
     }
-    ws.flange_pose_cache.take();
+
+    #[test]
+    fn a_repeated_pass_reuses_the_frames_only_for_the_same_model_and_q() {
+        let model = panda(&ModelOptions::default());
+        let mut other_q = PANDA_READY_RAD;
+        other_q[3] += 0.3;
+        let fresh = |q: &[f64]| {
+            let mut ws = model.workspace();
+            forward_kinematics(&model, &mut ws, q);
+            (*ws.link_pose_in_base(6), ws.tool_pose_in_base())
+        };
+        let mut ws = model.workspace();
+        for q in [
+            &PANDA_READY_RAD,
+            &PANDA_READY_RAD,
+            &other_q,
+            &PANDA_READY_RAD,
+        ] {
+            forward_kinematics(&model, &mut ws, q);
+            assert_eq!((*ws.link_pose_in_base(6), ws.tool_pose_in_base()), fresh(q));
+        }
+        // The same model (address) with its tool offset changed in place, at the same q: the
+        // frames are reused, the tool frame follows the new offset.
+        let mut model = model.clone();
+        let mut ws = model.workspace();
+        forward_kinematics(&model, &mut ws, &PANDA_READY_RAD);
+        let before = ws.tool_pose_in_base();
+        let mut options = ModelOptions::default();
+        options.tool_offset_in_flange.translation.vector.z = 0.2;
+        model.set_options(&options).unwrap();
+        forward_kinematics(&model, &mut ws, &PANDA_READY_RAD);
+        let after = ws.tool_pose_in_base();
+        assert!((after.translation.vector - before.translation.vector).norm() > 0.19);
+        // A NaN state gives NaN frames, and the next finite q its own frames again.
+        let model = panda(&ModelOptions::default());
+        let mut nan_q = PANDA_READY_RAD;
+        nan_q[0] = f64::NAN;
+        forward_kinematics(&model, &mut ws, &nan_q);
+        forward_kinematics(&model, &mut ws, &nan_q);
+        assert!(ws.tool_position_in_base_m().x.is_nan());
+        forward_kinematics(&model, &mut ws, &PANDA_READY_RAD);
+        assert_eq!(ws.tool_pose_in_base(), fresh(&PANDA_READY_RAD).1);
+    }
 }

@@ -22,6 +22,11 @@ pub struct Workspace {
     /// that the libm calls do not force the recursion's registers onto the stack).
     pub(crate) sin_q: Vec<f64>,
     pub(crate) cos_q: Vec<f64>,
+    /// The joint positions (bit patterns) and the model (address) of the last kinematics pass:
+    /// another call at the same q reuses its frames (a solver's residual and Jacobian at one
+    /// q, a controller's dynamics terms). Model None: no pass yet.
+    pub(crate) kinematics_model: Option<usize>,
+    pub(crate) kinematics_q_bits: Vec<u64>,
     /// Flange and tool frames in the last joint's frame, copied from the model at each pass.
     pub(crate) flange_in_last_joint: (Matrix3<f64>, Vector3<f64>),
     pub(crate) tool_in_last_joint: (Matrix3<f64>, Vector3<f64>),
@@ -59,6 +64,8 @@ impl Workspace {
             subspace: vec![Motion::ZERO; dof],
             sin_q: vec![0.0; dof],
             cos_q: vec![1.0; dof],
+            kinematics_model: None,
+            kinematics_q_bits: vec![0; dof],
             flange_in_last_joint: (Matrix3::identity(), Vector3::zeros()),
             tool_in_last_joint: (Matrix3::identity(), Vector3::zeros()),
             flange_cache: OnceCell::new(),
