@@ -66,43 +66,68 @@ impl RowBlock {
         self.rows = 0;
     }
 
-    fn push_row(&mut self, time: f64, columns: &[Column], b: &Buffers, layout: &Layout) {
+    /// Appends one row: a gather per type over the slots the layout lists in column order
+    /// (no per-column dispatch: this runs at every communication point).
+    fn push_row(&mut self, time: f64, b: &Buffers, layout: &Layout) {
         self.times.push(time);
-        let mut text = self.rows * layout.strings;
-        for c in columns {
-            match c.ty {
-                ScalarType::Real => self.reals.push(b.real_out[c.slot]),
-                ScalarType::Boolean => self.integers.push(b.boolean_out[c.slot]),
-                ScalarType::String => {
-                    let s = &mut self.strings[text];
-                    s.clear();
-                    s.push_str(&b.string_out[c.slot]);
-                    text += 1;
+        self.reals
+            .extend(layout.real_slots.iter().map(|&slot| b.real_out[slot]));
+        self.integers
+            .extend(layout.integer_slots.iter().map(|&(boolean, slot)| {
+                if boolean {
+                    b.boolean_out[slot]
+                } else {
+                    b.integer_out[slot]
                 }
-                _ => self.integers.push(b.integer_out[c.slot]),
-            }
+            }));
+        let first = self.rows * layout.strings;
+        for (k, &slot) in layout.string_slots.iter().enumerate() {
+            let s = &mut self.strings[first + k];
+            s.clear();
+            s.push_str(&b.string_out[slot]);
         }
         self.rows += 1;
     }
 }
 
-/// How many columns of each kind a row has, and their types in column order.
+/// How many columns of each kind a row has, their types in column order, and where the step
+/// loop's buffers hold each kind's values (in column order).
 #[derive(Clone)]
 struct Layout {
     types: Vec<ScalarType>,
     reals: usize,
     integers: usize,
     strings: usize,
+    real_slots: Vec<usize>,
+    /// (Boolean, slot): Booleans and Integers share the block's integer rows.
+    integer_slots: Vec<(bool, usize)>,
+    string_slots: Vec<usize>,
 }
 
 impl Layout {
     fn of(columns: &[Column]) -> Self {
-        let count = |f: fn(&ScalarType) -> bool| columns.iter().filter(|c| f(&c.ty)).count();
+        let slots = |f: fn(&ScalarType) -> bool| -> Vec<usize> {
+            columns
+                .iter()
+                .filter(|c| f(&c.ty))
+                .map(|c| c.slot)
+                .collect()
+        };
+        let real_slots = slots(|t| matches!(t, ScalarType::Real));
+        let string_slots = slots(|t| matches!(t, ScalarType::String));
+        let integer_slots: Vec<(bool, usize)> = columns
+            .iter()
+            .filter(|c| !matches!(c.ty, ScalarType::Real | ScalarType::String))
+            .map(|c| (matches!(c.ty, ScalarType::Boolean), c.slot))
+            .collect();
         Self {
             types: columns.iter().map(|c| c.ty).collect(),
-            reals: count(|t| matches!(t, ScalarType::Real)),
-            strings: count(|t| matches!(t, ScalarType::String)),
-            integers: count(|t| !matches!(t, ScalarType::Real | ScalarType::String)),
+            reals: real_slots.len(),
+            integers: integer_slots.len(),
+            strings: string_slots.len(),
+            real_slots,
+            integer_slots,
+            string_slots,
         }
     }
 }
@@ -198,8 +223,11 @@ pub struct ResultsWriter {
     /// Indices into `columns` of the series to keep in memory.
     kept: Vec<usize>,
     pub times: Vec<f64>,
-    /// One series per entry of `kept`.
+    /// One series per entry of `kept`, complete after [`Observer::finish`].
     pub series: Vec<Vec<f64>>,
+    /// The kept values as recorded, row by row (one contiguous append per row instead of one
+    /// push per series); [`Observer::finish`] turns them into `series`.
+    kept_rows: Vec<f64>,
     filling: Option<RowBlock>,
     to_sink: Option<SyncSender<RowBlock>>,
     free: Receiver<RowBlock>,
@@ -261,7 +289,8 @@ impl ResultsWriter {
             .name("results-csv".into())
             .spawn(move || sink.serve(thread_layout, blocks, free_sender, published_sender))
             .map_err(|e| format!("cannot start the results writer: {e}"))?;
-        let series = kept.iter().map(|_| Vec::with_capacity(capacity)).collect();
+        let series = kept.iter().map(|_| Vec::new()).collect();
+        let kept_rows = Vec::with_capacity(capacity.saturating_mul(kept.len()));
         Ok(Self {
             path: path.to_path_buf(),
             rows: 0,
@@ -270,6 +299,7 @@ impl ResultsWriter {
             kept,
             times: Vec::with_capacity(capacity),
             series,
+            kept_rows,
             filling: None,
             to_sink: Some(to_sink),
             free,
@@ -539,13 +569,13 @@ impl Observer for ResultsWriter {
             }
         }
         let block = self.filling.as_mut().expect("a block to fill");
-        block.push_row(time, &self.columns, b, &self.layout);
+        block.push_row(time, b, &self.layout);
         let full = block.rows == ROWS_PER_BLOCK;
         self.rows += 1;
         self.times.push(time);
-        for (k, &ci) in self.kept.iter().enumerate() {
-            self.series[k].push(value_of(&self.columns[ci], b));
-        }
+        let columns = &self.columns;
+        self.kept_rows
+            .extend(self.kept.iter().map(|&ci| value_of(&columns[ci], b)));
         // The first row at once, so the file takes its name as soon as the run has a row.
         if full || self.rows == 1 || self.last_hand_over.elapsed() >= HAND_OVER_INTERVAL {
             self.hand_over()?;
@@ -554,6 +584,13 @@ impl Observer for ResultsWriter {
     }
 
     fn finish(&mut self) -> Result<(), String> {
+        let width = self.kept.len();
+        if width > 0 {
+            for (k, series) in self.series.iter_mut().enumerate() {
+                series.extend(self.kept_rows.iter().skip(k).step_by(width));
+            }
+        }
+        self.kept_rows = Vec::new();
         self.hand_over()?;
         self.join_sink()
     }
