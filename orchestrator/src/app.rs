@@ -41,6 +41,8 @@ pub struct RunOptions {
     /// Write the run's phase times and every component's time per step to this file
     /// (`--timings`, read by `cargo xtask bench`).
     pub timings: Option<PathBuf>,
+    /// With `timings`: also every component's time per step (clock reads around its calls).
+    pub step_timings: bool,
 }
 
 impl RunOptions {
@@ -62,6 +64,7 @@ impl RunOptions {
             overrides: Vec::new(),
             process_per_fmu: false,
             timings: None,
+            step_timings: true,
             view: true,
         }
     }
@@ -556,8 +559,10 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
 
     let mut progress = Progress::new(options.show_progress);
     let mut timer = match options.timings {
-        Some(_) => master::StepTimer::new(slaves.len(), settings.step_count()),
-        None => master::StepTimer::disabled(),
+        Some(_) if options.step_timings => {
+            master::StepTimer::new(slaves.len(), settings.step_count())
+        }
+        _ => master::StepTimer::disabled(),
     };
     let outcome = master::simulate_timed(
         &plan,
@@ -694,6 +699,7 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
             loop_s: summary.loop_wall_time.as_secs_f64(),
             plots_s: plots_started.elapsed().as_secs_f64(),
             simulated_s: summary.simulated_time,
+            steps: summary.steps,
         };
         let components: Vec<(&str, &str)> = system
             .components

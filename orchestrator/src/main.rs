@@ -99,6 +99,11 @@ enum Command {
         /// step (its doStep and get/set calls, ns) to FILE; `cargo xtask bench` reads it.
         #[arg(long, value_name = "FILE")]
         timings: Option<PathBuf>,
+        /// With --timings: the phase times only, no clock reads around each component's calls
+        /// (the loop as fast as an untimed run; `cargo xtask bench` takes its real-time factors
+        /// from such runs).
+        #[arg(long, requires = "timings")]
+        no_step_timings: bool,
     },
     /// Write the 3-D view (view.html) of an existing results folder again, from its
     /// results.csv and the view-input.json the run wrote.
@@ -170,6 +175,7 @@ fn main() {
             process_per_fmu,
             no_view,
             timings,
+            no_step_timings,
         } => {
             let options = RunOptions {
                 input,
@@ -187,6 +193,7 @@ fn main() {
                 process_per_fmu,
                 view: !no_view,
                 timings,
+                step_timings: !no_step_timings,
             };
             app::run(&options).map(|report| {
                 if let Some(line) = report.end_line() {

@@ -110,6 +110,8 @@ pub struct RunPhases {
     pub plots_s: f64,
     /// Simulated time (s).
     pub simulated_s: f64,
+    /// Communication steps done.
+    pub steps: u64,
 }
 
 /// Writes the `--timings` file: `key value` lines, then `step_ns` and one line per timed step
@@ -137,6 +139,7 @@ pub fn write_report(
     writeln!(out, "loop_s {}", phases.loop_s).map_err(fail)?;
     writeln!(out, "plots_s {}", phases.plots_s).map_err(fail)?;
     writeln!(out, "simulated_s {}", phases.simulated_s).map_err(fail)?;
+    writeln!(out, "steps {}", phases.steps).map_err(fail)?;
     writeln!(out, "timed_steps {}", timer.steps()).map_err(fail)?;
     writeln!(out, "untimed_steps {}", timer.untimed_steps()).map_err(fail)?;
     // One line each, `component <modelIdentifier> <name>`: the identifier is a C name, the

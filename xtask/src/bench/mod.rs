@@ -3,10 +3,11 @@
 //! 5), printed as Markdown tables. A benchmark, never a test: it asserts nothing but the
 //! equality of the in-process and shared-library runs.
 //!
-//! 1. every scenario (`--quick`: the dual scan) as `orchestrator run --timings` processes: the
-//!    simulation loop's real-time factor, set-up (process start to first step), plots, whole
-//!    process, peak memory;
-//! 2. the dual scan's components: time per communication step (doStep and its get/set);
+//! 1. every scenario (`--quick`: the dual scan) as `orchestrator run --timings
+//!    --no-step-timings` processes: the simulation loop's real-time factor, set-up (process
+//!    start to first step), plots, whole process, peak memory;
+//! 2. the dual scan's components, from runs of their own with every call timed: time per
+//!    communication step (doStep and its get/set);
 //! 3. the controllers' step latency over the dual scan: p50, p99.9, max;
 //! 4. the FMI boundary: `fmi-boundary-bench` (the block crates called in-process vs the .so);
 //! 5. single_panda_move in libcosim and fmpy.ssp beside our orchestrator (Python helper in the
@@ -130,30 +131,41 @@ pub fn bench(root: &Path, args: &[String]) -> Result<()> {
         names.retain(|n| n == DUAL_SCAN);
     }
     println!("{}", scenarios::SCENARIO_HEADER);
-    let mut dual = Vec::new();
     for name in &names {
         let mut runs = Vec::new();
         for k in 0..options.runs {
             let dir = work.path().join(format!("{name}-{k}"));
             std::fs::create_dir_all(&dir)?;
             let system = PathBuf::from("examples").join(name);
+            // Untimed steps: the clock reads around every call would slow the loop measured.
             runs.push(scenarios::run_once(
                 &orchestrator,
                 root,
                 &system,
                 &fmu_dir,
                 &dir,
-                &[],
+                &["--no-step-timings"],
             )?);
         }
         println!("{}", scenarios::scenario_row(name, &runs));
-        if name == DUAL_SCAN {
-            dual = runs;
-        }
     }
     println!();
-    if dual.is_empty() {
+    if !names.iter().any(|n| n == DUAL_SCAN) {
         bail!("no example {DUAL_SCAN}");
+    }
+    // The per-component figures from runs of their own, with every call timed.
+    let mut dual = Vec::new();
+    for k in 0..options.runs {
+        let dir = work.path().join(format!("{DUAL_SCAN}-timed-{k}"));
+        std::fs::create_dir_all(&dir)?;
+        dual.push(scenarios::run_once(
+            &orchestrator,
+            root,
+            &PathBuf::from("examples").join(DUAL_SCAN),
+            &fmu_dir,
+            &dir,
+            &["--no-view"],
+        )?);
     }
     print_dual_scan_steps(&dual)?;
     boundary(root, &release, &fmu_dir, options.runs)?;
@@ -267,13 +279,18 @@ fn foreign(
             &archive,
             fmu_dir,
             &dir,
-            &["--algorithm", "jacobi", "--no-default-plots"],
+            &[
+                "--algorithm",
+                "jacobi",
+                "--no-default-plots",
+                "--no-step-timings",
+            ],
         )?);
     }
     let ours_ns: Vec<f64> = ours
         .iter()
         .map(|r| {
-            let fmu_steps = (r.timings.step_ns.len() * r.timings.components.len()).max(1);
+            let fmu_steps = (r.timings.steps as usize * r.timings.components.len()).max(1);
             r.timings.loop_s * 1e9 / fmu_steps as f64
         })
         .collect();

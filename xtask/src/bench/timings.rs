@@ -20,6 +20,8 @@ pub struct RunTimings {
     pub loop_s: f64,
     pub plots_s: f64,
     pub simulated_s: f64,
+    /// Communication steps of the run (also when its steps were not timed).
+    pub steps: u64,
     pub components: Vec<Component>,
     /// Per step, per component (ns).
     pub step_ns: Vec<Vec<u64>>,
@@ -37,6 +39,7 @@ pub fn parse(text: &str) -> Result<RunTimings> {
         loop_s: f64::NAN,
         plots_s: f64::NAN,
         simulated_s: f64::NAN,
+        steps: 0,
         components: Vec::new(),
         step_ns: Vec::new(),
     };
@@ -66,6 +69,11 @@ pub fn parse(text: &str) -> Result<RunTimings> {
             "loop_s" => t.loop_s = number()?,
             "plots_s" => t.plots_s = number()?,
             "simulated_s" => t.simulated_s = number()?,
+            "steps" => {
+                t.steps = value
+                    .parse()
+                    .with_context(|| format!("line {line_no}: steps '{value}' is not a count"))?
+            }
             "component" => {
                 let (id, name) = value
                     .split_once(' ')
