@@ -54,6 +54,9 @@ pub struct SolveReport {
     pub residual_position_m: f64,
     /// Angle of R_ref R(q)ᵀ, rad.
     pub residual_orientation_rad: f64,
+    /// Base-aligned tool Jacobian at `q` (unweighted), as [`PositionSolver::jacobian`] gives
+    /// it: the solve has it anyway, so the caller need not run kinematics at `q` again.
+    pub jacobian: Jacobian,
     /// Jacobian evaluations (accepted or rejected Levenberg–Marquardt iterations).
     pub iterations: usize,
     /// `weighted_residual < tolerance`.
@@ -151,6 +154,23 @@ impl PositionSolver {
         )
     }
 
+    /// Pose error at `q` (as [`Self::pose_error`]) and the Jacobian at `q` into `jacobian`
+    /// (as [`Self::jacobian`]) from one kinematics pass: the Jacobian's forward kinematics
+    /// leaves the tool pose in the workspace.
+    fn pose_error_and_jacobian(
+        &mut self,
+        q: &JointVector,
+        target: &TargetPose,
+        jacobian: &mut Jacobian,
+    ) -> Vector6<f64> {
+        self.jacobian(q, jacobian);
+        pose_error(
+            target,
+            self.ws.tool_position_in_base_m(),
+            self.ws.tool_rotation_in_base(),
+        )
+    }
+
     /// Base-aligned tool Jacobian at `q` into `out` (also leaves FK at `q` in the workspace).
     pub fn jacobian(&mut self, q: &JointVector, out: &mut Jacobian) {
         let j = rigid_body::tool_jacobian(
@@ -191,12 +211,18 @@ impl PositionSolver {
         );
         let mut q = *start;
         self.clamp(&mut q);
-        let mut error = self.pose_error(&q, target);
+        // Every evaluated configuration gets its Jacobian with its pose error (the same
+        // kinematics pass; a rejected candidate wastes only the Jacobian's columns): the
+        // accepted one's is then the next iteration's and, at the end, the caller's.
+        let mut jacobian_at_q = Jacobian::zeros();
+        let mut candidate_jacobian = Jacobian::zeros();
+        let mut error = self.pose_error_and_jacobian(&q, target, &mut jacobian_at_q);
         let mut weighted = error.component_mul(&weights);
         let mut cost = weighted.norm();
         let mut locked = [false; MAX_DOF];
         let mut mu = MU_START;
         let mut iterations = 0;
+        // J̃ = W J at q.
         let mut jacobian = Jacobian::zeros();
         let mut need_jacobian = true;
         // One polishing iteration after convergence: a Gauss–Newton step takes a residual
@@ -212,7 +238,7 @@ impl PositionSolver {
             }
             iterations += 1;
             if need_jacobian {
-                self.jacobian(&q, &mut jacobian);
+                jacobian = jacobian_at_q;
                 for r in 0..6 {
                     let w = weights[r];
                     jacobian.row_mut(r).scale_mut(w);
@@ -236,7 +262,8 @@ impl PositionSolver {
             };
             let mut candidate = q + step;
             let clamped = self.clamp(&mut candidate);
-            let candidate_error = self.pose_error(&candidate, target);
+            let candidate_error =
+                self.pose_error_and_jacobian(&candidate, target, &mut candidate_jacobian);
             let candidate_weighted = candidate_error.component_mul(&weights);
             let candidate_cost = candidate_weighted.norm();
             if candidate_cost < cost {
@@ -244,6 +271,7 @@ impl PositionSolver {
                 error = candidate_error;
                 weighted = candidate_weighted;
                 cost = candidate_cost;
+                jacobian_at_q = candidate_jacobian;
                 for i in 0..MAX_DOF {
                     locked[i] |= clamped[i];
                 }
@@ -263,6 +291,7 @@ impl PositionSolver {
             weighted_residual: cost,
             residual_position_m: position.norm(),
             residual_orientation_rad: orientation.norm(),
+            jacobian: jacobian_at_q,
             iterations,
             converged: cost < settings.tolerance,
         }
