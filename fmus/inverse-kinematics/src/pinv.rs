@@ -2,7 +2,7 @@
 //! solve is J̃ᵀ (J̃ J̃ᵀ + λ² I₆)⁻¹ r with a 6 × 6 Cholesky factorisation. Robots with fewer than
 //! 7 joints leave the unused columns zero; they then get zero joint entries.
 
-use rigid_body::nalgebra::{DMatrix, Matrix6, SMatrix, SVector, Vector6};
+use rigid_body::nalgebra::{Cholesky, DMatrix, Matrix6, SMatrix, SVector, U6, Vector6};
 
 /// Largest number of moving joints a chain may have (docs/interfaces.md).
 pub const MAX_DOF: usize = rigid_body::MAX_JOINTS;
@@ -90,15 +90,69 @@ impl PinvDamping {
     }
 
     /// (J⁺ x, y) with J⁺ = Jᵀ(J Jᵀ + λ² I)⁻¹ and y = (J Jᵀ + λ² I)⁻¹ x. Falls back to λ_max when
-    /// the factorisation fails.
+    /// the factorisation fails. For several right-hand sides with one J use [`Self::factor`].
     pub fn apply(&self, j: &Jacobian, x: &Vector6<f64>) -> (JointVector, Vector6<f64>) {
+        self.factor(j).apply(x)
+    }
+
+    /// J⁺ of `j`, factorised once: λ² and the Cholesky factor of J Jᵀ + λ² I (with the λ_max
+    /// fallback of [`Self::apply`]), so each [`DampedPinv::apply`] is only the two triangular
+    /// solves and Jᵀ y, with results identical to [`Self::apply`].
+    pub fn factor<'j>(&self, j: &'j Jacobian) -> DampedPinv<'j> {
         let jjt = j * j.transpose();
         let lambda2 = self.lambda2_of(&jjt);
-        damped_solve_with(j, &jjt, x, lambda2)
+        let mut undamped = lambda2 == 0.0;
+        let cholesky = (jjt + Matrix6::identity() * lambda2)
+            .cholesky()
             .or_else(|| {
-                damped_solve_with(j, &jjt, x, (self.max_damping * self.max_damping).max(1e-12))
-            })
-            .unwrap_or((JointVector::zeros(), Vector6::zeros()))
+                undamped = false;
+                let fallback = (self.max_damping * self.max_damping).max(1e-12);
+                (jjt + Matrix6::identity() * fallback).cholesky()
+            });
+        // With λ² = 0 the factor is that of J Jᵀ itself: det(J Jᵀ) = (Π Lᵢᵢ)² for free.
+        let manipulability = match &cholesky {
+            Some(l) if undamped => l.determinant(),
+            _ => jjt.determinant(),
+        };
+        DampedPinv {
+            j,
+            cholesky,
+            manipulability,
+        }
+    }
+}
+
+/// The damped pseudo-inverse of one Jacobian, factorised ([`PinvDamping::factor`]).
+#[derive(Clone, Debug)]
+pub struct DampedPinv<'j> {
+    j: &'j Jacobian,
+    /// Of J Jᵀ + λ² I; None when even the fallback damping failed (J not finite).
+    cholesky: Option<Cholesky<f64, U6>>,
+    manipulability: f64,
+}
+
+impl DampedPinv<'_> {
+    /// (J⁺ x, y) with y = (J Jᵀ + λ² I)⁻¹ x; zeros when the factorisation failed.
+    pub fn apply(&self, x: &Vector6<f64>) -> (JointVector, Vector6<f64>) {
+        match &self.cholesky {
+            Some(l) => {
+                let y = l.solve(x);
+                (self.j.transpose() * y, y)
+            }
+            None => (JointVector::zeros(), Vector6::zeros()),
+        }
+    }
+
+    /// The factorised J.
+    pub fn jacobian(&self) -> &Jacobian {
+        self.j
+    }
+
+    /// det(J Jᵀ) (thesis §4.1.3): from the Cholesky factor when J⁺ is undamped (λ² = 0, away
+    /// from singularities), else from an LU factorisation of J Jᵀ. Agrees with
+    /// [`rigid_body::manipulability`] to rounding (a different factorisation of the same matrix).
+    pub fn manipulability(&self) -> f64 {
+        self.manipulability
     }
 }
 

@@ -32,7 +32,7 @@ use std::sync::Arc;
 use rigid_body::nalgebra::Vector6;
 use rigid_body::{JacobianFrame, RobotModel};
 
-use crate::pinv::{Jacobian, JointVector, MAX_DOF, PinvDamping};
+use crate::pinv::{DampedPinv, Jacobian, JointVector, MAX_DOF, PinvDamping};
 use crate::pose::TargetPose;
 use crate::solver::{PositionSolver, SolveReport, SolverSettings};
 
@@ -454,11 +454,11 @@ impl InverseKinematics {
     ) -> IkOutputs {
         let dof = self.solver.dof();
         let q = report.q;
-        let mut jacobian = Jacobian::zeros();
-        self.solver.jacobian(&q, &mut jacobian);
-        let manipulability = rigid_body::manipulability(self.solver.workspace_mut().jacobian());
-        let pinv = self.settings.pinv;
-        let (dq_pinv, y) = pinv.apply(&jacobian, &reference.twist);
+        // One factorisation of J Jᵀ at q for the velocity, both acceleration terms and the
+        // manipulability.
+        let pinv = self.settings.pinv.factor(&report.jacobian);
+        let manipulability = pinv.manipulability();
+        let (dq_pinv, y) = pinv.apply(&reference.twist);
         let dq_derivative = if reset {
             // The path jumped: a difference across the jump is not a velocity.
             dq_pinv
@@ -469,7 +469,7 @@ impl InverseKinematics {
             VelocityMethod::Pinv => dq_pinv,
             VelocityMethod::Derivative => dq_derivative,
         };
-        let ddq_des = self.acceleration(&q, &dq_des, &jacobian, &y, &reference.acceleration);
+        let ddq_des = self.acceleration(&q, &dq_des, &pinv, &y, &reference.acceleration);
         let clean = |v: JointVector| {
             let mut v = v;
             for x in v.iter_mut().skip(dof) {
@@ -538,7 +538,7 @@ impl InverseKinematics {
         &mut self,
         q: &JointVector,
         dq: &JointVector,
-        jacobian: &Jacobian,
+        pinv: &DampedPinv<'_>,
         y: &Vector6<f64>,
         reference_acceleration: &Vector6<f64>,
     ) -> JointVector {
@@ -556,8 +556,7 @@ impl InverseKinematics {
             );
         }
         let rhs = reference_acceleration - Vector6::from_column_slice(&jdot_qdot);
-        let pinv = self.settings.pinv;
-        let (min_norm, _) = pinv.apply(jacobian, &rhs);
+        let (min_norm, _) = pinv.apply(&rhs);
         let speed = dq.amax();
         if speed == 0.0 {
             return min_norm;
@@ -568,7 +567,7 @@ impl InverseKinematics {
         self.solver.jacobian(&(q + dq * eps), &mut j_plus);
         self.solver.jacobian(&(q - dq * eps), &mut j_minus);
         let jdot_t_y = (j_plus - j_minus).transpose() * y / (2.0 * eps);
-        let (range_part, _) = pinv.apply(jacobian, &(jacobian * jdot_t_y));
+        let (range_part, _) = pinv.apply(&(pinv.jacobian() * jdot_t_y));
         min_norm + (jdot_t_y - range_part)
     }
 }
