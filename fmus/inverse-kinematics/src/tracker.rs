@@ -29,8 +29,8 @@
 
 use std::sync::Arc;
 
-use rigid_body::nalgebra::Vector6;
-use rigid_body::{JacobianFrame, RobotModel};
+use rigid_body::RobotModel;
+use rigid_body::nalgebra::{Vector3, Vector6};
 
 use crate::pinv::{DampedPinv, Jacobian, JointVector, MAX_DOF, PinvDamping};
 use crate::pose::TargetPose;
@@ -532,8 +532,9 @@ impl InverseKinematics {
 
     /// q̈ = J⁺(ẍ − J̇q̇) + (I − J⁺J) J̇ᵀ y with y = (J Jᵀ)⁻¹ẋ: the exact time derivative of
     /// q̇ = Jᵀ y = J⁺ẋ. The first term alone is the minimum-norm acceleration; the second keeps
-    /// the null-space part consistent with the velocity. J̇q̇ comes from rigid-body; J̇ᵀy from a
-    /// central difference of J along q̇ (step ε with ε‖q̇‖∞ = 1e-6 rad).
+    /// the null-space part consistent with the velocity. J̇q̇ from the columns of J at q
+    /// ([`jacobian_derivative`], no kinematics pass); J̇ᵀy from a central difference of J along
+    /// q̇ (step ε with ε‖q̇‖∞ = 1e-6 rad).
     fn acceleration(
         &mut self,
         q: &JointVector,
@@ -542,20 +543,9 @@ impl InverseKinematics {
         y: &Vector6<f64>,
         reference_acceleration: &Vector6<f64>,
     ) -> JointVector {
-        let dof = self.solver.dof();
-        let mut jdot_qdot = [0.0; 6];
-        {
-            let model = Arc::clone(self.solver.model());
-            rigid_body::jacobian_derivative_times_qd(
-                &model,
-                self.solver.workspace_mut(),
-                &q.as_slice()[..dof],
-                &dq.as_slice()[..dof],
-                JacobianFrame::BaseAligned,
-                &mut jdot_qdot,
-            );
-        }
-        let rhs = reference_acceleration - Vector6::from_column_slice(&jdot_qdot);
+        let jacobian_dot = jacobian_derivative(pinv.jacobian(), dq);
+        let jdot_qdot = jacobian_dot * dq;
+        let rhs = reference_acceleration - jdot_qdot;
         let (min_norm, _) = pinv.apply(&rhs);
         let speed = dq.amax();
         if speed == 0.0 {
@@ -570,6 +560,35 @@ impl InverseKinematics {
         let (range_part, _) = pinv.apply(&(pinv.jacobian() * jdot_t_y));
         min_norm + (jdot_t_y - range_part)
     }
+}
+
+/// J̇ = dJ/dt along q̇ of the base-aligned tool-point Jacobian `j` (rad/s per rad/s² … the
+/// Jacobian's units per s), from its columns alone, so no kinematics pass: column i of J is
+/// the joint's unit twist at the tool point p (base axes), Jᵢ = [vᵢ; ωᵢ], and moves with the
+/// links before it, d/dt Jᵢ = Vᵢ ×ₘ Jᵢ + [ωᵢ × ṗ; 0] with Vᵢ = Σ_{k ≤ i} Jₖ q̇ₖ (the link's
+/// twist at p; ×ₘ the motion cross product, [v; ω] ×ₘ [v'; ω'] = [ω × v' + v × ω'; ω × ω'])
+/// and ṗ = J q̇'s linear part (the reference point moves with the tool). J̇ q̇ is then the
+/// tool's classical acceleration at q̈ = 0, rigid-body's `jacobian_derivative_times_qd`
+/// (`BaseAligned`) to rounding.
+pub(crate) fn jacobian_derivative(j: &Jacobian, dq: &JointVector) -> Jacobian {
+    let lin = |c: usize| Vector3::new(j[(0, c)], j[(1, c)], j[(2, c)]);
+    let ang = |c: usize| Vector3::new(j[(3, c)], j[(4, c)], j[(5, c)]);
+    let tool_velocity = (j * dq).fixed_rows::<3>(0).into_owned();
+    let mut twist_lin = Vector3::zeros();
+    let mut twist_ang = Vector3::zeros();
+    let mut out = Jacobian::zeros();
+    for c in 0..MAX_DOF {
+        let (v, w) = (lin(c), ang(c));
+        twist_lin += v * dq[c];
+        twist_ang += w * dq[c];
+        let d_lin = twist_ang.cross(&v) + twist_lin.cross(&w) + w.cross(&tool_velocity);
+        let d_ang = twist_ang.cross(&w);
+        for r in 0..3 {
+            out[(r, c)] = d_lin[r];
+            out[(r + 3, c)] = d_ang[r];
+        }
+    }
+    out
 }
 
 /// Largest round-off amplification Σ|wᵢ|·h₁ a backward-difference stencil may have above
@@ -605,6 +624,55 @@ pub fn difference_weights(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// J̇ from the Jacobian's columns: J̇q̇ is rigid-body's to rounding, and J̇ is the central
+    /// difference of J along q̇ to its truncation and round-off, on a Panda with a tool offset.
+    #[test]
+    fn jacobian_derivative_matches_rigid_body_and_a_central_difference() {
+        let robots = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots");
+        let options = rigid_body::ModelOptions {
+            tool_offset_in_flange: rigid_body::nalgebra::Isometry3::new(
+                Vector3::new(0.02, -0.01, 0.1),
+                Vector3::new(0.0, -1.2, 0.4),
+            ),
+            ..Default::default()
+        };
+        let model = Arc::new(RobotModel::shipped("panda", &robots, &options).unwrap());
+        let mut solver = PositionSolver::new(Arc::clone(&model));
+        for k in 0..20 {
+            let s = k as f64;
+            let q = JointVector::from_fn(|i, _| 1.3 * (0.7 * s + 1.1 * i as f64).sin());
+            let dq = JointVector::from_fn(|i, _| 2.0 * (0.3 * s - 0.9 * i as f64).cos());
+            let mut j = Jacobian::zeros();
+            solver.jacobian(&q, &mut j);
+            let jdot = jacobian_derivative(&j, &dq);
+            let mut expected = [0.0; 6];
+            rigid_body::jacobian_derivative_times_qd(
+                &model,
+                solver.workspace_mut(),
+                q.as_slice(),
+                dq.as_slice(),
+                rigid_body::JacobianFrame::BaseAligned,
+                &mut expected,
+            );
+            let expected = Vector6::from_column_slice(&expected);
+            let jdot_qdot = jdot * dq;
+            assert!(
+                (jdot_qdot - expected).amax() <= 1e-14 * expected.amax(),
+                "{k}: {jdot_qdot} vs {expected}"
+            );
+            let eps = 1e-5;
+            let (mut plus, mut minus) = (Jacobian::zeros(), Jacobian::zeros());
+            solver.jacobian(&(q + dq * eps), &mut plus);
+            solver.jacobian(&(q - dq * eps), &mut minus);
+            let difference = (plus - minus) / (2.0 * eps);
+            assert!(
+                (jdot - difference).amax() <= 1e-8 * jdot.amax(),
+                "{k}: {}",
+                (jdot - difference).amax()
+            );
+        }
+    }
 
     #[test]
     fn difference_weights_are_the_backward_difference_formulas() {
