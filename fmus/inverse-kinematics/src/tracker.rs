@@ -469,7 +469,7 @@ impl InverseKinematics {
             VelocityMethod::Pinv => dq_pinv,
             VelocityMethod::Derivative => dq_derivative,
         };
-        let ddq_des = self.acceleration(&q, &dq_des, &pinv, &y, &reference.acceleration);
+        let ddq_des = self.acceleration(&dq_des, &pinv, &y, &reference.acceleration);
         let clean = |v: JointVector| {
             let mut v = v;
             for x in v.iter_mut().skip(dof) {
@@ -532,31 +532,25 @@ impl InverseKinematics {
 
     /// q̈ = J⁺(ẍ − J̇q̇) + (I − J⁺J) J̇ᵀ y with y = (J Jᵀ)⁻¹ẋ: the exact time derivative of
     /// q̇ = Jᵀ y = J⁺ẋ. The first term alone is the minimum-norm acceleration; the second keeps
-    /// the null-space part consistent with the velocity. J̇q̇ from the columns of J at q
-    /// ([`jacobian_derivative`], no kinematics pass); J̇ᵀy from a central difference of J along
-    /// q̇ (step ε with ε‖q̇‖∞ = 1e-6 rad).
+    /// the null-space part consistent with the velocity. J̇ (so J̇q̇ and J̇ᵀy) comes from the
+    /// columns of J at q ([`jacobian_derivative`]): exact, no kinematics pass. (A central
+    /// difference of J along q̇ would cost two kinematics passes and, with ε‖q̇‖∞ = 1e-6 rad,
+    /// be ~1e-10 relative off by round-off.)
     fn acceleration(
-        &mut self,
-        q: &JointVector,
+        &self,
         dq: &JointVector,
         pinv: &DampedPinv<'_>,
         y: &Vector6<f64>,
         reference_acceleration: &Vector6<f64>,
     ) -> JointVector {
         let jacobian_dot = jacobian_derivative(pinv.jacobian(), dq);
-        let jdot_qdot = jacobian_dot * dq;
-        let rhs = reference_acceleration - jdot_qdot;
+        let rhs = reference_acceleration - jacobian_dot * dq;
         let (min_norm, _) = pinv.apply(&rhs);
-        let speed = dq.amax();
-        if speed == 0.0 {
+        if dq.amax() == 0.0 {
+            // J̇ = 0: no null-space term.
             return min_norm;
         }
-        let eps = 1e-6 / speed;
-        let mut j_plus = Jacobian::zeros();
-        let mut j_minus = Jacobian::zeros();
-        self.solver.jacobian(&(q + dq * eps), &mut j_plus);
-        self.solver.jacobian(&(q - dq * eps), &mut j_minus);
-        let jdot_t_y = (j_plus - j_minus).transpose() * y / (2.0 * eps);
+        let jdot_t_y = jacobian_dot.transpose() * y;
         let (range_part, _) = pinv.apply(&(pinv.jacobian() * jdot_t_y));
         min_norm + (jdot_t_y - range_part)
     }
