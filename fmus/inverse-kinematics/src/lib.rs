@@ -21,8 +21,9 @@
 //!   square root, `reachable`.
 //!
 //! Per step nothing allocates: the Jacobian is a fixed 6 × 7 matrix, every pseudo-inverse a
-//! 6 × 6 Cholesky solve ([`pinv`]). [`fmu`] wraps it all as an FMI 2.0 Co-Simulation FMU
-//! (`modelDescriptions/InverseKinematics.xml`).
+//! 6 × 6 Cholesky solve ([`pinv`]), and the outputs factorise J Jᵀ at the solution once. The
+//! cost per step and its benchmark: README.md. [`fmu`] wraps it all as an FMI 2.0
+//! Co-Simulation FMU (`modelDescriptions/InverseKinematics.xml`).
 
 pub mod fmu;
 pub mod pinv;
