@@ -252,6 +252,7 @@ impl PathQuality {
                 &intended_detector.coords,
             );
         }
+        let before = self.largest;
         let l = &mut self.largest;
         l.leader_path_deviation_m = l.leader_path_deviation_m.max(o.leader_path_deviation_m);
         l.follower_path_deviation_m = l.follower_path_deviation_m.max(o.follower_path_deviation_m);
@@ -264,7 +265,12 @@ impl PathQuality {
                 .beam_isocentre_offset_error_m
                 .max((o.beam.isocentre_offset_m - o.beam_isocentre_offset_planned_m).abs());
         }
-        self.refresh_summary();
+        // The text is a function of the largest values: format it only when one grew (or
+        // before the first text), not at every step (float formatting is most of a step's
+        // cost otherwise).
+        if self.largest != before || self.summary.is_empty() {
+            self.refresh_summary();
+        }
     }
 
     /// Rewrites the summary from the largest values (into the spare buffer, swapped in when
