@@ -6,10 +6,16 @@
 //! With a perfect model the closed loop is ë + 2ω_n ė + ω_n² e = 0 per joint (critically
 //! damped). The model here is the controller's own (its base mounting, payload, mass
 //! multiplier), which may differ from the plant's (thesis §5.1–5.2).
+//!
+//! τ_u is inverse dynamics at the commanded acceleration q̈_cmd (the bracket), so it is computed
+//! as one recursive Newton-Euler pass, τ_u = rnea(q, q̇, q̈_cmd), rather than M(q) from the CRBA
+//! times q̈_cmd plus the nonlinear effects (a second pass): the same rigid-body physics (no
+//! friction or damping term in either: the plant's joint damping is unknown to the controller),
+//! equal to rounding, in about half the time (`benches/compute.rs`).
 
 use std::sync::Arc;
 
-use rigid_body::{MAX_JOINTS, RobotModel, Workspace, mass_matrix, nonlinear_effects};
+use rigid_body::{MAX_JOINTS, RobotModel, Workspace, rnea};
 
 /// Joint-space setpoint and measurement, 7 entries each (entries beyond the robot's joints
 /// are ignored).
@@ -93,16 +99,19 @@ impl ComputedTorqueController {
                 + self.kd_per_s * (input.dq_des_rad_s[i] - dq[i])
                 + self.kp_per_s2 * (input.q_des_rad[i] - q[i]);
         }
-        let mut nle = [0.0; MAX_JOINTS];
-        nonlinear_effects(&self.model, &mut self.workspace, q, dq, &mut nle[..n]);
-        let m = mass_matrix(&self.model, &mut self.workspace, q);
+        let mut tau_u = [0.0; MAX_JOINTS];
+        rnea(
+            &self.model,
+            &mut self.workspace,
+            q,
+            dq,
+            &ddq_cmd[..n],
+            &mut tau_u[..n],
+        );
         let limits = self.model.effort_limits_n_m();
         *out = ControllerOutput::default();
         for i in 0..n {
-            let mut tau = nle[i];
-            for j in 0..n {
-                tau += m[(i, j)] * ddq_cmd[j];
-            }
+            let tau = tau_u[i];
             let limit = limits[i];
             out.tau_unsaturated_n_m[i] = tau;
             out.tau_n_m[i] = tau.clamp(-limit, limit);

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use joint_controller::controller::{ComputedTorqueController, ControllerInput, ControllerOutput};
 use rigid_body::test_support::{PANDA_READY_RAD as READY_RAD, repo_robots_dir};
-use rigid_body::{RobotModel, RobotSpec, gravity_torques, rnea};
+use rigid_body::{RobotModel, RobotSpec, gravity_torques, mass_matrix, nonlinear_effects, rnea};
 
 fn model(spec: &RobotSpec) -> Arc<RobotModel> {
     Arc::new(spec.build(Some(&repo_robots_dir())).expect("model builds"))
@@ -182,4 +182,106 @@ fn a_bad_natural_frequency_is_refused_with_its_name() {
     let err = ComputedTorqueController::new(model, -1.0).unwrap_err();
     assert!(err.contains("omega_n"), "{err}");
     // The per-robot parameters' refusals: rigid-body's tests/robot_spec.rs.
+}
+
+/// A reproducible uniform number in [lo, hi) (xorshift64; no extra dependency).
+fn uniform(state: &mut u64, lo: f64, hi: f64) -> f64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    lo + (hi - lo) * ((*state >> 11) as f64 / (1u64 << 53) as f64)
+}
+
+#[test]
+fn one_newton_euler_pass_equals_the_mass_matrix_form_to_rounding() {
+    // The law used to be M(q) q̈_cmd (CRBA) + C(q, q̇) q̇ + g(q) (a second RNEA pass); it is now
+    // one RNEA pass at q̈_cmd. Both sum the same rigid-body terms in another order, so they may
+    // differ by rounding only. The scale of that rounding is the arm's largest torque term,
+    // maxᵢ (Σⱼ |M_ij q̈_cmd,j| + |nle_i| + |g_i|), for every joint: the recursions work in base
+    // coordinates, where each joint's torque is its axis dotted with a wrench about the base
+    // origin of that size (a wrist torque of 0.2 N m comes out of moments of tens of N m), and
+    // gravity and the velocity terms can cancel inside nle_i. 1e-13 of it is ~450 ulps: far
+    // above the ~10 ulps seen (2e-15), far below any physics difference (leaving out a 0.7 kg
+    // payload changes the torques by ~1e-2 of this scale).
+    let specs = [
+        RobotSpec {
+            payload_mass_kg: 0.7,
+            ..RobotSpec::default()
+        },
+        RobotSpec {
+            base_rpy_world_rad: [0.3, -0.2, 0.1],
+            payload_mass_kg: 1.2,
+            payload_com_m: [0.01, -0.02, 0.05],
+            payload_inertia_kg_m2: [2e-3, 3e-3, 1.5e-3, 1e-4, -2e-4, 3e-4],
+            mass_multiplier: 1.3,
+            ..RobotSpec::default()
+        },
+        RobotSpec {
+            robot: "kinova_gen3".into(),
+            ..RobotSpec::default()
+        },
+        RobotSpec {
+            robot: "ur10".into(),
+            base_rpy_world_rad: [PI, 0.0, 0.0],
+            ..RobotSpec::default()
+        },
+    ];
+    let mut rng = 0x9E37_79B9_7F4A_7C15u64;
+    let mut largest = 0.0f64;
+    for spec in &specs {
+        let model = model(spec);
+        let n = model.dof();
+        let mut ws = model.workspace();
+        let omega_n = 100.0;
+        let mut controller = ComputedTorqueController::new(model.clone(), omega_n).unwrap();
+        for _ in 0..2000 {
+            let mut input = ControllerInput::default();
+            for i in 0..n {
+                input.q_rad[i] = uniform(&mut rng, -PI, PI);
+                input.dq_rad_s[i] = uniform(&mut rng, -2.0, 2.0);
+                input.q_des_rad[i] = input.q_rad[i] + uniform(&mut rng, -0.01, 0.01);
+                input.dq_des_rad_s[i] = input.dq_rad_s[i] + uniform(&mut rng, -0.1, 0.1);
+                input.ddq_des_rad_s2[i] = uniform(&mut rng, -10.0, 10.0);
+            }
+            let mut out = ControllerOutput::default();
+            controller.compute(&input, &mut out);
+            let (kp, kd) = (omega_n * omega_n, 2.0 * omega_n);
+            let ddq_cmd: Vec<f64> = (0..n)
+                .map(|i| {
+                    input.ddq_des_rad_s2[i]
+                        + kd * (input.dq_des_rad_s[i] - input.dq_rad_s[i])
+                        + kp * (input.q_des_rad[i] - input.q_rad[i])
+                })
+                .collect();
+            let (q, dq) = (&input.q_rad[..n], &input.dq_rad_s[..n]);
+            let mut nle = vec![0.0; n];
+            nonlinear_effects(&model, &mut ws, q, dq, &mut nle);
+            let mut g = vec![0.0; n];
+            gravity_torques(&model, &mut ws, q, &mut g);
+            let m = mass_matrix(&model, &mut ws, q).clone();
+            let mut reference = vec![0.0; n];
+            let mut scale = 0.0f64;
+            for i in 0..n {
+                reference[i] = nle[i];
+                let mut terms = nle[i].abs() + g[i].abs();
+                for j in 0..n {
+                    reference[i] += m[(i, j)] * ddq_cmd[j];
+                    terms += (m[(i, j)] * ddq_cmd[j]).abs();
+                }
+                scale = scale.max(terms);
+            }
+            for i in 0..n {
+                let difference = (out.tau_unsaturated_n_m[i] - reference[i]).abs();
+                largest = largest.max(difference / scale);
+                assert!(
+                    difference <= 1e-13 * scale,
+                    "{} joint {i}: {} vs {} (scale {scale})",
+                    spec.robot,
+                    out.tau_unsaturated_n_m[i],
+                    reference[i]
+                );
+            }
+        }
+    }
+    eprintln!("largest difference / torque scale: {largest:.1e}");
 }
