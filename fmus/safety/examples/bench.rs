@@ -1,5 +1,6 @@
 //! Cost of the Safety's per-step check (both robots' forward kinematics, every leader–follower
-//! pair, every robot–obstacle pair) on the joint positions of a recorded run: ns per check.
+//! pair, every robot–obstacle pair) on the joint positions of a recorded run: ns per check, the
+//! best of `repeats` passes over the rows (default 200). Not a timed test.
 //!
 //! ```text
 //! cargo run --release -p safety --example bench -- <example folder> <q.csv> [repeats]
@@ -11,8 +12,9 @@
 //! step time.
 
 use std::collections::HashMap;
+use std::hint::black_box;
 use std::path::Path;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use rigid_body::{EffortLimitSet, MAX_JOINTS, RobotSpec};
 use safety::bodies::{BodySettings, RobotBodies, shipped_link_radii_m};
@@ -134,26 +136,34 @@ fn main() -> Result<(), String> {
     for (l, f) in &rows {
         sink += monitor.check(l, f).clearance_m();
     }
-    let start = Instant::now();
+    // Each repeat is one pass over the rows in order (the search is seeded by the previous
+    // row's pairs, as in a run); the best pass, robust against other processes on a shared
+    // machine.
+    let mut best = Duration::MAX;
     for _ in 0..repeats {
+        let start = Instant::now();
         for (l, f) in &rows {
-            sink += monitor.check(l, f).clearance_m();
+            sink += black_box(monitor.check(black_box(l), black_box(f))).clearance_m();
         }
+        best = best.min(start.elapsed());
     }
-    let ns = start.elapsed().as_secs_f64() * 1e9 / (repeats * rows.len()) as f64;
-    // The forward kinematics alone, its share of the check.
-    let start = Instant::now();
+    let ns = best.as_secs_f64() * 1e9 / rows.len() as f64;
+    // The forward kinematics and volume placement alone, its share of the check.
+    let mut best = Duration::MAX;
     for _ in 0..repeats {
+        let start = Instant::now();
         for (l, f) in &rows {
-            monitor.leader.update(l);
-            monitor.follower.update(f);
+            monitor.leader.update(black_box(l));
+            monitor.follower.update(black_box(f));
             sink += monitor.leader.capsules()[0].b_m.z + monitor.follower.capsules()[0].b_m.z;
         }
+        best = best.min(start.elapsed());
     }
-    let fk_ns = start.elapsed().as_secs_f64() * 1e9 / (repeats * rows.len()) as f64;
+    let fk_ns = best.as_secs_f64() * 1e9 / rows.len() as f64;
     println!(
-        "safety check: {ns:.0} ns per step, of which {fk_ns:.0} ns forward kinematics of both robots \
-         ({} rows x {repeats}; {} + {} volumes, {} obstacles; checksum {sink:.3})",
+        "safety check: {ns:.0} ns per step, of which {fk_ns:.0} ns forward kinematics and volumes \
+         of both robots (best of {repeats} passes over {} rows; {} + {} volumes, {} obstacles; \
+         checksum {sink:.3})",
         rows.len(),
         monitor.leader.names().len(),
         monitor.follower.names().len(),

@@ -61,6 +61,13 @@ pub struct BodySettings {
     pub device_radius_m: f64,
 }
 
+/// A sphere holding a volume (world frame, m): the pruning bound of the clearance search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundingSphere {
+    pub centre_m: Vector3<f64>,
+    pub radius_m: f64,
+}
+
 /// One robot's collision volumes, updated from its joint positions.
 #[derive(Debug, Clone)]
 pub struct RobotBodies {
@@ -69,10 +76,17 @@ pub struct RobotBodies {
     base_in_world: Isometry3<f64>,
     /// "leader link3", ..., "leader tool", "leader source".
     names: Vec<String>,
-    /// The end points of each volume, in the order of `names`.
-    ends: Vec<(Attachment, Attachment)>,
+    /// The distinct end points of the volumes (consecutive links share a joint frame origin),
+    /// each placed once per update.
+    points: Vec<Attachment>,
+    /// `points` in the world frame at the last update, m.
+    points_world_m: Vec<Vector3<f64>>,
+    /// The end points of each volume as indices into `points`, in the order of `names`.
+    ends: Vec<(usize, usize)>,
     /// World-frame capsules, in the order of `names`.
     capsules: Vec<Capsule>,
+    /// A sphere holding each capsule, in the order of `names`.
+    bounding_spheres: Vec<BoundingSphere>,
 }
 
 impl RobotBodies {
@@ -141,7 +155,7 @@ impl RobotBodies {
                 return Err(format!("{name}: radius {r} m must be finite and >= 0"));
             }
         }
-        let capsules = radii_m
+        let capsules: Vec<Capsule> = radii_m
             .iter()
             .map(|&r| Capsule {
                 a_m: Vector3::zeros(),
@@ -149,13 +163,34 @@ impl RobotBodies {
                 radius_m: r,
             })
             .collect();
+        let mut points: Vec<Attachment> = Vec::new();
+        let mut index_of = |at: Attachment| {
+            points.iter().position(|p| *p == at).unwrap_or_else(|| {
+                points.push(at);
+                points.len() - 1
+            })
+        };
+        let ends = ends
+            .into_iter()
+            .map(|(a, b)| (index_of(a), index_of(b)))
+            .collect();
+        let bounding_spheres = vec![
+            BoundingSphere {
+                centre_m: Vector3::zeros(),
+                radius_m: 0.0,
+            };
+            capsules.len()
+        ];
         Ok(Self {
             base_in_world: model.options().base_pose_in_world,
             workspace: model.workspace(),
             model,
             names,
+            points_world_m: vec![Vector3::zeros(); points.len()],
+            points,
             ends,
             capsules,
+            bounding_spheres,
         })
     }
 
@@ -170,6 +205,13 @@ impl RobotBodies {
     /// The volumes in the world frame at the last [`Self::update`].
     pub fn capsules(&self) -> &[Capsule] {
         &self.capsules
+    }
+
+    /// A sphere holding each volume at the last [`Self::update`] (centre midway between the
+    /// capsule's ends, radius half its length plus its radius), in the order of
+    /// [`Self::capsules`].
+    pub fn bounding_spheres(&self) -> &[BoundingSphere] {
+        &self.bounding_spheres
     }
 
     /// World position of an attachment point after the last kinematics pass.
@@ -199,10 +241,19 @@ impl RobotBodies {
     pub fn update(&mut self, q: &[f64; MAX_JOINTS]) {
         let dof = self.model.dof();
         forward_kinematics(&self.model, &mut self.workspace, &q[..dof]);
+        // Each shared end point once: the same arithmetic, so the same values as per end.
+        for k in 0..self.points.len() {
+            self.points_world_m[k] = self.world(&self.points[k]);
+        }
         for k in 0..self.capsules.len() {
             let (a, b) = self.ends[k];
-            self.capsules[k].a_m = self.world(&a);
-            self.capsules[k].b_m = self.world(&b);
+            let capsule = &mut self.capsules[k];
+            capsule.a_m = self.points_world_m[a];
+            capsule.b_m = self.points_world_m[b];
+            self.bounding_spheres[k] = BoundingSphere {
+                centre_m: (capsule.a_m + capsule.b_m) * 0.5,
+                radius_m: 0.5 * (capsule.b_m - capsule.a_m).norm() + capsule.radius_m,
+            };
         }
     }
 }

@@ -48,7 +48,7 @@ fn closest_parameter(a: &Vector3<f64>, d: &Vector3<f64>, p: &Vector3<f64>) -> f6
 
 /// Squared distance from the point `p` to the segment a–b (m²).
 #[inline]
-fn point_segment_squared(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+pub fn point_segment_squared(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
     let d = b - a;
     let t = closest_parameter(a, &d, p);
     (a + d * t - p).norm_squared()
@@ -98,7 +98,7 @@ pub fn capsule_capsule(c1: &Capsule, c2: &Capsule) -> f64 {
 
 /// Squared distance from a point in box coordinates to the box (m²).
 #[inline]
-fn point_box_squared_local(p: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
+pub fn point_box_squared_local(p: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
     let mut s = 0.0;
     for i in 0..3 {
         let excess = p[i].abs() - h[i];

@@ -7,9 +7,10 @@ use rigid_body::MAX_JOINTS;
 use rigid_body::nalgebra::{Matrix3, Vector3};
 use scene::Environment;
 
-use crate::bodies::RobotBodies;
+use crate::bodies::{BoundingSphere, RobotBodies};
 use crate::geometry::{
     Capsule, FloorBelow, OrientedBox, capsule_box, capsule_capsule, capsule_floor,
+    point_box_squared_local, point_segment_squared,
 };
 
 /// Reported robot–environment distance when the scene has no obstacle at all (m): farther than
@@ -67,26 +68,43 @@ pub fn distance_to_obstacle(body: &Capsule, obstacle: &Obstacle) -> f64 {
     }
 }
 
-/// Centre and radius (m) of a sphere holding the capsule.
+/// Margin (m) by which a pair's lower bound must exceed the best distance so far for the pair
+/// to be skipped: far above the rounding of the bound and of the exact distance (~1e-15 m for
+/// coordinates of order 1 m; 1e-9 m stays above it up to coordinates of 1e5 m), so a skipped pair
+/// is always strictly farther than the best and the minimum, and the pair reported for it, are
+/// those of the scan over every pair.
+const SKIP_MARGIN_M: f64 = 1e-9;
+
+/// Whether a pair whose core distance is at least `core_distance_squared_m2`^½ and whose
+/// volumes reach `reach_m` beyond their cores is certainly farther apart than `best_m`: the
+/// bound is `core_distance - reach`, compared in squares to spare the square root.
 #[inline]
-fn bounding_sphere(c: &Capsule) -> (Vector3<f64>, f64) {
-    (
-        (c.a_m + c.b_m) * 0.5,
-        0.5 * (c.b_m - c.a_m).norm() + c.radius_m,
-    )
+fn farther_than(core_distance_squared_m2: f64, reach_m: f64, best_m: f64) -> bool {
+    let needed_m = best_m + reach_m + SKIP_MARGIN_M;
+    // needed ≤ 0: no pair is closer than −reach (the volumes' full overlap), so none beats best.
+    needed_m <= 0.0 || core_distance_squared_m2 >= needed_m * needed_m
 }
 
-/// A lower bound (m) of the separation between the sphere (`centre`, `reach`) and the obstacle:
-/// the distance of its centre to the obstacle minus its radius (a point of the sphere is at most
-/// `reach` closer).
+/// Whether the volume inside `sphere` is certainly farther than `best_m` from `obstacle`.
 #[inline]
-fn lower_bound(centre: &Vector3<f64>, reach: f64, obstacle: &Obstacle) -> f64 {
-    let point = Capsule {
-        a_m: *centre,
-        b_m: *centre,
-        radius_m: 0.0,
-    };
-    distance_to_obstacle(&point, obstacle) - reach
+fn sphere_farther_than(sphere: &BoundingSphere, obstacle: &Obstacle, best_m: f64) -> bool {
+    match obstacle {
+        Obstacle::Capsule(c) => farther_than(
+            point_segment_squared(&sphere.centre_m, &c.a_m, &c.b_m),
+            sphere.radius_m + c.radius_m,
+            best_m,
+        ),
+        Obstacle::Box(b) => farther_than(
+            point_box_squared_local(
+                &b.rotation.tr_mul(&(sphere.centre_m - b.center_m)),
+                &b.half_size_m,
+            ),
+            sphere.radius_m,
+            best_m,
+        ),
+        // The exact floor distance is cheaper than any bound.
+        Obstacle::Floor(_) => false,
+    }
 }
 
 /// The robots' two roles, in the order of the pair indices.
@@ -177,13 +195,42 @@ impl SafetyMonitor {
                 out.robot_environment_pair = last.robot_environment_pair;
             }
         }
-        for (i, a) in self.leader.capsules().iter().enumerate() {
-            let (centre_a, reach_a) = bounding_sphere(a);
-            for (j, b) in self.follower.capsules().iter().enumerate() {
-                // Skip a pair whose bounding spheres are already farther apart than the best:
-                // a lower bound, so the minimum stays exact.
-                let (centre_b, reach_b) = bounding_sphere(b);
-                if (centre_a - centre_b).norm() - reach_a - reach_b >= out.robot_robot_m {
+        // Every pair in a fixed order, skipping those whose bounding spheres are certainly
+        // farther apart than the best so far: a skipped pair could not have replaced it (only a
+        // strictly smaller distance does, so ties keep the earlier pair), so value and pair are
+        // those of the scan over every pair.
+        let (leader, follower) = (&self.leader, &self.follower);
+        for (i, (a, sphere_a)) in leader
+            .capsules()
+            .iter()
+            .zip(leader.bounding_spheres())
+            .enumerate()
+        {
+            for (j, (b, sphere_b)) in follower
+                .capsules()
+                .iter()
+                .zip(follower.bounding_spheres())
+                .enumerate()
+            {
+                if farther_than(
+                    (sphere_a.centre_m - sphere_b.centre_m).norm_squared(),
+                    sphere_a.radius_m + sphere_b.radius_m,
+                    out.robot_robot_m,
+                ) {
+                    continue;
+                }
+                // A tighter bound at a fifth of the exact distance's cost: the smaller sphere
+                // against the other capsule's segment (most pairs near the devices end here).
+                let (sphere, other) = if sphere_a.radius_m <= sphere_b.radius_m {
+                    (sphere_a, b)
+                } else {
+                    (sphere_b, a)
+                };
+                if farther_than(
+                    point_segment_squared(&sphere.centre_m, &other.a_m, &other.b_m),
+                    sphere.radius_m + other.radius_m,
+                    out.robot_robot_m,
+                ) {
                     continue;
                 }
                 let d = capsule_capsule(a, b);
@@ -193,15 +240,16 @@ impl SafetyMonitor {
                 }
             }
         }
-        for (role, robot) in [
-            (Role::Leader, &self.leader),
-            (Role::Follower, &self.follower),
-        ] {
-            for (i, body) in robot.capsules().iter().enumerate() {
-                let (centre, reach) = bounding_sphere(body);
+        for (role, robot) in [(Role::Leader, leader), (Role::Follower, follower)] {
+            for (i, (body, sphere)) in robot
+                .capsules()
+                .iter()
+                .zip(robot.bounding_spheres())
+                .enumerate()
+            {
                 for (k, obstacle) in self.obstacles.iter().enumerate() {
                     if out.robot_environment_pair.is_some()
-                        && lower_bound(&centre, reach, obstacle) >= out.robot_environment_m
+                        && sphere_farther_than(sphere, obstacle, out.robot_environment_m)
                     {
                         continue;
                     }

@@ -9,7 +9,7 @@ use rigid_body::test_support::repo_robots_dir;
 use rigid_body::{EffortLimitSet, ModelOptions, RobotModel, RobotSpec, forward_kinematics};
 use safety::bodies::shipped_link_radii_m;
 use safety::geometry::capsule_capsule;
-use safety::monitor::distance_to_obstacle;
+use safety::monitor::{Clearances, Role, distance_to_obstacle};
 
 // Positions of order 1 m composed through a few rotations: rounding only.
 const ROUNDING_M: f64 = 1e-12;
@@ -113,4 +113,102 @@ fn the_check_finds_the_brute_force_minimum_and_names_it() {
     let c = monitor.check(&leader, &[0.2, 1.1, 0.0, -0.6, 0.0, 2.0, 0.5]);
     let name = monitor.closest_name(&c);
     assert!(!name.is_empty());
+}
+
+/// A reproducible uniform number in [lo, hi) (xorshift64; no extra dependency).
+fn uniform(state: &mut u64, lo: f64, hi: f64) -> f64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    lo + (hi - lo) * ((*state >> 11) as f64 / (1u64 << 53) as f64)
+}
+
+/// The check without any pruning: seeded by the last result as the check is, then every pair in
+/// the check's order, a pair replacing the best only when strictly closer.
+fn scan_over_every_pair(
+    monitor: &safety::monitor::SafetyMonitor,
+    obstacles: &[safety::monitor::Obstacle],
+    last: Option<Clearances>,
+) -> Clearances {
+    let (l, f) = (monitor.leader.capsules(), monitor.follower.capsules());
+    let mut out = Clearances {
+        robot_robot_m: f64::INFINITY,
+        robot_robot_pair: (0, 0),
+        robot_environment_m: safety::monitor::NO_OBSTACLE_DISTANCE_M,
+        robot_environment_pair: None,
+    };
+    if let Some(last) = last {
+        let (i, j) = last.robot_robot_pair;
+        out.robot_robot_m = capsule_capsule(&l[i], &f[j]);
+        out.robot_robot_pair = (i, j);
+        if let Some((role, i, k)) = last.robot_environment_pair {
+            let body = if role == Role::Leader { &l[i] } else { &f[i] };
+            out.robot_environment_m = distance_to_obstacle(body, &obstacles[k]);
+            out.robot_environment_pair = last.robot_environment_pair;
+        }
+    }
+    for (i, a) in l.iter().enumerate() {
+        for (j, b) in f.iter().enumerate() {
+            let d = capsule_capsule(a, b);
+            if d < out.robot_robot_m {
+                (out.robot_robot_m, out.robot_robot_pair) = (d, (i, j));
+            }
+        }
+    }
+    for (role, bodies) in [(Role::Leader, l), (Role::Follower, f)] {
+        for (i, body) in bodies.iter().enumerate() {
+            for (k, o) in obstacles.iter().enumerate() {
+                let d = distance_to_obstacle(body, o);
+                if out.robot_environment_pair.is_none() || d < out.robot_environment_m {
+                    out.robot_environment_m = d;
+                    out.robot_environment_pair = Some((role, i, k));
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_pruned_check_reports_the_values_and_pairs_of_the_scan_over_every_pair() {
+    // Random walks through the whole joint range (overlapping arms included, so negative
+    // distances too), with jumps that move the closest pairs, and half of the steps with both
+    // arms at the same joint positions: the scene is then symmetric, so equal distances of
+    // mirrored pairs (ties) are likely. Bitwise equality of every field, pairs included.
+    let mut monitor = support::dual_panda_monitor();
+    let env = scene::environment_from_scenario(support::SCENE, "test")
+        .unwrap()
+        .unwrap();
+    let obstacles: Vec<_> = safety::monitor::obstacles_of(&env)
+        .into_iter()
+        .map(|(_, o)| o)
+        .collect();
+    let mut rng = 0x9E37_79B9_7F4A_7C15u64;
+    let (mut leader, mut follower) = ([0.0; 7], [0.0; 7]);
+    let mut last = None;
+    let mut ties = 0;
+    for step in 0..4000 {
+        let jump = step % 50 == 0;
+        for i in 0..7 {
+            let (lo, hi) = if jump { (-2.8, 2.8) } else { (-0.05, 0.05) };
+            leader[i] = if jump { 0.0 } else { leader[i] } + uniform(&mut rng, lo, hi);
+            follower[i] = if jump { 0.0 } else { follower[i] } + uniform(&mut rng, lo, hi);
+        }
+        let same = (step / 25) % 2 == 0;
+        let follower_q = if same { leader } else { follower };
+        let c = monitor.check(&leader, &follower_q);
+        let reference = scan_over_every_pair(&monitor, &obstacles, last);
+        assert_eq!(c, reference, "step {step}");
+        let (i, j) = c.robot_robot_pair;
+        if same && i != j {
+            let mirrored = capsule_capsule(
+                &monitor.leader.capsules()[j],
+                &monitor.follower.capsules()[i],
+            );
+            ties += usize::from(mirrored == c.robot_robot_m);
+        }
+        last = Some(c);
+    }
+    // The symmetric steps do produce ties, so the order of the pairs was exercised.
+    assert!(ties > 0);
 }
