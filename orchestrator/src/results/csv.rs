@@ -139,21 +139,78 @@ struct FileSink {
     pending: Option<tempfile::TempPath>,
     path: PathBuf,
     last_flush: Instant,
+    /// Per Real column (time first): the last value written and its text. A third of the
+    /// dual scan's values repeat from one row to the next (flags, padding joints, constant
+    /// outputs): those are copied instead of formatted again.
+    last_reals: Vec<RealText>,
+}
+
+/// A Real value (its bits) and the text written for it.
+#[derive(Clone, Copy)]
+struct RealText {
+    bits: u64,
+    len: u8,
+    text: [u8; REAL_TEXT_CAPACITY],
+}
+
+/// Longest text [`write_real`] makes (a sign, 17 digits, "0." and 3 zeros, or an exponent;
+/// "-inf"), with room to spare; a longer one is written without the cache.
+const REAL_TEXT_CAPACITY: usize = 40;
+
+impl RealText {
+    /// Nothing written yet: no value has these bits and a zero length (NaN's bits could
+    /// match a real NaN, so the empty length marks it).
+    const EMPTY: RealText = RealText {
+        bits: u64::MAX,
+        len: 0,
+        text: [0; REAL_TEXT_CAPACITY],
+    };
+}
+
+/// Writes `v` as [`write_real`] does, from `cache` when it holds the same bits.
+fn write_real_cached(w: &mut impl Write, v: f64, cache: &mut RealText) -> std::io::Result<()> {
+    if cache.len > 0 && cache.bits == v.to_bits() {
+        return w.write_all(&cache.text[..cache.len as usize]);
+    }
+    let mut text = [0u8; REAL_TEXT_CAPACITY];
+    let mut cursor: &mut [u8] = &mut text;
+    if write_real(&mut cursor, v).is_err() {
+        *cache = RealText::EMPTY;
+        return write_real(w, v);
+    }
+    let len = REAL_TEXT_CAPACITY - cursor.len();
+    *cache = RealText {
+        bits: v.to_bits(),
+        len: len as u8,
+        text,
+    };
+    w.write_all(&text[..len])
 }
 
 impl FileSink {
     fn write_block(&mut self, layout: &Layout, block: &RowBlock) -> Result<(), String> {
         let io = |e: std::io::Error| format!("cannot write {}: {e}", self.path.display());
         let w = &mut self.writer;
+        if self.last_reals.len() != layout.reals + 1 {
+            self.last_reals = vec![RealText::EMPTY; layout.reals + 1];
+        }
+        let (time_cache, real_caches) = self
+            .last_reals
+            .split_first_mut()
+            .expect("a cache for the time column");
         let (mut r, mut i, mut s) = (0, 0, 0);
+        let mut digits = decimal::itoa_buffer();
         for row in 0..block.rows {
-            write_real(w, block.times[row]).map_err(io)?;
+            write_real_cached(w, block.times[row], time_cache).map_err(io)?;
+            let mut column = 0;
             for ty in &layout.types {
                 match ty {
                     ScalarType::Real => {
                         w.write_all(b",").map_err(io)?;
-                        write_real(w, block.reals[r]).map_err(io)?;
+                        write_real_cached(w, block.reals[r], &mut real_caches[column])
+                            .map_err(io)?;
                         r += 1;
+                        column += 1;
                     }
                     ScalarType::String => {
                         w.write_all(b",").map_err(io)?;
@@ -161,7 +218,9 @@ impl FileSink {
                         s += 1;
                     }
                     _ => {
-                        write!(w, ",{}", block.integers[i]).map_err(io)?;
+                        w.write_all(b",").map_err(io)?;
+                        w.write_all(decimal::write_i32(block.integers[i], &mut digits))
+                            .map_err(io)?;
                         i += 1;
                     }
                 }
@@ -274,6 +333,7 @@ impl ResultsWriter {
             pending: Some(pending),
             path: path.to_path_buf(),
             last_flush: Instant::now(),
+            last_reals: Vec::new(),
         };
         let layout = Layout::of(&columns);
         let (to_sink, blocks) = sync_channel(BLOCKS);
@@ -385,8 +445,9 @@ fn write_text(w: &mut impl Write, text: &str) -> std::io::Result<()> {
 }
 
 /// Writes a float round-trippably; scientific notation for very small or large magnitudes.
-/// The text is `{v}` (1e-4 ≤ |v| < 1e15) or `{v:e}` of std's formatting, made from Ryu's
-/// shortest digits: formatting floats was a fifth of the dual scan's loop with std's.
+/// The text is `{v}` (1e-4 ≤ |v| < 1e15) or `{v:e}` of std's formatting, made from Żmij's
+/// shortest digits (the `zmij` crate, Schubfach-based; a third of Ryu's cost): formatting
+/// floats was a fifth of the dual scan's loop with std's.
 fn write_real(w: &mut impl Write, v: f64) -> std::io::Result<()> {
     let fixed = (1e-4..1e15).contains(&v.abs());
     if v == 0.0 || !v.is_finite() || decimal::may_tie(v) {
@@ -396,17 +457,17 @@ fn write_real(w: &mut impl Write, v: f64) -> std::io::Result<()> {
             write!(w, "{v:e}")
         };
     }
-    let mut ryu = ryu::Buffer::new();
-    let shortest = ryu.format_finite(v);
-    // Where Ryu's layout already is std's, its text goes out as it is (most signals): fixed
-    // notation in 1e-4..1e15 but for Ryu's ".0" after an integer; scientific below 1e-5 and
-    // from 1e16 (Ryu switches there, std at 1e-4 and 1e15: the bands between are laid out anew).
-    let magnitude = v.abs();
+    let mut buffer = zmij::Buffer::new();
+    let shortest = buffer.format_finite(v);
+    // Where Żmij's layout already is std's, its text goes out as it is (most signals): fixed
+    // notation in 1e-4..1e15 but for its ".0" after an integer; scientific below 1e-5 (its
+    // negative exponents are std's; from 1e16 it writes "e+16" where std writes "e16", and it
+    // switches notation at 1e-5 and 1e16, std at 1e-4 and 1e15: those are laid out anew).
     if fixed {
         let text = shortest.strip_suffix(".0").unwrap_or(shortest);
         return w.write_all(text.as_bytes());
     }
-    if !(1e-5..1e16).contains(&magnitude) {
+    if v.abs() < 1e-5 {
         return w.write_all(shortest.as_bytes());
     }
     let mut text = [0u8; decimal::MAX_LEN];
@@ -414,15 +475,15 @@ fn write_real(w: &mut impl Write, v: f64) -> std::io::Result<()> {
     w.write_all(&text[..n])
 }
 
-/// Std's text of a float from another shortest-digits formatter's (Ryu's): the same digits,
+/// Std's text of a float from another shortest-digits formatter's (Żmij's): the same digits,
 /// laid out as `Display` (`0.00012`, `1`, `123.5`) or `LowerExp` (`1.5e-7`, `1e20`) does.
 mod decimal {
     /// Longest text: a sign, 17 significant digits, a point and up to 14 zeros before the
     /// digits (|v| ≥ 1e-4 in fixed notation, `0.0001…`) or a 4-character exponent.
     pub const MAX_LEN: usize = 40;
 
-    /// Whether Ryu and std may choose different last digits for `v` (finite, nonzero): when
-    /// `v` lies exactly halfway between two shortest candidates, Ryu rounds to even and std
+    /// Whether Żmij and std may choose different last digits for `v` (finite, nonzero): when
+    /// `v` lies exactly halfway between two shortest candidates, Żmij rounds to even and std
     /// up. That needs an exact decimal expansion of at most 18 significant digits (one more
     /// than the longest shortest text): an integer-valued `v`, or m·2^-k (m odd) with
     /// m·5^k below 10^18. Such `v` are left to std; every other `v` has one shortest candidate.
@@ -443,17 +504,28 @@ mod decimal {
         }
         // The exact digits m·5^k, k = -e, in integers (no logarithm on this path): 5^28 alone
         // is above 10^19, and 10^19 keeps the margin of the old half-digit estimate.
-        let k = e.unsigned_abs();
-        k <= 27 && u128::from(m) * 5u128.pow(k) < 10u128.pow(19)
+        let k = e.unsigned_abs() as usize;
+        k < POWERS_OF_5.len() && u128::from(m) * u128::from(POWERS_OF_5[k]) < 10u128.pow(19)
     }
 
-    /// Writes into `out` the text of the nonzero finite number Ryu formatted as `ryu` (e.g.
-    /// `-1.25e-7`, `0.001`, `123.0`, `1e16`): fixed notation when `fixed`, else scientific.
+    /// 5^k for k = 0..=27 (5^27 < 2^64), so the tie test multiplies once per value.
+    const POWERS_OF_5: [u64; 28] = {
+        let mut table = [1u64; 28];
+        let mut k = 1;
+        while k < table.len() {
+            table[k] = table[k - 1] * 5;
+            k += 1;
+        }
+        table
+    };
+
+    /// Writes into `out` the text of the nonzero finite number Żmij formatted as `shortest` (e.g.
+    /// `-1.25e-7`, `0.001`, `123.0`, `1e+16`): fixed notation when `fixed`, else scientific.
     /// Returns the length written.
-    pub fn std_text(ryu: &str, fixed: bool, out: &mut [u8; MAX_LEN]) -> usize {
-        let (negative, rest) = match ryu.strip_prefix('-') {
+    pub fn std_text(shortest: &str, fixed: bool, out: &mut [u8; MAX_LEN]) -> usize {
+        let (negative, rest) = match shortest.strip_prefix('-') {
             Some(r) => (true, r),
-            None => (false, ryu),
+            None => (false, shortest),
         };
         let (mantissa, exponent) = match rest.split_once('e') {
             Some((m, e)) => (m, e.parse::<i32>().unwrap_or(0)),
@@ -518,12 +590,12 @@ mod decimal {
         n
     }
 
-    fn itoa_buffer() -> [u8; 12] {
+    pub(super) fn itoa_buffer() -> [u8; 12] {
         [0; 12]
     }
 
     /// Decimal text of `x` in `buf`.
-    fn write_i32(x: i32, buf: &mut [u8; 12]) -> &[u8] {
+    pub(super) fn write_i32(x: i32, buf: &mut [u8; 12]) -> &[u8] {
         let mut k = buf.len();
         let mut m = x.unsigned_abs();
         loop {
