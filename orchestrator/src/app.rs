@@ -43,6 +43,8 @@ pub struct RunOptions {
     pub timings: Option<PathBuf>,
     /// With `timings`: also every component's time per step (clock reads around its calls).
     pub step_timings: bool,
+    /// Memory locked, SCHED_FIFO and one CPU for the loop (`--realtime`).
+    pub realtime: bool,
 }
 
 impl RunOptions {
@@ -65,6 +67,7 @@ impl RunOptions {
             process_per_fmu: false,
             timings: None,
             step_timings: true,
+            realtime: false,
             view: true,
         }
     }
@@ -564,6 +567,15 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         }
         _ => master::StepTimer::disabled(),
     };
+    // After the results writer's thread started, so it keeps the other CPUs.
+    let realtime = options.realtime.then(|| {
+        let report = master::realtime::enter();
+        for w in &report.warnings {
+            log::warn(&format!("--realtime: {w}"));
+        }
+        log::info(&report.summary());
+        report
+    });
     let outcome = master::simulate_timed(
         &plan,
         &mut slaves,
@@ -572,6 +584,9 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         &mut |n, total| progress.update(n, total),
         &mut timer,
     );
+    if let Some(report) = &realtime {
+        master::realtime::leave(report);
+    }
     progress.finish();
 
     // Plots also after a failure: what was simulated is worth seeing. The simulation's error, if

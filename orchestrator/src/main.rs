@@ -104,6 +104,10 @@ enum Command {
         /// from such runs).
         #[arg(long, requires = "timings")]
         no_step_timings: bool,
+        /// Run the loop as a 1 kHz loop next to a real arm would: memory locked, SCHED_FIFO,
+        /// pinned to one CPU (each where the system allows it; a warning says what it refused)
+        #[arg(long)]
+        realtime: bool,
     },
     /// Write the 3-D view (view.html) of an existing results folder again, from its
     /// results.csv and the view-input.json the run wrote.
@@ -176,6 +180,7 @@ fn main() {
             no_view,
             timings,
             no_step_timings,
+            realtime,
         } => {
             let options = RunOptions {
                 input,
@@ -194,6 +199,7 @@ fn main() {
                 view: !no_view,
                 timings,
                 step_timings: !no_step_timings,
+                realtime,
             };
             app::run(&options).map(|report| {
                 if let Some(line) = report.end_line() {

@@ -2,6 +2,7 @@
 
 pub mod graph;
 pub mod plan;
+pub mod realtime;
 pub mod run;
 pub mod slave;
 pub mod timing;

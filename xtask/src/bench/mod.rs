@@ -164,7 +164,8 @@ pub fn bench(root: &Path, args: &[String]) -> Result<()> {
             &PathBuf::from("examples").join(DUAL_SCAN),
             &fmu_dir,
             &dir,
-            &["--no-view"],
+            // As a 1 kHz loop beside a real arm would run (the run says what was refused).
+            &["--no-view", "--realtime"],
         )?);
     }
     print_dual_scan_steps(&dual)?;

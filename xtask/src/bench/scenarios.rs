@@ -158,6 +158,31 @@ pub fn latency_rows(runs: &[ScenarioRun]) -> Result<Vec<String>> {
         })
         .collect();
     rows.push(row("**all controllers of the system, per step**", sums));
+    // The same step of every run is the same computation (the runs are deterministic), while
+    // what interrupts a run (the VM descheduled, an interrupt) strikes random steps: the
+    // lowest of the runs at each step is the code's own latency, the interruptions removed.
+    let steps = runs
+        .iter()
+        .map(|r| r.timings.step_ns.len())
+        .min()
+        .unwrap_or(0);
+    let lowest = (0..steps)
+        .map(|n| {
+            runs.iter()
+                .map(|r| {
+                    controllers
+                        .iter()
+                        .map(|&k| r.timings.step_ns[n][k])
+                        .sum::<u64>()
+                })
+                .min()
+                .unwrap_or(0)
+        })
+        .collect();
+    rows.push(row(
+        "all controllers, per step, the lowest of the runs (interruptions removed)",
+        lowest,
+    ));
     Ok(rows)
 }
 
