@@ -3,8 +3,9 @@
 `jcplant_reference.RobotReference.simulate_plant` is the contract written independently in
 numpy: the torque sampled at each communication point, clamped to the thesis limits and held;
 n = ceil(h / integration_step) equal classical RK4 substeps of q̈ = pin.aba(q, q̇, τ − D q̇).
-The FMU runs that contract with integrator = "rk4"; its default (Dormand-Prince 5(4) with error
-control) is checked against the same reference at a fine substep, to a bound from its tolerance.
+The FMU runs that contract with integrator = "rk4" wherever the dynamics are compared; its
+error-controlled pairs (the default rk43, and dopri5) are checked against the same reference at a
+fine substep, to a bound from their tolerance.
 fmpy.simulate_fmu sets the inputs of t_k before doStep(t_k, h), so the row at t_{k+1} holds the
 state after the step driven by τ(t_k); its ddq and tau_applied still answer τ(t_k).
 `pytest -s` prints the measured deviations.
@@ -258,9 +259,11 @@ def test_kinova_gen3_trajectory_matches_pinocchio_aba(rp_fmu):
     g0 = reference.gravity(KINOVA_Q0)
     taus = np.array([g0 + np.array([2.0, 3.0, 1.0, 2.0, 0.3, 0.3, 0.05]) * np.sin(2 * np.pi * 3 * t)
                      for t in times])
+    # The reference's own integration (RK4 at 1e-4 s): what is compared is the Kinova's dynamics.
     extra = {f"q0[{i + 1}]": float(v) for i, v in enumerate(KINOVA_Q0)}
+    extra.update({"integrator": "rk4", "integration_step": 1e-4})
     result = simulate(rp_fmu, reference, times, taus, 1e-3, extra)
-    q_ref, dq_ref = reference.simulate_plant(times, taus, KINOVA_Q0)
+    q_ref, dq_ref = reference.simulate_plant(times, taus, KINOVA_Q0, integration_step=1e-4)
     dev_q = np.max(np.abs(matrix(result, Q) - q_ref))
     dev_dq = np.max(np.abs(matrix(result, DQ) - dq_ref))
     p, _ = reference.poses(q_ref[-1])["tool_world"]
