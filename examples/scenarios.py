@@ -340,6 +340,10 @@ def time_scaling_scenario() -> Scenario:
     lead.q_seed = list(TIME_SCALING_SEED)
     overrides = {"main.time_scaling": True, "leader_jc.omega_n": TIME_SCALING_OMEGA_N}
     overrides.update({f"leader_plant.joint_damping[{i}]": TIME_SCALING_DAMPING for i in range(1, 8)})
+    # The friction's short time constants on the light wrist links make the error control take
+    # several steps per 1 ms: there Dormand-Prince's six evaluations go further than RK4(3)'s
+    # four (3.0 steps instead of 6.5 per communication step; README, "Plant integrator").
+    overrides["leader_plant.integrator"] = "dopri5"
     return Scenario(
         "time_scaling_panda",
         "One Panda with joint friction its controller does not know: time scaling toward 0.8 mm",
