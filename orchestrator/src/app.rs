@@ -121,11 +121,16 @@ impl RunReport {
 
     pub fn summary_line(&self) -> String {
         let s = &self.summary;
+        // The loop's own factor beside the whole: initialization (the FMUs' set-up, the IK's
+        // first solve) is a fixed cost that a longer scenario does not repeat.
+        let loop_s = s.loop_wall_time.as_secs_f64();
         format!(
-            "simulated {} s in {:.3} s wall time (real-time factor {:.2}), {} steps of {} s; results: {}",
+            "simulated {} s in {:.3} s wall time (real-time factor {:.2}; the step loop {:.3} s, {:.1}x real time), {} steps of {} s; results: {}",
             rounded(s.simulated_time),
             s.wall_time.as_secs_f64(),
             s.real_time_factor(),
+            loop_s,
+            s.simulated_time / loop_s.max(1e-12),
             s.steps,
             rounded(self.step_size),
             self.csv.display()
