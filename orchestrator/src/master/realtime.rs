@@ -121,26 +121,38 @@ pub fn leave(report: &RealtimeReport) {
 mod tests {
     use super::*;
 
+    /// The CPUs the calling thread may run on.
+    fn affinity() -> Vec<usize> {
+        // SAFETY: a zeroed cpu_set_t is valid; the call fills it for the calling thread.
+        unsafe {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            assert_eq!(
+                libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut set),
+                0
+            );
+            (0..libc::CPU_SETSIZE as usize)
+                .filter(|&c| libc::CPU_ISSET(c, &set))
+                .collect()
+        }
+    }
+
     #[test]
     fn entering_and_leaving_restores_the_thread() {
         // On a thread of its own, so the test runner's threads keep their settings.
         std::thread::spawn(|| {
-            let before = unsafe { libc::sched_getscheduler(0) };
+            let (policy_before, cpus_before) = (unsafe { libc::sched_getscheduler(0) }, affinity());
             let report = enter();
             // Whatever the machine allows, the report says what is in effect.
             let policy = unsafe { libc::sched_getscheduler(0) };
             assert_eq!(policy == libc::SCHED_FIFO, report.fifo_priority.is_some());
+            match report.cpu {
+                Some(cpu) => assert_eq!(affinity(), vec![cpu]),
+                None => assert_eq!(affinity(), cpus_before),
+            }
             assert!(report.summary().starts_with("realtime: memory "));
             leave(&report);
-            assert_eq!(unsafe { libc::sched_getscheduler(0) }, before);
-            let mut now: libc::cpu_set_t = unsafe { std::mem::zeroed() };
-            unsafe {
-                libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut now);
-            }
-            let count = (0..libc::CPU_SETSIZE as usize)
-                .filter(|&c| unsafe { libc::CPU_ISSET(c, &now) })
-                .count();
-            assert_eq!(count, report.allowed_cpus.len().max(count.min(1)));
+            assert_eq!(unsafe { libc::sched_getscheduler(0) }, policy_before);
+            assert_eq!(affinity(), cpus_before);
         })
         .join()
         .unwrap();
