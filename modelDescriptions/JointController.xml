@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="JointController" guid="{3b2f7c1e-8d4a-4e6b-9f1d-5a7c2e9b4d60}"
-  description="Computed-torque PD joint controller (thesis 3.7, 4.5): tau = M(q)[ddq_des + K_d (dq_des - dq) + K_p (q_des - q)] + C(q, dq) dq + g(q), K_p = omega_n^2, K_d = 2 omega_n, with the controller's own robot model (base mounting, payload, mass multiplier), saturated at the effort limits; stateless, direct feedthrough"
+  description="Computed-torque PD joint controller (thesis 3.7, 4.5): tau = M(q)[ddq_des + K_d (dq_des - dq) + K_p (q_des - q)] + C(q, dq) dq + g(q), K_p = omega_n^2, K_d = 2 omega_n, with the controller's own robot model (base mounting, payload, mass multiplier), saturated at the effort limits; also the feed-forward torque of the reference alone and the shares of the limits used; stateless, direct feedthrough"
   generationTool="hand-written" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="JointController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -101,6 +101,15 @@
     <!-- 77 --><ScalarVariable name="saturated[5]" valueReference="77" causality="output" variability="discrete" initial="calculated" description="tau_unsaturated[5] exceeds the effort limit: tau[5] is clamped"><Boolean/></ScalarVariable>
     <!-- 78 --><ScalarVariable name="saturated[6]" valueReference="78" causality="output" variability="discrete" initial="calculated" description="tau_unsaturated[6] exceeds the effort limit: tau[6] is clamped"><Boolean/></ScalarVariable>
     <!-- 79 --><ScalarVariable name="saturated[7]" valueReference="79" causality="output" variability="discrete" initial="calculated" description="tau_unsaturated[7] exceeds the effort limit: tau[7] is clamped"><Boolean/></ScalarVariable>
+    <!-- 80 --><ScalarVariable name="tau_feedforward[1]" valueReference="80" causality="output" variability="continuous" initial="calculated" description="feed-forward torque of the reference alone, joint 1: the controller model's inverse dynamics RNEA(q_des, dq_des, ddq_des) with its base mounting (gravity), payload and mass multiplier, no feedback term; what the reference requires, unlike tau_unsaturated after a clamp, which adds the PD's reaction to the growing error (0 beyond the robot's joints)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 81 --><ScalarVariable name="tau_feedforward[2]" valueReference="81" causality="output" variability="continuous" initial="calculated" description="feed-forward torque of the reference alone, joint 2: the controller model's inverse dynamics RNEA(q_des, dq_des, ddq_des) with its base mounting (gravity), payload and mass multiplier, no feedback term; what the reference requires, unlike tau_unsaturated after a clamp, which adds the PD's reaction to the growing error (0 beyond the robot's joints)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 82 --><ScalarVariable name="tau_feedforward[3]" valueReference="82" causality="output" variability="continuous" initial="calculated" description="feed-forward torque of the reference alone, joint 3: the controller model's inverse dynamics RNEA(q_des, dq_des, ddq_des) with its base mounting (gravity), payload and mass multiplier, no feedback term; what the reference requires, unlike tau_unsaturated after a clamp, which adds the PD's reaction to the growing error (0 beyond the robot's joints)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 83 --><ScalarVariable name="tau_feedforward[4]" valueReference="83" causality="output" variability="continuous" initial="calculated" description="feed-forward torque of the reference alone, joint 4: the controller model's inverse dynamics RNEA(q_des, dq_des, ddq_des) with its base mounting (gravity), payload and mass multiplier, no feedback term; what the reference requires, unlike tau_unsaturated after a clamp, which adds the PD's reaction to the growing error (0 beyond the robot's joints)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 84 --><ScalarVariable name="tau_feedforward[5]" valueReference="84" causality="output" variability="continuous" initial="calculated" description="feed-forward torque of the reference alone, joint 5: the controller model's inverse dynamics RNEA(q_des, dq_des, ddq_des) with its base mounting (gravity), payload and mass multiplier, no feedback term; what the reference requires, unlike tau_unsaturated after a clamp, which adds the PD's reaction to the growing error (0 beyond the robot's joints)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 85 --><ScalarVariable name="tau_feedforward[6]" valueReference="85" causality="output" variability="continuous" initial="calculated" description="feed-forward torque of the reference alone, joint 6: the controller model's inverse dynamics RNEA(q_des, dq_des, ddq_des) with its base mounting (gravity), payload and mass multiplier, no feedback term; what the reference requires, unlike tau_unsaturated after a clamp, which adds the PD's reaction to the growing error (0 beyond the robot's joints)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 86 --><ScalarVariable name="tau_feedforward[7]" valueReference="86" causality="output" variability="continuous" initial="calculated" description="feed-forward torque of the reference alone, joint 7: the controller model's inverse dynamics RNEA(q_des, dq_des, ddq_des) with its base mounting (gravity), payload and mass multiplier, no feedback term; what the reference requires, unlike tau_unsaturated after a clamp, which adds the PD's reaction to the growing error (0 beyond the robot's joints)"><Real unit="N.m"/></ScalarVariable>
+    <!-- 87 --><ScalarVariable name="feedforward_share" valueReference="87" causality="output" variability="continuous" initial="calculated" description="largest share of its effort limit the reference asks of a joint: max over the robot's joints of |tau_feedforward[i]| / limit[i] (above 1: the reference itself needs more than a limit; 0 with effort_limits = none)"><Real unit="1"/></ScalarVariable>
+    <!-- 88 --><ScalarVariable name="torque_share" valueReference="88" causality="output" variability="continuous" initial="calculated" description="largest share of its effort limit the control law asks of a joint: max over the robot's joints of |tau_unsaturated[i]| / limit[i] (above 1 only when a joint saturates; 0 with effort_limits = none)"><Real unit="1"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -125,6 +134,15 @@
       <Unknown index="77" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
       <Unknown index="78" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
       <Unknown index="79" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
+      <Unknown index="80" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="81" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="82" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="83" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="84" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="85" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="86" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="87" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="88" dependencies="24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="59" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
@@ -148,6 +166,15 @@
       <Unknown index="77" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
       <Unknown index="78" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
       <Unknown index="79" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
+      <Unknown index="80" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="81" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="82" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="83" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="84" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="85" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="86" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="87" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44"/>
+      <Unknown index="88" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -27,6 +27,9 @@ from jcplant_reference import JC_INPUTS, READY, RobotReference, joint_names, pad
 
 MODEL_IDENTIFIER = "JointController"
 TAU, TAU_U, SAT = joint_names("tau"), joint_names("tau_unsaturated"), joint_names("saturated")
+TAU_FF = joint_names("tau_feedforward")
+SHARES = ["feedforward_share", "torque_share"]
+REFERENCE_INPUTS = [n for n in JC_INPUTS if n.split("[")[0] in ("q_des", "dq_des", "ddq_des")]
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +51,7 @@ def state_inputs(q_des, dq_des, ddq_des, q, dq):
     return values
 
 
-def simulate(fmu, reference, rows, step=1e-2, omega_n=100.0):
+def simulate(fmu, reference, rows, step=1e-2, omega_n=100.0, output=TAU + TAU_U + SAT):
     """Runs the FMU over `rows` of inputs; the response to rows[k] is result row k + 1."""
     rows = list(rows) + [rows[-1]]  # one more point, so that the last inputs are answered too
     times = [k * step for k in range(len(rows))]
@@ -56,7 +59,7 @@ def simulate(fmu, reference, rows, step=1e-2, omega_n=100.0):
     start["omega_n"] = omega_n
     return fmpy.simulate_fmu(fmu, stop_time=times[-1], step_size=step, output_interval=step,
                              input=signal_table(times, rows), start_values=start,
-                             output=TAU + TAU_U + SAT)
+                             output=output)
 
 
 def vec(result, names, row):
@@ -82,11 +85,19 @@ def test_validates_and_ships_the_repo_urdfs(jc_fmu, repo_root):
 
 
 def test_model_structure_declares_full_feedthrough(jc_fmu):
+    """Every output depends on every input within the step, except the feed-forward ones, which
+    depend on the reference (q_des, dq_des, ddq_des) alone."""
     md = read_model_description(jc_fmu)
     inputs = {v.name for v in md.modelVariables if v.causality == "input"}
     assert inputs == set(JC_INPUTS)
+    outputs = {unknown.variable.name for unknown in md.outputs}
+    assert outputs == set(TAU + TAU_U + SAT + TAU_FF + SHARES)
     for unknown in md.outputs:
-        assert {d.name for d in unknown.dependencies} == inputs, unknown.variable.name
+        name = unknown.variable.name
+        expected = set(REFERENCE_INPUTS) if name in TAU_FF + ["feedforward_share"] else inputs
+        assert {d.name for d in unknown.dependencies} == expected, name
+    units = {v.name: v.unit for v in md.modelVariables}
+    assert all(units[n] == "N.m" for n in TAU_FF) and all(units[n] == "1" for n in SHARES)
 
 
 @pytest.mark.parametrize("mounting", list(MOUNTINGS))
@@ -162,6 +173,87 @@ def test_saturation_warns_once_per_joint(jc_fmu):
     for i in ever:
         assert sum(f"(tau[{i}])" in w for w in warnings) == 1, messages
     assert any("panda_joint1" in w and "t = 0 s" in w for w in warnings), messages
+
+
+# -- Feed-forward torque and the shares of the limits -------------------------------------------------
+
+def pin_rnea(reference, q, dq, ddq):
+    n = reference.n
+    return pin.rnea(reference.model, reference.data, *(np.asarray(v[:n], float) for v in (q, dq, ddq))).copy()
+
+
+@pytest.mark.parametrize("robot,mounting", [("panda", "payload"), ("panda", "tilted_heavy"),
+                                            ("kinova_gen3", "upright"), ("ur10", "upside_down")])
+def test_feedforward_torque_and_shares_against_pinocchio(jc_fmu, robot, mounting):
+    """tau_feedforward = RNEA(q_des, dq_des, ddq_des) of the controller's model (Pinocchio's,
+    with its mounting and payload); on the reference (q = q_des, dq = dq_des) it is the full
+    law, off it the law differs from it by the feedback terms; the shares are the largest
+    |torque| / limit."""
+    reference = RobotReference(robot, **MOUNTINGS[mounting])
+    n = reference.n
+    rng = np.random.default_rng(23)
+    rows, on_reference = [], []
+    for k in range(24):
+        q_des = padded(rng.uniform(-np.pi, np.pi, n))
+        dq_des, ddq_des = padded(rng.uniform(-2, 2, n)), padded(rng.uniform(-10, 10, n))
+        if k % 2 == 0:
+            q, dq = q_des.copy(), dq_des.copy()
+        else:
+            size = 0.3 if k % 4 == 1 else 0.01  # some saturate
+            q, dq = q_des + padded(rng.uniform(-size, size, n)), dq_des + padded(rng.uniform(-size, size, n))
+        rows.append(state_inputs(q_des, dq_des, ddq_des, q, dq))
+        on_reference.append(k % 2 == 0)
+    result = simulate(jc_fmu, reference, rows, output=TAU_U + SAT + TAU_FF + SHARES)
+    worst_ff = worst_fb = worst_on = 0.0
+    saturating = 0
+    for k, inputs in enumerate(rows):
+        row = k + 1
+        get = lambda base: np.array([inputs[f"{base}[{i}]"] for i in range(1, 8)])
+        tau_ff, tau_u = vec(result, TAU_FF, row), vec(result, TAU_U, row)
+        expected_ff = pin_rnea(reference, get("q_des"), get("dq_des"), get("ddq_des"))
+        scale = 1 + np.max(np.abs(expected_ff))
+        worst_ff = max(worst_ff, np.max(np.abs(tau_ff[:n] - expected_ff)) / scale)
+        assert np.all(tau_ff[n:] == 0.0)
+        if on_reference[k]:
+            worst_on = max(worst_on, np.max(np.abs(tau_ff - tau_u)) / scale)
+        else:
+            _, expected_u, _ = reference.computed_torque(get("q_des"), get("dq_des"), get("ddq_des"),
+                                                         get("q"), get("dq"))
+            feedback = expected_u - expected_ff
+            fb_scale = 1 + np.max(np.abs(expected_u))
+            worst_fb = max(worst_fb, np.max(np.abs((tau_u - tau_ff)[:n] - feedback)) / fb_scale)
+            assert np.max(np.abs(feedback)) > 1e-3, "off the reference the feedback terms show"
+        limits = reference.limits
+        ff_share, share = float(result["feedforward_share"][row]), float(result["torque_share"][row])
+        assert ff_share == pytest.approx(np.max(np.abs(tau_ff[:n]) / limits), rel=1e-15, abs=0)
+        assert share == pytest.approx(np.max(np.abs(tau_u[:n]) / limits), rel=1e-15, abs=0)
+        assert ff_share == pytest.approx(np.max(np.abs(expected_ff) / limits), rel=1e-9)
+        saturated = any(result[name][row] for name in SAT)
+        saturating += saturated
+        assert (share > 1) <= saturated and saturated <= (share >= 1), (k, share)
+    print(f"\n{robot} {mounting}: tau_feedforward vs Pinocchio RNEA {worst_ff:.1e}, on the reference vs the "
+          f"law {worst_on:.1e}, feedback terms vs Pinocchio {worst_fb:.1e} (relative); {saturating} of "
+          f"{len(rows)} states saturate")
+    assert worst_ff < 1e-9 and worst_fb < 1e-9 and worst_on < 1e-12
+    assert saturating > 0
+
+
+def test_feedforward_ignores_the_measurement_and_the_gains(jc_fmu):
+    """The reference alone: a clamped joint's tau_unsaturated grows with the error, its
+    tau_feedforward (gravity at the reference here, at rest) and feedforward_share do not."""
+    reference = RobotReference("panda", **MOUNTINGS["payload"])
+    rows = [state_inputs(READY, np.zeros(7), np.zeros(7), READY + np.array([-e, 0, 0, e, 0, 0, 0]), np.zeros(7))
+            for e in (0.0, 0.1, 0.3)]
+    outputs = TAU_U + SAT + TAU_FF + SHARES
+    result = simulate(jc_fmu, reference, rows, output=outputs)
+    slow = simulate(jc_fmu, reference, rows, omega_n=5.0, output=outputs)
+    g = reference.gravity(READY)
+    for row in (1, 2, 3):
+        assert np.max(np.abs(vec(result, TAU_FF, row) - g)) < 1e-9
+        assert np.array_equal(vec(result, TAU_FF, row), vec(result, TAU_FF, 1))
+        assert np.array_equal(vec(slow, TAU_FF, row), vec(result, TAU_FF, 1))
+        assert result["feedforward_share"][row] == result["feedforward_share"][1] < 0.3
+    assert result["saturated[1]"][3] and result["torque_share"][3] > 1 > result["torque_share"][1]
 
 
 def test_non_finite_input_is_an_error_naming_it(jc_fmu):

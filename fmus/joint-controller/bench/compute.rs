@@ -1,8 +1,9 @@
 //! Cost of one `ComputedTorqueController::compute` (the JointController's per-step work: the
-//! control law and the saturation) on random states of the scans' Panda (0.7 kg payload), ns per
+//! control law, the saturation, and the reference's feed-forward torque, a second RNEA pass)
+//! on random states of the scans' Panda (0.7 kg payload), ns per
 //! call, beside the mass-matrix form the law used before (CRBA M(q) times q̈_cmd plus the
-//! nonlinear effects, a second RNEA pass) on the same states, and the largest difference
-//! between the two (rounding only). The best (minimum) of <repeats> timed passes over the
+//! nonlinear effects, a second RNEA pass; the law alone, without the feed-forward torque) on the
+//! same states, and the largest difference between the two laws (rounding only). The best (minimum) of <repeats> timed passes over the
 //! states, robust against other processes on a shared machine. Not a timed test.
 //!
 //! Usage: cargo bench -p joint-controller --bench compute [-- <repeats (200)>]
@@ -17,7 +18,9 @@ use std::time::{Duration, Instant};
 
 use joint_controller::controller::{ComputedTorqueController, ControllerInput, ControllerOutput};
 use rigid_body::test_support::repo_robots_dir;
-use rigid_body::{MAX_JOINTS, RobotModel, RobotSpec, Workspace, mass_matrix, nonlinear_effects};
+use rigid_body::{
+    MAX_JOINTS, RobotModel, RobotSpec, Workspace, mass_matrix, nonlinear_effects, rnea,
+};
 
 /// States per timed pass.
 const STATES: usize = 1000;
@@ -55,6 +58,31 @@ fn mass_matrix_form(
         for j in 0..n {
             tau_n_m[i] += m[(i, j)] * ddq_cmd[j];
         }
+    }
+}
+
+/// The law and its saturation as `compute` evaluated them before the feed-forward torque was
+/// added (one RNEA pass at q̈_cmd, then the clamp): the cost of the second pass is the
+/// difference, measured in the same run.
+fn law_only(
+    model: &RobotModel,
+    ws: &mut Workspace,
+    input: &ControllerInput,
+    tau_n_m: &mut [f64; MAX_JOINTS],
+) {
+    let n = model.dof();
+    let (kp, kd) = (OMEGA_N_RAD_S * OMEGA_N_RAD_S, 2.0 * OMEGA_N_RAD_S);
+    let mut ddq_cmd = [0.0; MAX_JOINTS];
+    for i in 0..n {
+        ddq_cmd[i] = input.ddq_des_rad_s2[i]
+            + kd * (input.dq_des_rad_s[i] - input.dq_rad_s[i])
+            + kp * (input.q_des_rad[i] - input.q_rad[i]);
+    }
+    let (q, dq) = (&input.q_rad[..n], &input.dq_rad_s[..n]);
+    rnea(model, ws, q, dq, &ddq_cmd[..n], &mut tau_n_m[..n]);
+    let limits = model.effort_limits_n_m();
+    for i in 0..n {
+        tau_n_m[i] = tau_n_m[i].clamp(-limits[i], limits[i]);
     }
 }
 
@@ -124,9 +152,16 @@ fn main() {
             black_box(&tau);
         }
     });
+    let law_ns = best_ns(repeats, || {
+        for s in &states {
+            law_only(&model, &mut ws, black_box(s), &mut tau);
+            black_box(&tau);
+        }
+    });
     println!(
-        "JointController compute (one RNEA pass + saturation): {compute_ns:.0} ns per call; \
-         the mass-matrix form (CRBA + nonlinear effects, unsaturated): {reference_ns:.0} ns \
+        "JointController compute (the law's RNEA pass + saturation + the feed-forward RNEA pass): \
+         {compute_ns:.0} ns per call; without the feed-forward pass: {law_ns:.0} ns; the law alone in the mass-matrix form (CRBA + nonlinear \
+         effects, unsaturated): {reference_ns:.0} ns \
          (best of {repeats} passes over {STATES} random Panda states); largest difference \
          {largest:.1e} of the state's largest torque"
     );

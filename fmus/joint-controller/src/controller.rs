@@ -12,6 +12,13 @@
 //! times q̈_cmd plus the nonlinear effects (a second pass): the same rigid-body physics (no
 //! friction or damping term in either: the plant's joint damping is unknown to the controller),
 //! equal to rounding, in about half the time (`benches/compute.rs`).
+//!
+//! Beside the law, `compute` evaluates what the reference alone requires: the feed-forward
+//! torque τ_ff = rnea(q_d, q̇_d, q̈_d) (the same model: gravity from the base mounting, the
+//! controller's payload and mass multiplier; no feedback term), and the largest use of the
+//! effort limits by τ_ff and by τ_u: maxᵢ |τ_ff,i| / τ_max,i and maxᵢ |τ_u,i| / τ_max,i. After a
+//! joint clamps, τ_u also holds the PD's reaction to the growing error; τ_ff does not, so it
+//! says whether the reference itself asks for more than the limits. One more RNEA pass.
 
 use std::sync::Arc;
 
@@ -37,6 +44,24 @@ pub struct ControllerOutput {
     pub tau_unsaturated_n_m: [f64; MAX_JOINTS],
     /// |τ_u,i| exceeded the effort limit, so τ_i is clamped.
     pub saturated: [bool; MAX_JOINTS],
+    /// Inverse dynamics of the controller's model along the reference alone,
+    /// rnea(q_d, q̇_d, q̈_d), N m: no feedback term.
+    pub tau_feedforward_n_m: [f64; MAX_JOINTS],
+    /// maxᵢ |τ_ff,i| / τ_max,i over the robot's joints (0 with no limits).
+    pub feedforward_share: f64,
+    /// maxᵢ |τ_u,i| / τ_max,i over the robot's joints: above 1 only when a joint saturates,
+    /// and at least 1 when one does (the division rounds; it is monotone).
+    pub torque_share: f64,
+}
+
+/// |τ| / τ_max: 0 for τ = 0 (also at a zero limit) and for an infinite limit (none set).
+pub fn limit_share(tau_n_m: f64, limit_n_m: f64) -> f64 {
+    let magnitude = tau_n_m.abs();
+    if magnitude == 0.0 {
+        0.0
+    } else {
+        magnitude / limit_n_m
+    }
 }
 
 /// The controller: its robot model, gains and a workspace, so `compute` never allocates.
@@ -87,7 +112,8 @@ impl ComputedTorqueController {
         &self.model
     }
 
-    /// Evaluates the control law and saturation. Inputs must be finite (the FMU layer checks).
+    /// Evaluates the control law, its saturation and the feed-forward torque of the reference.
+    /// Inputs must be finite (the FMU layer checks). Allocates nothing.
     pub fn compute(&mut self, input: &ControllerInput, out: &mut ControllerOutput) {
         let n = self.model.dof();
         let q = &input.q_rad[..n];
@@ -108,6 +134,16 @@ impl ComputedTorqueController {
             &ddq_cmd[..n],
             &mut tau_u[..n],
         );
+        // The reference alone: the same model and workspace, no feedback term.
+        let mut tau_ff = [0.0; MAX_JOINTS];
+        rnea(
+            &self.model,
+            &mut self.workspace,
+            &input.q_des_rad[..n],
+            &input.dq_des_rad_s[..n],
+            &input.ddq_des_rad_s2[..n],
+            &mut tau_ff[..n],
+        );
         let limits = self.model.effort_limits_n_m();
         *out = ControllerOutput::default();
         for i in 0..n {
@@ -116,6 +152,9 @@ impl ComputedTorqueController {
             out.tau_unsaturated_n_m[i] = tau;
             out.tau_n_m[i] = tau.clamp(-limit, limit);
             out.saturated[i] = tau.abs() > limit;
+            out.tau_feedforward_n_m[i] = tau_ff[i];
+            out.torque_share = out.torque_share.max(limit_share(tau, limit));
+            out.feedforward_share = out.feedforward_share.max(limit_share(tau_ff[i], limit));
         }
     }
 }

@@ -136,6 +136,9 @@ impl Block for JointController {
         vars.set_reals(&vr::TAU, &out.tau_n_m);
         vars.set_reals(&vr::TAU_UNSATURATED, &out.tau_unsaturated_n_m);
         vars.set_booleans(&vr::SATURATED, &out.saturated);
+        vars.set_reals(&vr::TAU_FEEDFORWARD, &out.tau_feedforward_n_m);
+        vars.set_real(vr::FEEDFORWARD_SHARE, out.feedforward_share);
+        vars.set_real(vr::TORQUE_SHARE, out.torque_share);
         Ok(())
     }
 
