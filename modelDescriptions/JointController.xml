@@ -15,7 +15,7 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="life-cycle messages: model loaded, initialisation, reset"/>
-    <Category name="logStatusWarning" description="messages with status Warning (first saturation of each joint)"/>
+    <Category name="logStatusWarning" description="messages with status Warning: a joint's saturation starts (judged at each doStep on the outputs it holds, none before the first; at most one message per joint per 0.1 s of simulated time, with a count of the starts not reported)"/>
     <Category name="logStatusError" description="messages with status Error"/>
     <Category name="logStatusFatal" description="messages with status Fatal"/>
     <Category name="logAll" description="all messages"/>

@@ -156,23 +156,137 @@ def test_saturates_at_the_limits_with_flags(jc_fmu):
     assert np.all(np.abs(tau_u[sat]) > reference.limits[sat])
 
 
-def test_saturation_warns_once_per_joint(jc_fmu):
-    reference = RobotReference("panda")
-    q_des = READY + np.array([0.5, 0, 0, 0, 0, 0, 0])
-    saturating = state_inputs(q_des, np.zeros(7), np.zeros(7), READY, np.zeros(7))
-    calm = state_inputs(READY, np.zeros(7), np.zeros(7), READY, np.zeros(7))
-    rows, messages, error = ref_lib.run_with_log(
-        jc_fmu, reference.start_values(), [saturating, saturating, calm, saturating] * 3, 1e-3, TAU + SAT)
-    assert error is None, messages
-    assert [r["saturated[1]"] for r in rows[:4]] == [True, True, False, True]
-    ever = [i for i in range(1, 8) if any(r[f"saturated[{i}]"] for r in rows)]
-    warnings = [m for status, _, m in messages if status == ref_lib.WARNING]
-    # One warning per joint that saturated (joint 1's error couples into others through M(q)),
-    # at its first saturation only, though it saturates again after a calm step.
-    assert len(warnings) == len(ever) >= 1, messages
-    for i in ever:
-        assert sum(f"(tau[{i}])" in w for w in warnings) == 1, messages
-    assert any("panda_joint1" in w and "t = 0 s" in w for w in warnings), messages
+def run_logged(fmu, start_values, rows, step, init_rows=(), stop_time=None, outputs=TAU + SAT):
+    """Like `jcplant_reference.run_with_log`, with what a master such as libcosim does before
+    stepping: `init_rows` are set and the outputs read in initialization mode (one evaluation
+    per row), and an optional stop time for fmi2SetupExperiment. Then per communication point k:
+    set rows[k], read `outputs`, doStep unless last. Returns (rows of outputs, the outputs read
+    in initialization mode, [(status, category, message)])."""
+    import shutil
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+    messages = []
+
+    def log(env, instance, status, category, message):
+        messages.append((status, category.decode(), message.decode(errors="replace").replace("%%", "%")))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(log)
+    unzipped = extract(str(fmu))
+    md = read_model_description(unzipped)
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    instance = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName="jc_log")
+    instance.instantiate(callbacks=callbacks, loggingOn=False)
+    real_out = [n for n in outputs if not n.startswith("saturated")]
+    bool_out = [n for n in outputs if n.startswith("saturated")]
+
+    def set_values(values):
+        for name, value in values.items():
+            if isinstance(value, str):
+                instance.setString([refs[name]], [value])
+            else:
+                instance.setReal([refs[name]], [float(value)])
+
+    def read():
+        row = dict(zip(real_out, instance.getReal([refs[n] for n in real_out])))
+        row.update(zip(bool_out, instance.getBoolean([refs[n] for n in bool_out])))
+        return row
+
+    try:
+        instance.setupExperiment(startTime=0.0, stopTime=stop_time)
+        set_values(start_values)
+        instance.enterInitializationMode()
+        init_read = []
+        for inputs in init_rows:
+            set_values(inputs)
+            init_read.append(read())
+        instance.exitInitializationMode()
+        out = []
+        for k, inputs in enumerate(rows):
+            set_values(inputs)
+            out.append(read())
+            if k + 1 < len(rows):
+                instance.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
+        instance.terminate()
+    finally:
+        instance.freeInstance()
+        shutil.rmtree(unzipped, ignore_errors=True)
+    return out, init_read, messages
+
+
+def saturation_warnings(messages, joint):
+    return [m for status, _, m in messages if status == ref_lib.WARNING and f"(tau[{joint}])" in m]
+
+
+SATURATING = state_inputs(READY + np.array([0.5, 0, 0, 0, 0, 0, 0]), np.zeros(7), np.zeros(7), READY, np.zeros(7))
+CALM = state_inputs(READY, np.zeros(7), np.zeros(7), READY, np.zeros(7))
+
+
+def test_no_saturation_warning_from_evaluations_in_initialization_mode(jc_fmu):
+    """A master's initialization passes read the outputs before its inputs are consistent (here
+    q = 0 while q_des is the ready pose: thousands of N m). Those outputs are never held over a
+    step, so they must not warn (the FMU used to warn here for every joint, and then never
+    again for those joints)."""
+    inconsistent = state_inputs(READY, np.zeros(7), np.zeros(7), np.zeros(7), np.zeros(7))
+    rows, init_read, messages = run_logged(jc_fmu, RobotReference("panda").start_values(), [CALM] * 50, 1e-3,
+                                           init_rows=[inconsistent, inconsistent, CALM])
+    assert any(init_read[0][n] for n in SAT), "the initialization evaluation saturates"
+    assert not any(r[n] for r in rows for n in SAT)
+    assert [m for status, _, m in messages if status == ref_lib.WARNING] == [], messages
+
+
+def test_each_saturation_start_warns_with_its_time(jc_fmu):
+    """Saturated over the steps from 0, 1 and 2 ms and again from 200 ms: two starts of joint 1,
+    two warnings with their times (the FMU used to warn once per joint per run, so the second
+    saturation went unreported). A read before the first doStep counts: it is what the first
+    step holds."""
+    seq = [SATURATING] * 3 + [CALM] * 197 + [SATURATING] * 3 + [CALM] * 10
+    rows, _, messages = run_logged(jc_fmu, RobotReference("panda").start_values(), seq, 1e-3)
+    assert [r["saturated[1]"] for r in rows[:4]] == [True, True, True, False] and rows[200]["saturated[1]"]
+    warnings = saturation_warnings(messages, 1)
+    assert len(warnings) == 2, messages
+    assert "saturation starts at t = 0 s" in warnings[0] and "panda_joint1" in warnings[0]
+    assert "saturation starts at t = 0.2 s" in warnings[1], warnings
+    assert "limit 87 N m" in warnings[1] and "not reported" not in warnings[1]
+    # Every warning is about a start: one per joint per saturated spell at most.
+    for i in range(1, 8):
+        spells = sum(1 for k in range(len(rows)) if rows[k][f"saturated[{i}]"]
+                     and (k == 0 or not rows[k - 1][f"saturated[{i}]"]))
+        assert len(saturation_warnings(messages, i)) == spells, (i, messages)
+
+
+def test_saturation_starts_are_rate_limited_and_counted(jc_fmu):
+    """Joint 1 chatters (saturated every other 1 ms step for 0.25 s: 125 starts): at most one
+    message per joint per 0.1 s of simulated time, and the starts not reported are counted, in
+    the next message or in a summary once 0.1 s has passed."""
+    seq = [SATURATING if k % 2 == 0 else CALM for k in range(250)] + [CALM] * 101
+    _, _, messages = run_logged(jc_fmu, RobotReference("panda").start_values(), seq, 1e-3)
+    warnings = saturation_warnings(messages, 1)
+    assert len(warnings) == 4, warnings
+    for w, t in zip(warnings[:3], ["0", "0.1", "0.2"]):
+        assert f"saturation starts at t = {t} s" in w, warnings
+    assert "49 earlier starts between t = 0.002 s and 0.098 s not reported" in warnings[1]
+    assert "49 earlier starts between t = 0.102 s and 0.198 s not reported" in warnings[2]
+    assert "24 saturation starts between t = 0.202 s and 0.248 s" in warnings[3]
+    assert "summary at t = 0.3 s" in warnings[3]
+    counted = 3 + sum(int(w.split(" earlier starts")[0].split("; ")[-1]) for w in warnings[1:3]) + 24
+    assert counted == 125
+
+
+def test_pending_count_is_reported_by_the_step_reaching_the_stop_time(jc_fmu):
+    """Starts at 0, 10 and 20 ms, stop time 30 ms: the last two fall within 0.1 s of the first
+    message, and the step that reaches the stop time reports their count."""
+    seq = [SATURATING if k % 10 == 0 else CALM for k in range(31)]
+    _, _, messages = run_logged(jc_fmu, RobotReference("panda").start_values(), seq, 1e-3, stop_time=0.03)
+    warnings = saturation_warnings(messages, 1)
+    assert len(warnings) == 2, warnings
+    assert "saturation starts at t = 0 s" in warnings[0]
+    assert "2 saturation starts between t = 0.01 s and 0.02 s not reported" in warnings[1]
+    # Without a stop time the count waits for the interval to pass (the run ends first).
+    _, _, messages = run_logged(jc_fmu, RobotReference("panda").start_values(), seq, 1e-3)
+    assert len(saturation_warnings(messages, 1)) == 1
 
 
 # -- Feed-forward torque and the shares of the limits -------------------------------------------------
