@@ -11,12 +11,12 @@ use crate::follower::FollowerRelation;
 use crate::phases::{Clocks, Phase, PhasePlan, check_continuity};
 use crate::pose::Pose;
 use crate::reference_model::{continued_state, linear_state};
-use crate::schedule::{ClockLimits, Profile};
+use crate::schedule::{ClockLimits, MotionLimits, Profile};
 use crate::segment::{SegmentCommand, Twist};
-use crate::switching::{bumped_start, reached, waypoint_acceleration, waypoint_twist};
+use crate::switching::{bumped_start, crossed, reached, waypoint_acceleration, waypoint_twist};
 use crate::time_scaling::{TimeScaler, TimeScalingConfig};
 use crate::track::{Track, arc_from_chord};
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 
 /// Stop codes (output `stop_code`).
 pub mod stop_code {
@@ -110,6 +110,39 @@ pub struct Outputs {
     pub stop_reason: String,
 }
 
+/// What a robot's running segment does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    /// A segment toward the target waypoint, or a hold at rest.
+    Normal,
+    /// The segment ended at speed with no successor (the target not passed, or the robot not
+    /// allowed on): the reference goes on along the path and brakes to rest at the bound,
+    /// instead of holding the end pose while still commanding the end twist.
+    Stopping,
+    /// Stopped past a waypoint it missed: a rest-to-rest move back to it, within the robot's
+    /// speed and acceleration bounds.
+    Approaching,
+}
+
+impl Mode {
+    fn code(self) -> f64 {
+        match self {
+            Mode::Normal => 0.0,
+            Mode::Stopping => 1.0,
+            Mode::Approaching => 2.0,
+        }
+    }
+
+    fn from_code(x: f64) -> Result<Self, String> {
+        match x {
+            0.0 => Ok(Mode::Normal),
+            1.0 => Ok(Mode::Stopping),
+            2.0 => Ok(Mode::Approaching),
+            _ => Err(format!("FMU state names segment mode {x}")),
+        }
+    }
+}
+
 /// Run state of one robot within the current phase.
 #[derive(Debug, Clone, Copy)]
 struct RobotRun {
@@ -124,6 +157,10 @@ struct RobotRun {
     reference_at_hit: Pose,
     t_hit_s: f64,
     segment: SegmentCommand,
+    mode: Mode,
+    /// Set when a timed target is passed: the next segment starts at this time (the running
+    /// segment's end) from its exact end state. Consumed within the step.
+    switch_at_s: Option<f64>,
 }
 
 impl RobotRun {
@@ -137,11 +174,85 @@ impl RobotRun {
             reference_at_hit: pose,
             t_hit_s: t0_s,
             segment: SegmentCommand::hold(pose, t0_s),
+            mode: Mode::Normal,
+            switch_at_s: None,
         }
     }
 
     fn can_start(&self, t_next_s: f64) -> bool {
-        self.w_end > 0.0 || t_next_s >= self.at_rest_from_s
+        match self.mode {
+            // Restarts from the braking reference's state, at once.
+            Mode::Stopping => true,
+            Mode::Approaching => t_next_s >= self.at_rest_from_s,
+            Mode::Normal => self.w_end > 0.0 || t_next_s >= self.at_rest_from_s,
+        }
+    }
+
+    /// Whether the running segment ends at speed before `t_next_s` with nothing after it.
+    fn ends_moving_before(&self, t_next_s: f64) -> bool {
+        self.mode == Mode::Normal && self.w_end > 0.0 && t_next_s > self.segment.t_end_s()
+    }
+
+    /// Whether the robot has braked to rest without passing its target.
+    fn stopped_short(&self, t_next_s: f64) -> bool {
+        self.mode == Mode::Stopping && self.reached < self.target && t_next_s >= self.at_rest_from_s
+    }
+
+    /// Progress rate (m/s) of the running segment at `t_s`.
+    fn rate_at(&self, profile: Profile, t_s: f64) -> f64 {
+        match self.mode {
+            Mode::Normal => self.w_end,
+            Mode::Stopping => {
+                let tau = (t_s - self.segment.t0_s) / self.segment.duration_s;
+                self.w_start * profile.stopping_speed_fraction(tau)
+            }
+            Mode::Approaching => 0.0,
+        }
+    }
+
+    /// Replaces the running segment, which ends at speed, by a stop: from its exact end state
+    /// on along the path, braking to rest in `duration_s` with zero end acceleration (the
+    /// speed falls along the profile's smoothstep, so the peak deceleration is the profile's
+    /// peak factor times speed over duration).
+    fn brake_through(&mut self, profile: Profile, duration_s: f64) {
+        let seg = self.segment;
+        let t_end = seg.t_end_s();
+        let k = profile.start_acceleration_travel_factor() * duration_s * duration_s;
+        let mut end = seg.end;
+        end.translation.vector += seg.end_v * (0.5 * duration_s) + seg.end_a * k;
+        let turn = seg.end_omega * (0.5 * duration_s) + seg.end_alpha * k;
+        end.rotation = UnitQuaternion::from_scaled_axis(turn) * seg.end.rotation;
+        let zero = Vector3::zeros();
+        self.segment = SegmentCommand {
+            t0_s: t_end,
+            duration_s,
+            start: seg.end,
+            start_v: seg.end_v,
+            start_omega: seg.end_omega,
+            start_a: seg.end_a,
+            start_alpha: seg.end_alpha,
+            end,
+            end_v: zero,
+            end_omega: zero,
+            end_a: zero,
+            end_alpha: zero,
+        };
+        self.mode = Mode::Stopping;
+        self.w_start = self.w_end;
+        self.w_end = 0.0;
+        self.at_rest_from_s = t_end + duration_s;
+    }
+
+    /// From rest where the reference stands, a rest-to-rest move to `target` starting at `t0_s`.
+    fn approach(&mut self, target: Pose, t0_s: f64, duration_s: f64) {
+        let mut segment = SegmentCommand::hold(self.segment.end, t0_s);
+        segment.end = target;
+        segment.duration_s = duration_s;
+        self.segment = segment;
+        self.mode = Mode::Approaching;
+        self.w_start = 0.0;
+        self.w_end = 0.0;
+        self.at_rest_from_s = t0_s + duration_s;
     }
 
     fn cruising(&self) -> bool {
@@ -272,7 +383,9 @@ impl MainController {
         self.update_time_scaling(t_s);
         let t_next = t_s + h_s;
         self.detect_hits(t_s, inputs);
+        self.pass_timed(t_next);
         self.advance(t_next);
+        self.end_unfollowed_segments(t_next);
         self.finish_phase_if_done(t_next);
         self.publish();
     }
@@ -409,6 +522,8 @@ impl MainController {
         self.follower.segment = SegmentCommand::hold(inputs.follower.tool, tf);
         self.leader.w_end = 0.0;
         self.follower.w_end = 0.0;
+        self.leader.mode = Mode::Normal;
+        self.follower.mode = Mode::Normal;
         true
     }
 
@@ -449,10 +564,109 @@ impl MainController {
             (&mut self.leader, &plan.leader, &inputs.leader),
             (&mut self.follower, &plan.follower, &inputs.follower),
         ] {
-            if run.target > run.reached && reached(&input.tool, &track.waypoints[run.target], tol) {
+            // Timed targets are passed by `pass_timed`, not by the tool.
+            if run.target <= run.reached || plan.timed[run.target] {
+                continue;
+            }
+            let waypoint = &track.waypoints[run.target];
+            let tangent = &track.velocity_per_progress[run.target];
+            // Going back to a missed waypoint, only its sphere counts (the tool is past its plane).
+            let hit = reached(&input.tool, waypoint, tol)
+                || (run.mode != Mode::Approaching && crossed(&input.tool, waypoint, tangent, tol));
+            if hit {
                 run.reached = run.target;
                 run.reference_at_hit = input.reference;
                 run.t_hit_s = t_s;
+            }
+        }
+    }
+
+    /// A timed target (a split of the start-to-end profile) is passed when its segment ends:
+    /// the next segment then starts at that instant from the segment's exact end state.
+    fn pass_timed(&mut self, t_next: f64) {
+        let plan = &self.plans[self.phase_index];
+        for run in [&mut self.leader, &mut self.follower] {
+            let t_end = run.segment.t_end_s();
+            if run.mode == Mode::Normal
+                && run.target > run.reached
+                && plan.timed[run.target]
+                && t_next >= t_end
+            {
+                run.reached = run.target;
+                run.switch_at_s = Some(t_end);
+                run.reference_at_hit = run.segment.end;
+                run.t_hit_s = t_end;
+            }
+        }
+    }
+
+    /// No segment ends at speed without a successor: one that would (its target not passed in
+    /// time, or the robot not allowed on) brakes through along the path at the bound; a robot
+    /// that braked to rest short of its target is brought back to it. With a shared clock both
+    /// robots do the same, with one duration, so their relation holds.
+    fn end_unfollowed_segments(&mut self, t_next: f64) {
+        self.leader.switch_at_s = None;
+        self.follower.switch_at_s = None;
+        let plan = &self.plans[self.phase_index];
+        let phase = &self.config.phases[self.phase_index];
+        let follower_limits = phase
+            .algorithm
+            .follower_limits(phase.leader_limits, phase.follower_limits);
+        let brake_duration = |run: &RobotRun, clock: &ClockLimits| {
+            let k = run
+                .target
+                .saturating_sub(1)
+                .min(clock.acceleration.len() - 1);
+            clock.profile.peak_factor() * run.w_end / clock.acceleration[k]
+        };
+        let profile = self.config.profile;
+        let approach_duration = |run: &RobotRun, track: &Track, limits: MotionLimits| {
+            let target = &track.waypoints[run.target];
+            let d = (target.translation.vector - run.segment.end.translation.vector).norm();
+            profile.rest_to_rest_duration(d.max(1e-9), limits.acceleration_m_s2, limits.speed_m_s)
+        };
+        match &plan.clocks {
+            Clocks::Shared(clock) => {
+                if self.leader.ends_moving_before(t_next)
+                    || self.follower.ends_moving_before(t_next)
+                {
+                    let t = brake_duration(&self.leader, clock)
+                        .max(brake_duration(&self.follower, clock));
+                    self.leader.brake_through(clock.profile, t);
+                    self.follower.brake_through(clock.profile, t);
+                } else if self.leader.mode == Mode::Stopping
+                    && self.follower.mode == Mode::Stopping
+                    && (self.leader.stopped_short(t_next) || self.follower.stopped_short(t_next))
+                {
+                    let t = approach_duration(&self.leader, &plan.leader, phase.leader_limits).max(
+                        approach_duration(&self.follower, &plan.follower, follower_limits),
+                    );
+                    let (l, f) = (
+                        plan.leader.waypoints[self.leader.target],
+                        plan.follower.waypoints[self.follower.target],
+                    );
+                    self.leader.approach(l, t_next, t);
+                    self.follower.approach(f, t_next, t);
+                }
+            }
+            Clocks::Separate { leader, follower } => {
+                for (run, clock, track, limits) in [
+                    (&mut self.leader, leader, &plan.leader, phase.leader_limits),
+                    (
+                        &mut self.follower,
+                        follower,
+                        &plan.follower,
+                        follower_limits,
+                    ),
+                ] {
+                    if run.ends_moving_before(t_next) {
+                        let t = brake_duration(run, clock);
+                        run.brake_through(clock.profile, t);
+                    } else if run.stopped_short(t_next) {
+                        let t = approach_duration(run, track, limits);
+                        run.approach(track.waypoints[run.target], t_next, t);
+                    }
+                }
             }
         }
     }
@@ -465,7 +679,7 @@ impl MainController {
         match (&plan.clocks, plan.algorithm) {
             (Clocks::Shared(clock), _) => {
                 if ready(&self.leader) && ready(&self.follower) {
-                    let (w1, t) = start_segment(
+                    let imposed = start_segment(
                         &mut self.leader,
                         &plan.leader,
                         clock,
@@ -481,7 +695,7 @@ impl MainController {
                         scale_l,
                         last,
                         t_next,
-                        Some((w1, t)),
+                        Some(imposed),
                     );
                 }
             }
@@ -559,9 +773,19 @@ impl MainController {
     }
 }
 
-/// Starts `run`'s segment from its reached waypoint to the next one, at `t0_s`. With
-/// `shared = Some((w1, T))` the end rate and duration are imposed (perfect transformation);
-/// otherwise they come from `clock`. Returns the end rate and duration used.
+/// What a shared clock imposes on the second robot's segment: the end rate, the duration and the
+/// waypoint it starts from (the first robot's).
+#[derive(Debug, Clone, Copy)]
+struct SharedStart {
+    w1: f64,
+    duration_s: f64,
+    from: usize,
+}
+
+/// Starts `run`'s segment from its reached waypoint to the next one, at `t_next_s` (or, when a
+/// timed target was passed, at that segment's end). With `shared` the end rate, duration and
+/// start waypoint are imposed (perfect transformation); otherwise they come from `clock`.
+/// Returns what it used.
 #[allow(clippy::too_many_arguments)]
 fn start_segment(
     run: &mut RobotRun,
@@ -569,27 +793,38 @@ fn start_segment(
     clock: &ClockLimits,
     scale: f64,
     barrier: usize,
-    t0_s: f64,
-    shared: Option<(f64, f64)>,
-) -> (f64, f64) {
-    let i = run.reached;
-    let w0 = run.w_end;
-    let end = track.waypoints[i + 1];
-    let (start, start_twist, start_a) = if w0 > 0.0 {
+    t_next_s: f64,
+    shared: Option<SharedStart>,
+) -> SharedStart {
+    let switch_at = run.switch_at_s.take();
+    let t0_s = switch_at.unwrap_or(t_next_s);
+    let w0 = if switch_at.is_some() {
+        run.w_end
+    } else {
+        run.rate_at(clock.profile, t0_s)
+    };
+    let restart = run.mode == Mode::Stopping && switch_at.is_none();
+    let (start, start_twist, start_a) = if switch_at.is_some() {
+        // On time at the end of the running segment: its exact end state (C² by construction).
+        let s = &run.segment;
+        (
+            s.end,
+            Twist {
+                v_m_s: s.end_v,
+                omega_rad_s: s.end_omega,
+            },
+            s.end_a,
+        )
+    } else if w0 > 0.0 {
+        let i = run.reached;
         // Reference at the hit plus the travel of the running segment since (eq. 4.3: one step
         // when the switch follows the hit at once); velocity and acceleration continue it, so
-        // the reference stays C² across the switch.
+        // the reference stays C² across the switch. A hit within a step before the end: the
+        // switch continues the path past the end at its end velocity (no stall at every
+        // waypoint, which at speed resets the tracking lag). While braking through a missed
+        // waypoint: the braking reference's state now.
         let (p_hit, _, _) = linear_state(&run.segment, clock.profile, run.t_hit_s);
-        // A hit before the segment's end, or at the first communication point after it: the
-        // switch continues the path past the end (no stall at every waypoint, which at speed
-        // resets the tracking lag). A later hit: the TG held the end pose for more than a step
-        // while the tool caught up, and the next segment starts from it.
-        let step_s = t0_s - run.t_hit_s;
-        let (p_now, v_now, a_now) = if run.t_hit_s - run.segment.t_end_s() <= step_s + 1e-12 {
-            continued_state(&run.segment, clock.profile, t0_s)
-        } else {
-            linear_state(&run.segment, clock.profile, t0_s)
-        };
+        let (p_now, v_now, a_now) = continued_state(&run.segment, clock.profile, t0_s);
         let omega = waypoint_twist(track, i, w0).omega_rad_s;
         let turn_only = Twist {
             v_m_s: Vector3::zeros(),
@@ -606,47 +841,83 @@ fn start_segment(
             a_now,
         )
     } else {
-        (track.waypoints[i], Twist::zero(), Vector3::zeros())
+        // From rest where the reference rests.
+        (run.segment.end, Twist::zero(), Vector3::zeros())
     };
-    let (w1, duration) = shared.unwrap_or_else(|| {
-        // Progress left: the path length from the start (the chord lengthened for the turn
-        // between the boundary velocities), mapped onto the clock's parameter.
-        let chord = (end.translation.vector - start.translation.vector).norm();
-        let turn = if w0 > 0.0 {
-            start_twist.v_m_s.angle(&track.velocity_per_progress[i + 1])
-        } else {
-            0.0
-        };
-        let arc = arc_from_chord(chord, turn);
-        let d = (arc * track.progress_segment_m(i) / track.segment_m[i].max(1e-12)).max(1e-9);
-        let w1 = clock.next_rate(i, w0, d, scale, barrier);
-        let a0_along = if chord > 1e-12 {
-            start_a.dot(&(end.translation.vector - start.translation.vector)) / chord
-        } else {
-            0.0
-        };
-        let duration = clock
-            .profile
-            .segment_duration(d, w0, w1, a0_along, clock.acceleration[i]);
-        (w1, duration)
-    });
+    // Braking through a missed waypoint may have carried the reference past the next ones.
+    let mut i = run.reached;
+    if let Some(s) = shared {
+        i = s.from;
+    } else if restart {
+        while i + 1 < track.last() {
+            let (a, b) = (&track.waypoints[i], &track.waypoints[i + 1]);
+            let spacing = (b.translation.vector - a.translation.vector).norm();
+            if !crossed(&start, b, &track.velocity_per_progress[i + 1], spacing) {
+                break;
+            }
+            i += 1;
+        }
+    }
+    run.reached = i;
+    let end = track.waypoints[i + 1];
+    let (w1, duration) = shared.map_or_else(
+        || {
+            // Progress left: the path length from the start (the chord lengthened for the turn
+            // between the boundary velocities), mapped onto the clock's parameter.
+            let chord = (end.translation.vector - start.translation.vector).norm();
+            let turn = if w0 > 0.0 {
+                start_twist.v_m_s.angle(&track.velocity_per_progress[i + 1])
+            } else {
+                0.0
+            };
+            let arc = arc_from_chord(chord, turn);
+            let d = (arc * track.progress_segment_m(i) / track.segment_m[i].max(1e-12)).max(1e-9);
+            let w1 = clock.next_rate(i, w0, d, scale, barrier);
+            let a0_along = if chord > 1e-12 {
+                start_a.dot(&(end.translation.vector - start.translation.vector)) / chord
+            } else {
+                0.0
+            };
+            let cruise = scale
+                * clock.cruise_at_unit_scale[i]
+                    .min(clock.cruise_at_unit_scale[i + 1])
+                    .min(clock.curvature_cap[i])
+                    .min(clock.curvature_cap[i + 1]);
+            let duration =
+                clock
+                    .profile
+                    .segment_duration(d, w0, w1, a0_along, clock.acceleration[i], cruise);
+            (w1, duration)
+        },
+        |s| (s.w1, s.duration_s),
+    );
     let end_twist = waypoint_twist(track, i + 1, w1);
+    let start_alpha = if switch_at.is_some() {
+        run.segment.end_alpha
+    } else if w0 > 0.0 {
+        waypoint_acceleration(track, i, w0).1
+    } else {
+        Vector3::zeros()
+    };
     run.segment = SegmentCommand::moving(t0_s, duration, start, start_twist, end, end_twist);
     run.segment.start_a = start_a;
-    if w0 > 0.0 {
-        run.segment.start_alpha = waypoint_acceleration(track, i, w0).1;
-    }
+    run.segment.start_alpha = start_alpha;
     (run.segment.end_a, run.segment.end_alpha) = waypoint_acceleration(track, i + 1, w1);
     run.target = i + 1;
     run.w_start = w0;
     run.w_end = w1;
+    run.mode = Mode::Normal;
     // At the last waypoint the reference rests once the segment is over, whatever its end speed.
     run.at_rest_from_s = if w1 > 0.0 && i + 1 < track.last() {
         f64::INFINITY
     } else {
         t0_s + duration
     };
-    (w1, duration)
+    SharedStart {
+        w1,
+        duration_s: duration,
+        from: i,
+    }
 }
 
 /// FMU-state serialisation: the dynamic state as numbers (the plans are rebuilt from the
@@ -663,6 +934,7 @@ impl MainController {
                 run.w_end,
                 run.at_rest_from_s,
                 run.t_hit_s,
+                run.mode.code(),
             ]);
             push_pose(out, &run.reference_at_hit);
             let s = &run.segment;
@@ -749,6 +1021,8 @@ impl MainController {
             run.w_end = next()?;
             run.at_rest_from_s = next()?;
             run.t_hit_s = next()?;
+            run.mode = Mode::from_code(next()?)?;
+            run.switch_at_s = None;
             run.reference_at_hit = pop_pose(&mut next)?;
             run.segment.t0_s = next()?;
             run.segment.duration_s = next()?;
@@ -889,8 +1163,9 @@ mod tests {
             "{}",
             o.stop_reason
         );
+        let last = mc.plans()[0].last();
         assert!(
-            o.stop_reason.contains("waypoint 1 of 4"),
+            o.stop_reason.contains(&format!("waypoint 1 of {last}")),
             "{}",
             o.stop_reason
         );
@@ -908,11 +1183,17 @@ mod tests {
         let mut t = 0.0;
         let h = 1e-3;
         let mut stopped_at = None;
+        let mut segment_end = 0.0;
+        let mut modes = Vec::new();
         for _ in 0..5000 {
             let inputs = Inputs {
                 leader: RobotInputs::ideal(mc.outputs().leader.segment.end),
                 follower: RobotInputs::ideal(start_f),
             };
+            segment_end = mc.outputs().follower.segment.t_end_s();
+            if modes.last() != Some(&mc.follower.mode) {
+                modes.push(mc.follower.mode);
+            }
             mc.step(t, h, &inputs);
             t += h;
             if mc.outputs().stopped {
@@ -923,22 +1204,25 @@ mod tests {
         let t_stop = stopped_at.expect("the stall is detected");
         let o = mc.outputs();
         assert_eq!(o.stop_code, stop_code::STALLED);
-        assert!(
-            o.stop_reason
-                .starts_with("follower: stalled on the way to waypoint 1 of 4 in phase 'line'"),
-            "{}",
-            o.stop_reason
+        // The first waypoint the tool must reach (the ramp's end before it is passed on time).
+        let plan = &mc.plans()[0];
+        let first_real = (1..=plan.last()).find(|&i| !plan.timed[i]).unwrap();
+        let expected = format!(
+            "follower: stalled on the way to waypoint {first_real} of {} in phase 'line'",
+            plan.last()
         );
+        assert!(o.stop_reason.starts_with(&expected), "{}", o.stop_reason);
         assert!(
             o.stop_reason.contains("stall_timeout 1 s"),
             "{}",
             o.stop_reason
         );
-        // detected just after the first segment's end plus the timeout, not before
-        let first_end = mc.outputs().follower.segment.t0_s;
+        // The reference braked through the missed waypoint and came back to it at rest; the
+        // stall is detected the timeout after that, not before.
+        assert_eq!(modes, [Mode::Normal, Mode::Stopping, Mode::Approaching]);
         assert!(
-            t_stop > 1.0 && t_stop < 1.0 + 0.2,
-            "stopped at {t_stop} (hold from {first_end})"
+            t_stop > segment_end + 1.0 && t_stop < segment_end + 1.0 + 2.0 * h + 1e-9,
+            "stopped at {t_stop} (approach ended at {segment_end})"
         );
         assert_eq!(o.follower.segment.start, o.follower.segment.end);
         let _ = start_l;

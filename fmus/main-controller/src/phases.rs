@@ -6,7 +6,8 @@ use crate::follower::FollowerRelation;
 use crate::leader_follower::Algorithm;
 use crate::pose::Pose;
 use crate::schedule::{ClockLimits, MotionLimits, Profile};
-use crate::track::Track;
+use crate::track::{Track, split_waypoints};
+use nalgebra::Vector3;
 
 /// A phase as described by the user (leader waypoints already resampled).
 #[derive(Debug, Clone)]
@@ -39,6 +40,10 @@ pub struct PhasePlan {
     pub leader: Track,
     pub follower: Track,
     pub clocks: Clocks,
+    /// Per waypoint (both tracks): passed on time, not by a hit. These are the points the
+    /// start-to-end profile adds where a speed change ends inside a waypoint segment (§4.2.4),
+    /// so every start and stop uses the whole acceleration bound whatever the spacing.
+    pub timed: Vec<bool>,
 }
 
 impl PhasePlan {
@@ -49,24 +54,66 @@ impl PhasePlan {
         profile: Profile,
         margin_m: f64,
     ) -> Self {
-        let leader = Track::own(phase.leader_waypoints.clone());
         let follower_waypoints = relation.follower_waypoints(&phase.leader_waypoints);
+        // A single segment gets a midpoint first, so that its start and its stop can each be
+        // split off below (a rest-to-rest move never cruises).
+        let (leader_w, follower_w) = if phase.leader_waypoints.len() == 2 {
+            (
+                split_waypoints(&phase.leader_waypoints, &[(0, 0.5)]),
+                split_waypoints(&follower_waypoints, &[(0, 0.5)]),
+            )
+        } else {
+            (
+                split_waypoints(&phase.leader_waypoints, &[]),
+                split_waypoints(&follower_waypoints, &[]),
+            )
+        };
+        let base = Self::build(phase, profile, margin_m, leader_w, follower_w);
+        let splits = base.profile_splits();
+        if splits.is_empty() {
+            return base;
+        }
+        // Insert the splits into the tracks as they are (waypoints and tangents kept).
+        let leader_w = insert_into(&base.leader, &base.timed, &splits);
+        let follower_w = insert_into(&base.follower, &base.timed, &splits);
+        Self::build(phase, profile, margin_m, leader_w, follower_w)
+    }
+
+    fn build(
+        phase: &Phase,
+        profile: Profile,
+        margin_m: f64,
+        (leader_w, leader_t, timed): (Vec<Pose>, Vec<Vector3<f64>>, Vec<bool>),
+        (follower_w, follower_t, _): (Vec<Pose>, Vec<Vector3<f64>>, Vec<bool>),
+    ) -> Self {
+        let leader = Track::own_with_tangents(leader_w, leader_t);
         let follower_limits = phase
             .algorithm
             .follower_limits(phase.leader_limits, phase.follower_limits);
         let (follower, clocks) = if phase.algorithm.shares_clock() {
-            let follower = Track::slaved(follower_waypoints, &leader.progress_m);
+            let follower = Track::slaved_with_tangents(follower_w, follower_t, &leader.progress_m);
             let clock = ClockLimits::new(
                 profile,
                 &[(&leader, phase.leader_limits), (&follower, follower_limits)],
                 margin_m,
+                &timed,
             );
             (follower, Clocks::Shared(clock))
         } else {
-            let follower = Track::own(follower_waypoints);
+            let follower = Track::own_with_tangents(follower_w, follower_t);
             let clocks = Clocks::Separate {
-                leader: ClockLimits::new(profile, &[(&leader, phase.leader_limits)], margin_m),
-                follower: ClockLimits::new(profile, &[(&follower, follower_limits)], margin_m),
+                leader: ClockLimits::new(
+                    profile,
+                    &[(&leader, phase.leader_limits)],
+                    margin_m,
+                    &timed,
+                ),
+                follower: ClockLimits::new(
+                    profile,
+                    &[(&follower, follower_limits)],
+                    margin_m,
+                    &timed,
+                ),
             };
             (follower, clocks)
         };
@@ -76,13 +123,73 @@ impl PhasePlan {
             leader,
             follower,
             clocks,
+            timed,
         }
+    }
+
+    /// Where the nominal schedule (scale 1, a stop only at the end) changes speed by less than
+    /// a segment allows: the speed change is moved into the part of the segment it needs at the
+    /// full bound, the rest cruises. Returns (segment, fraction of its progress) sorted, for
+    /// every clock; fractions closer than 2 % to a waypoint or to each other are dropped.
+    fn profile_splits(&self) -> Vec<(usize, f64)> {
+        let clocks: Vec<(&ClockLimits, &Track)> = match &self.clocks {
+            Clocks::Shared(c) => vec![(c, &self.leader)],
+            Clocks::Separate { leader, follower } => {
+                vec![(leader, &self.leader), (follower, &self.follower)]
+            }
+        };
+        let mut splits = Vec::new();
+        for (clock, track) in clocks {
+            let w = clock.plan(track, 1.0);
+            let c = clock.profile.peak_factor();
+            for k in 0..track.last() {
+                let d = track.progress_segment_m(k);
+                let a = clock.acceleration[k];
+                let change = w[k + 1] * w[k + 1] - w[k] * w[k];
+                // Length (m of progress) the change needs at the full bound.
+                let needed = c * change.abs() / (2.0 * a);
+                if !(needed.is_finite() && d > 0.0) || needed >= 0.98 * d || change == 0.0 {
+                    continue;
+                }
+                let u = if change > 0.0 {
+                    needed / d
+                } else {
+                    1.0 - needed / d
+                };
+                if (0.02..=0.98).contains(&u) {
+                    splits.push((k, u));
+                }
+            }
+        }
+        splits.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)));
+        splits.dedup_by(|later, earlier| later.0 == earlier.0 && later.1 - earlier.1 < 0.02);
+        splits
     }
 
     /// Index of the last waypoint (both tracks have the same count).
     pub fn last(&self) -> usize {
         self.leader.last()
     }
+}
+
+/// `track`'s waypoints with `splits` inserted (Hermite on its own tangents), and the timed mask.
+fn insert_into(
+    track: &Track,
+    timed: &[bool],
+    splits: &[(usize, f64)],
+) -> (Vec<Pose>, Vec<Vector3<f64>>, Vec<bool>) {
+    let tangents: Vec<Vector3<f64>> = track
+        .velocity_per_progress
+        .iter()
+        .map(|v| v.try_normalize(1e-12).unwrap_or_else(Vector3::zeros))
+        .collect();
+    let (w, t, inserted) = crate::track::split_waypoints_with(&track.waypoints, &tangents, splits);
+    let mut mask = Vec::with_capacity(w.len());
+    let mut original = timed.iter();
+    for is_new in inserted {
+        mask.push(is_new || original.next().copied().unwrap_or(false));
+    }
+    (w, t, mask)
 }
 
 /// Checks that each phase starts where the previous one ended (m).

@@ -18,12 +18,15 @@
 
 use crate::track::Track;
 
-/// Share of `a_max` given to the along-path acceleration; the rest covers the normal
-/// acceleration v²κ of curved paths (capped at [`NORMAL_SHARE`]), so `|a| ≤ a_max` in 3-D:
-/// √(0.95² + 0.3²) ≈ 0.996.
+/// Share of `a_max` given to the along-path acceleration on a curved segment; the rest covers the
+/// normal acceleration v²κ (capped at [`NORMAL_SHARE`]), so `|a| ≤ a_max` in 3-D:
+/// √(0.95² + 0.3²) ≈ 0.996. Straight segments use the whole bound.
 pub const TANGENTIAL_SHARE: f64 = 0.95;
 /// Share of `a_max` allowed for the normal acceleration at the cruise speed.
 pub const NORMAL_SHARE: f64 = 0.3;
+/// Turn of the path tangent over a segment (rad) below which it counts as straight and the whole
+/// bound is given to the along-path acceleration.
+pub const STRAIGHT_TURN_RAD: f64 = 1e-6;
 
 /// The TrajectoryGenerator profile the segments are issued for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -57,6 +60,42 @@ impl Profile {
         }
     }
 
+    /// Peak speed of a rest-to-rest move of distance d in time T, in units of d/T.
+    pub fn rest_to_rest_speed_factor(self) -> f64 {
+        match self {
+            Self::Quintic => 1.875,
+            Self::Septic => 2.1875,
+        }
+    }
+
+    /// Duration (s) of a rest-to-rest move over `d_m` whose peak acceleration is at most
+    /// `a_max_m_s2` and whose peak speed is at most `v_max_m_s`.
+    pub fn rest_to_rest_duration(self, d_m: f64, a_max_m_s2: f64, v_max_m_s: f64) -> f64 {
+        let by_acceleration = (self.rest_to_rest_factor() * d_m / a_max_m_s2).sqrt();
+        let by_speed = self.rest_to_rest_speed_factor() * d_m / v_max_m_s;
+        by_acceleration.max(by_speed)
+    }
+
+    /// Speed (fraction of the start speed) of a stop from speed v0 with zero boundary
+    /// accelerations at normalised time `tau` in [0, 1]: one minus the speed smoothstep.
+    pub fn stopping_speed_fraction(self, tau: f64) -> f64 {
+        let t = tau.clamp(0.0, 1.0);
+        let step = match self {
+            Self::Quintic => t * t * (3.0 - 2.0 * t),
+            Self::Septic => t * t * t * (10.0 - 15.0 * t + 6.0 * t * t),
+        };
+        1.0 - step
+    }
+
+    /// Mean-velocity term of a start acceleration: the Hermite blend of (v0, a0) to (v1, 0)
+    /// over T covers (v0 + v1) T / 2 + k a0 T² with this k.
+    pub fn start_acceleration_travel_factor(self) -> f64 {
+        match self {
+            Self::Quintic => 1.0 / 12.0,
+            Self::Septic => 0.1,
+        }
+    }
+
     /// Largest change of v² (m²/s²) over distance `d_m` with peak acceleration `a_m_s2`.
     pub fn speed_squared_budget(self, a_m_s2: f64, d_m: f64) -> f64 {
         2.0 * a_m_s2 * d_m / self.peak_factor()
@@ -66,6 +105,8 @@ impl Profile {
     /// acceleration `a0_m_s2` along the path (zero at waypoints; non-zero when a switch continues
     /// a running segment). The speed then follows the Hermite blend of (v0, a0) to (v1, 0), whose
     /// mean is (v0+v1)/2 + c·a0·T (c = 1/12 quintic, 1/10 septic): T solves d = T·mean.
+    /// A move from rest to rest takes the time that keeps its peak acceleration within
+    /// `a_max_m_s2` and its peak speed within `v_max_m_s`.
     pub fn segment_duration(
         self,
         d_m: f64,
@@ -73,16 +114,13 @@ impl Profile {
         v1: f64,
         a0_m_s2: f64,
         a_max_m_s2: f64,
+        v_max_m_s: f64,
     ) -> f64 {
         let mean = 0.5 * (v0 + v1);
         if mean <= 1e-9 {
-            return (self.rest_to_rest_factor() * d_m / a_max_m_s2).sqrt();
+            return self.rest_to_rest_duration(d_m, a_max_m_s2, v_max_m_s);
         }
-        let c = a0_m_s2
-            * match self {
-                Self::Quintic => 1.0 / 12.0,
-                Self::Septic => 0.1,
-            };
+        let c = a0_m_s2 * self.start_acceleration_travel_factor();
         let disc = mean * mean + 4.0 * c * d_m;
         if disc > 0.0 {
             2.0 * d_m / (mean + disc.sqrt())
@@ -106,6 +144,55 @@ impl MotionLimits {
         speed_m_s: 0.5,
         acceleration_m_s2: 10.0,
     };
+
+    /// Slowest cruise speed accepted (m/s): below it a 0.03 m waypoint segment takes more than
+    /// 30 s and the stall timeout, tolerances and time steps lose their meaning.
+    pub const MIN_SPEED_M_S: f64 = 1e-3;
+    /// Fastest cruise speed accepted (m/s): several times what any arm we model reaches at the
+    /// tool (Panda: 1.7 m/s Cartesian); above it a value is a typo, not a scan.
+    pub const MAX_SPEED_M_S: f64 = 10.0;
+    /// Smallest acceleration bound accepted (m/s²).
+    pub const MIN_ACCELERATION_M_S2: f64 = 1e-2;
+    /// Largest acceleration bound accepted (m/s²): 100 g.
+    pub const MAX_ACCELERATION_M_S2: f64 = 1e3;
+
+    /// Checks a speed (m/s) and an acceleration bound (m/s²) against the documented range; the
+    /// error names `speed_name` / `acceleration_name` and the value. Nothing is replaced.
+    pub fn checked(
+        speed_m_s: f64,
+        acceleration_m_s2: f64,
+        speed_name: &str,
+        acceleration_name: &str,
+    ) -> Result<Self, String> {
+        check_range(
+            speed_m_s,
+            Self::MIN_SPEED_M_S,
+            Self::MAX_SPEED_M_S,
+            speed_name,
+            "m/s",
+        )?;
+        check_range(
+            acceleration_m_s2,
+            Self::MIN_ACCELERATION_M_S2,
+            Self::MAX_ACCELERATION_M_S2,
+            acceleration_name,
+            "m/s2",
+        )?;
+        Ok(Self {
+            speed_m_s,
+            acceleration_m_s2,
+        })
+    }
+}
+
+fn check_range(value: f64, min: f64, max: f64, name: &str, unit: &str) -> Result<(), String> {
+    if value.is_finite() && (min..=max).contains(&value) {
+        Ok(())
+    } else {
+        Err(format!(
+            "{name} = {value} {unit} cannot be honoured: it must be finite and within [{min}, {max}] {unit}"
+        ))
+    }
 }
 
 /// Limits of one clock (a progress parameter driving one or two tracks), precomputed.
@@ -129,7 +216,15 @@ impl ClockLimits {
     /// `margin_m`: progress a segment may lose at its start (the hit happens up to the tolerance
     /// before the waypoint, the bump adds one step of travel); the stopping budget leaves it out
     /// so the robot can always stop at the end within the bound.
-    pub fn new(profile: Profile, tracks: &[(&Track, MotionLimits)], margin_m: f64) -> Self {
+    /// `timed[i]`: waypoint i is passed on time (a split of the start-to-end profile, not a
+    /// waypoint the tool must hit), so a segment starting there starts exactly on it and its
+    /// stopping budget needs no margin.
+    pub fn new(
+        profile: Profile,
+        tracks: &[(&Track, MotionLimits)],
+        margin_m: f64,
+        timed: &[bool],
+    ) -> Self {
         let n = tracks[0].0.waypoints.len();
         let master = tracks[0].0;
         let mut cruise = vec![f64::INFINITY; n];
@@ -153,13 +248,25 @@ impl ClockLimits {
             for (k, a) in acceleration.iter_mut().enumerate() {
                 // robot speed ≈ w · d_robot / d_progress, so its v² budget maps to the clock's by (d_progress/d_robot)².
                 let ratio = master.progress_segment_m(k) / track.segment_m[k].max(1e-12);
-                *a = a.min(TANGENTIAL_SHARE * limits.acceleration_m_s2 * ratio);
+                // A straight segment has no normal acceleration: the whole bound is along it.
+                let turn =
+                    track.curvature_per_m[k].max(track.curvature_per_m[k + 1]) * track.segment_m[k];
+                let share = if turn < STRAIGHT_TURN_RAD {
+                    1.0
+                } else {
+                    TANGENTIAL_SHARE
+                };
+                *a = a.min(share * limits.acceleration_m_s2 * ratio);
             }
         }
         let mut stop_budget = vec![0.0; n];
         for k in (0..n - 1).rev() {
             let d = master.progress_segment_m(k);
-            let d_safe = (d - margin_m).max(0.5 * d);
+            let d_safe = if timed.get(k).copied().unwrap_or(false) {
+                d
+            } else {
+                (d - margin_m).max(0.5 * d)
+            };
             stop_budget[k] =
                 stop_budget[k + 1] + profile.speed_squared_budget(acceleration[k], d_safe);
         }

@@ -1,7 +1,8 @@
 //! Waypoint switching (thesis §4.2.1, eq. 4.3; §4.2.2, eq. 4.4-4.5).
 //!
 //! A robot has reached its target waypoint when its measured tool position is within the
-//! tolerance (1 mm) of it. The next segment then starts from the *reference* at that moment plus
+//! tolerance (1 mm) of it, or has crossed the waypoint's normal plane within the tolerance of the
+//! path ([`crossed`]). The next segment then starts from the *reference* at that moment plus
 //! a bump of one communication step of travel (eq. 4.3): the reference at the hit is the one of
 //! this communication point, the new segment is evaluated from the next one on, so starting at
 //! the reference itself would repeat one sample (the flat step of Fig. 4.6b). Eq. 4.3 uses
@@ -19,6 +20,20 @@ pub const DEFAULT_TOLERANCE_M: f64 = 1e-3;
 /// Whether the measured tool position is within `tolerance_m` of the waypoint.
 pub fn reached(measured: &Pose, waypoint: &Pose, tolerance_m: f64) -> bool {
     (measured.translation.vector - waypoint.translation.vector).norm() <= tolerance_m
+}
+
+/// Whether the measured tool has crossed the waypoint's normal plane (the plane through it
+/// perpendicular to the path tangent `tangent`) within `tolerance_m` of the path: a tool that
+/// lags along the path by more than the tolerance (unmodelled friction, a payload error) but
+/// stays on it passes the waypoint here instead of never entering its sphere. A tool farther
+/// than the tolerance from the path at the crossing has missed the waypoint.
+pub fn crossed(measured: &Pose, waypoint: &Pose, tangent: &Vector3<f64>, tolerance_m: f64) -> bool {
+    let Some(t) = tangent.try_normalize(1e-12) else {
+        return false;
+    };
+    let d = measured.translation.vector - waypoint.translation.vector;
+    let along = d.dot(&t);
+    along >= 0.0 && (d - t * along).norm() <= tolerance_m
 }
 
 /// Velocity target at waypoint `i` for progress rate `w_m_s` (eq. 4.4 and 4.5, base frame).
@@ -78,6 +93,19 @@ mod tests {
         };
         let start = bumped_start(&reference, &twist, 0.001);
         assert!((start.rotation.angle_to(&reference.rotation) - 0.002).abs() < 1e-12);
+    }
+
+    #[test]
+    fn crossing_the_normal_plane_near_the_path_counts_and_a_lateral_miss_does_not() {
+        let w = pose_from_p_rpy([0.0; 3], [0.0; 3]);
+        let t = Vector3::new(0.0, 0.0, 2.0);
+        let at = |x: f64, z: f64| pose_from_p_rpy([x, 0.0, z], [0.0; 3]);
+        // 3 mm behind: not yet; 0.1 mm past, 0.9 mm aside: crossed; 1.1 mm aside: missed.
+        assert!(!crossed(&at(0.0, -3e-3), &w, &t, 1e-3));
+        assert!(crossed(&at(0.9e-3, 0.1e-3), &w, &t, 1e-3));
+        assert!(!crossed(&at(1.1e-3, 0.1e-3), &w, &t, 1e-3));
+        assert!(crossed(&at(0.0, 0.02), &w, &t, 1e-3));
+        assert!(!crossed(&at(0.0, 0.02), &w, &Vector3::zeros(), 1e-3));
     }
 
     #[test]

@@ -42,12 +42,28 @@ impl Track {
 
     /// A track driven by another track's progress parameter (same number of waypoints).
     pub fn slaved(waypoints: Vec<Pose>, master_progress_m: &[f64]) -> Self {
+        let tangents = unit_tangents(&waypoints);
+        Self::slaved_with_tangents(waypoints, tangents, master_progress_m)
+    }
+
+    /// [`Track::own`] with the unit tangents given (see [`split_waypoints`]).
+    pub fn own_with_tangents(waypoints: Vec<Pose>, tangents: Vec<Vector3<f64>>) -> Self {
+        let segment_m = arc_lengths(&waypoints, &tangents);
+        let progress = cumulative(&segment_m);
+        Self::with_progress(waypoints, progress, tangents, segment_m)
+    }
+
+    /// [`Track::slaved`] with the unit tangents given (see [`split_waypoints`]).
+    pub fn slaved_with_tangents(
+        waypoints: Vec<Pose>,
+        tangents: Vec<Vector3<f64>>,
+        master_progress_m: &[f64],
+    ) -> Self {
         assert_eq!(
             waypoints.len(),
             master_progress_m.len(),
             "slaved track needs one progress value per waypoint"
         );
-        let tangents = unit_tangents(&waypoints);
         let segment_m = arc_lengths(&waypoints, &tangents);
         Self::with_progress(waypoints, master_progress_m.to_vec(), tangents, segment_m)
     }
@@ -113,15 +129,91 @@ impl Track {
     }
 }
 
-/// Unit path tangent at each waypoint: the central difference of the neighbours (one-sided at
-/// the ends).
+/// Inserts points inside segments: `splits` holds (segment k, fraction u in (0, 1)) sorted by k
+/// then u. A point's position is the cubic Hermite curve through the segment's end points with
+/// their tangents (scaled by the segment's arc length: exact on a line, within ~1e-7 of the
+/// radius on the arcs we resample), its orientation the slerp at u; its tangent the curve's.
+/// The original waypoints keep the tangents they had, so the inserted points change nothing of
+/// the path they lie on. Returns the waypoints, their unit tangents and which were inserted.
+pub fn split_waypoints(
+    waypoints: &[Pose],
+    splits: &[(usize, f64)],
+) -> (Vec<Pose>, Vec<Vector3<f64>>, Vec<bool>) {
+    split_waypoints_with(waypoints, &unit_tangents(waypoints), splits)
+}
+
+/// [`split_waypoints`] with the waypoints' unit tangents given.
+pub fn split_waypoints_with(
+    waypoints: &[Pose],
+    tangents: &[Vector3<f64>],
+    splits: &[(usize, f64)],
+) -> (Vec<Pose>, Vec<Vector3<f64>>, Vec<bool>) {
+    let n = waypoints.len() + splits.len();
+    let (mut out, mut out_t, mut inserted) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    let mut next = splits.iter().peekable();
+    for k in 0..waypoints.len() {
+        out.push(waypoints[k]);
+        out_t.push(tangents[k]);
+        inserted.push(false);
+        while let Some(&&(seg, u)) = next.peek() {
+            if seg != k {
+                break;
+            }
+            next.next();
+            let (a, b) = (&waypoints[k], &waypoints[k + 1]);
+            let (pa, pb) = (a.translation.vector, b.translation.vector);
+            let len = arc_from_chord((pb - pa).norm(), tangents[k].angle(&tangents[k + 1]));
+            let (ta, tb) = (tangents[k] * len, tangents[k + 1] * len);
+            let (u2, u3) = (u * u, u * u * u);
+            let p = pa * (2.0 * u3 - 3.0 * u2 + 1.0)
+                + ta * (u3 - 2.0 * u2 + u)
+                + pb * (-2.0 * u3 + 3.0 * u2)
+                + tb * (u3 - u2);
+            let dp = pa * (6.0 * u2 - 6.0 * u)
+                + ta * (3.0 * u2 - 4.0 * u + 1.0)
+                + pb * (-6.0 * u2 + 6.0 * u)
+                + tb * (3.0 * u2 - 2.0 * u);
+            let rotation = a.rotation.slerp(&b.rotation, u);
+            out.push(Pose::from_parts(p.into(), rotation));
+            out_t.push(dp.try_normalize(1e-12).unwrap_or(tangents[k]));
+            inserted.push(true);
+        }
+    }
+    (out, out_t, inserted)
+}
+
+/// Unit path tangent at each waypoint: the central difference of the neighbours; at the ends the
+/// derivative of the parabola through the last three waypoints (exact on a line, second order on
+/// a curve, where the end chord's direction is off by half the turn of the end segment).
 fn unit_tangents(waypoints: &[Pose]) -> Vec<Vector3<f64>> {
     let n = waypoints.len();
     assert!(n >= 2, "a track needs at least two waypoints");
+    let p = |i: usize| waypoints[i].translation.vector;
+    let end_tangent = |a: Vector3<f64>, b: Vector3<f64>, c: Vector3<f64>| {
+        // Quadratic through a (at 0), b (at h1), c (at h1 + h2), differentiated at 0.
+        let (h1, h2) = ((b - a).norm(), (c - b).norm());
+        let chord = (b - a).normalize();
+        if !(h1 > 1e-12 && h2 > 1e-12) {
+            return chord;
+        }
+        let d = -a * ((2.0 * h1 + h2) / (h1 * (h1 + h2))) + b * ((h1 + h2) / (h1 * h2))
+            - c * (h1 / (h2 * (h1 + h2)));
+        d.try_normalize(1e-12).unwrap_or(chord)
+    };
     (0..n)
         .map(|i| {
-            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
-            (waypoints[b].translation.vector - waypoints[a].translation.vector).normalize()
+            if n >= 3 && i == 0 {
+                end_tangent(p(0), p(1), p(2))
+            } else if n >= 3 && i == n - 1 {
+                -end_tangent(p(n - 1), p(n - 2), p(n - 3))
+            } else {
+                let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+                (p(b) - p(a)).normalize()
+            }
         })
         .collect()
 }

@@ -9,8 +9,9 @@
 //! - Stateless: the outputs at time `t` are a function of the segment inputs (`seg_t0`,
 //!   `seg_duration`, start/end pose, twist, acceleration) and `t`, with
 //!   `s = (t - seg_t0) / seg_duration` clamped to [0, 1]. Before the segment the start state is
-//!   held, after it the end state (pose, twist and acceleration at `s = 1`; the pose never
-//!   extrapolates). `seg_progress` is `s`.
+//!   held; after it the end pose is held at rest: zero twist and acceleration (a segment that
+//!   has ended with no successor holds still; the pose never extrapolates). `seg_progress` is
+//!   `s`.
 //! - Parameter `profile`: 1 quintic (p, v, a met at both ends: the thesis's choice), 2 septic
 //!   (p, v, a and zero jerk at both ends: continuous jerk across segments, the thesis's §8
 //!   recommendation), 3 cubic (p, v only; the acceleration jumps at segment ends), 4 trapezoidal

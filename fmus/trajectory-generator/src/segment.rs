@@ -7,8 +7,9 @@
 //! angular velocity `omega = R0 J_l(r) r_dot` and acceleration meet them exactly; nothing is
 //! an Euler-angle difference.
 //!
-//! Time outside the segment: before `t0` the start state is held, after `t0 + T` the end state
-//! (pose, twist, acceleration at `s = 1`; the pose does not extrapolate).
+//! Time outside the segment: before `t0` the start state is held; after `t0 + T` the end pose is
+//! held at rest (zero twist and acceleration: a segment that has ended with no successor holds
+//! still; at `t0 + T` itself the end state with its twist and acceleration is output).
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -175,6 +176,18 @@ impl Segment {
 impl Motion {
     fn sample(&self, t_s: f64) -> Reference {
         let s = ((t_s - self.start_time_s) / self.duration_s).clamp(0.0, 1.0);
+        let mut reference = self.sample_at(s);
+        if t_s > self.start_time_s + self.duration_s {
+            // Ended with no successor: hold the end pose still. Holding the end twist instead
+            // makes a tracking controller settle past the end (by 2 v / omega_n for a critically
+            // damped PD fed that twist) while the pose stays put.
+            let end = BoundaryPose::at_rest(reference.position_m, reference.orientation);
+            reference = Reference::holding(&end, 1.0);
+        }
+        reference
+    }
+
+    fn sample_at(&self, s: f64) -> Reference {
         let p = self.position.sample(s);
         let r = self.rotation.sample(s);
         let r0 = &self.start_orientation;
@@ -243,7 +256,10 @@ mod tests {
             assert_matches(&segment.sample(2.8), &end, 1e-12);
             // Held outside the segment, no extrapolation.
             assert_matches(&segment.sample(-5.0), &start, 1e-12);
-            assert_matches(&segment.sample(9.0), &end, 1e-12);
+            // After the end: the end pose at rest (zero twist and acceleration).
+            let rest = BoundaryPose::at_rest(end.position_m, end.orientation);
+            assert_matches(&segment.sample(9.0), &rest, 1e-12);
+            assert_matches(&segment.sample(2.8 + 1e-9), &rest, 1e-12);
             assert_eq!(segment.sample(9.0).progress, 1.0);
             assert!((segment.sample(2.2).progress - 0.25).abs() < 1e-15);
         }
