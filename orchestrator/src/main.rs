@@ -12,7 +12,9 @@ fmi2Terminated, with its output stopped false or absent), 2 usage error, 3 input
 or FMU problems, algebraic loop), 4 simulation failure (an FMU returned fmi2Error/Fatal, or \
 fmi2Discard without asking to terminate, or ended the process, or results could not be written), \
 5 stopped: a component ended the run with its Boolean output stopped = true, 128 + signal when \
-interrupted (130 SIGINT, 143 SIGTERM, 129 SIGHUP; the results end with complete rows).";
+interrupted (130 SIGINT, 143 SIGTERM, 129 SIGHUP; the results end with complete rows). `sweep` \
+exits 6 when any case failed (the table is written, with each failure's reason; failed cases run \
+again next time), 3 for a bad sweep file.";
 
 #[derive(Parser)]
 #[command(name = "orchestrator", version, about = "Runs SSP 1.0 systems of FMI 2.0 Co-Simulation FMUs in dependency (sorted) order", after_help = EXIT_CODES)]
@@ -116,7 +118,8 @@ enum Command {
         results: PathBuf,
     },
     /// Run a system over axes of parameter and scenario values: a table of metrics per run
-    /// (sweep.csv, sweep.md) and plots; re-running skips what is done. Format: README, "Sweeps".
+    /// (sweep.csv, sweep.md) and plots; re-running reuses the stored rows whose system, settings
+    /// and metrics are unchanged. Exit 6 when any case failed. Format: README, "Sweeps".
     Sweep(SweepArgs),
     /// Internal: serves one FMU instance to a master over stdin/stdout (--process-per-fmu).
     #[command(hide = true)]
@@ -215,7 +218,7 @@ fn main() {
                 stop_code = report.exit_code();
             })
         }
-        Command::Sweep(args) => sweep_command(args, fmu_dirs.clone()),
+        Command::Sweep(args) => sweep_command(args, fmu_dirs.clone()).map(|code| stop_code = code),
         Command::ProxyFmu {
             fmu,
             instance_name,
@@ -264,10 +267,11 @@ struct SweepArgs {
     /// Parallel runs (default: the file's `workers`, else the core count).
     #[arg(long)]
     workers: Option<usize>,
-    /// Run again the cases whose stored row failed.
+    /// No effect, kept for older scripts: failed cases always run again.
     #[arg(long)]
     retry_failed: bool,
-    /// Output folder (default: the file's `out`, else `<file stem>.results` beside it).
+    /// Output folder (default: the file's `out`, else `<file stem>.results` beside it): the
+    /// table and plots; the stored rows and run folders go to its `work/` (git-ignored).
     #[arg(long)]
     out: Option<PathBuf>,
     /// No progress bar.
@@ -276,7 +280,8 @@ struct SweepArgs {
     /// Print the pending cases as JSON lines and run nothing (for a distributed runner).
     #[arg(long, conflicts_with_all = ["case", "table"])]
     plan: bool,
-    /// Run only the case with this key and print its row as JSON (stores nothing).
+    /// Run only the case with this key (as --plan prints it) or number and print its row as
+    /// JSON (stores nothing).
     #[arg(long)]
     case: Option<String>,
     /// With --case: the folder the run writes to (default: its folder in the sweep output).
@@ -290,35 +295,48 @@ struct SweepArgs {
     add_rows: Option<PathBuf>,
 }
 
-/// `orchestrator sweep` in its four forms; sweep errors are input errors (exit 3).
-fn sweep_command(a: SweepArgs, fmu_dirs: Vec<PathBuf>) -> Result<(), Error> {
+/// `orchestrator sweep` in its four forms; sweep errors are input errors (exit 3). Returns the
+/// exit code of a sweep that ran: `sweep::EXIT_CASES_FAILED` when a case failed.
+fn sweep_command(a: SweepArgs, fmu_dirs: Vec<PathBuf>) -> Result<i32, Error> {
     use orchestrator::sweep;
     let input = |e: String| Error::Input(vec![orchestrator::error::Problem::new(None, e)]);
     let exe = sweep::runner::this_orchestrator().map_err(input)?;
+    let _ = a.retry_failed;
     let source = sweep::Source {
         file: a.file,
         fmu_dirs,
         out: a.out,
     };
     if a.plan {
-        out(&sweep::pending_json(&source, a.retry_failed).map_err(input)?);
-        return Ok(());
+        let (lines, summary) = sweep::pending_json(&source).map_err(input)?;
+        out(&lines);
+        eprintln!("{summary}");
+        return Ok(exit_code::SUCCESS);
     }
     if let Some(key) = a.case {
         let row = sweep::run_one_json(&source, &key, a.run_dir.as_deref(), &exe).map_err(input)?;
         out(&format!("{row}\n"));
-        return Ok(());
+        return Ok(exit_code::SUCCESS);
     }
     if a.table {
-        for p in sweep::add_rows_and_write(&source, a.add_rows.as_deref()).map_err(input)? {
+        let t = sweep::add_rows_and_write(&source, a.add_rows.as_deref()).map_err(input)?;
+        for p in &t.outputs {
             out(&format!("wrote {}\n", p.display()));
         }
-        return Ok(());
+        if t.rows < t.total {
+            log::warn(&format!(
+                "the table has {} of {} cases: the others have no stored row of the current system, settings and metrics (run the sweep)",
+                t.rows, t.total
+            ));
+        }
+        if t.failed > 0 {
+            log::warn(&format!("{} of the table's cases failed", t.failed));
+        }
+        return Ok(exit_code::SUCCESS);
     }
     let report = sweep::sweep(&sweep::SweepOptions {
         source,
         workers: a.workers,
-        retry_failed: a.retry_failed,
         show_progress: !a.quiet,
         orchestrator: exe,
     })
@@ -327,7 +345,15 @@ fn sweep_command(a: SweepArgs, fmu_dirs: Vec<PathBuf>) -> Result<(), Error> {
     for p in &report.outputs {
         out(&format!("wrote {}\n", p.display()));
     }
-    Ok(())
+    if report.failed > 0 {
+        eprintln!(
+            "error: {} of {} cases failed (status `failed` in the table, the reason in its message column); exit {}",
+            report.failed,
+            report.total,
+            sweep::EXIT_CASES_FAILED
+        );
+    }
+    Ok(report.exit_code())
 }
 
 /// Standard output that a closed pipe (`| head`) does not turn into a panic.

@@ -1,6 +1,7 @@
 //! Axes expanded into runs: each group of zipped axes gives a list of value tuples, and the groups
 //! form a grid (the first group varies slowest).
 
+use super::key::CaseKey;
 use super::spec::{AxisSpec, MAX_CASES};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -33,8 +34,8 @@ pub struct Case {
     /// 0-based position in the expanded sweep (the table's order).
     pub index: usize,
     pub values: Vec<toml::Value>,
-    /// Identifies the case across re-runs: the axis names and values, canonically written.
-    pub key: String,
+    /// Identifies the case across re-runs: the axis names and values as JSON (`key`).
+    pub key: CaseKey,
 }
 
 /// A value as the table and `--set` write it: numbers in the shortest form that reads back the
@@ -256,12 +257,7 @@ pub fn expand(axes: &[Axis]) -> Result<Vec<Case>, String> {
                 values[m] = axes[m].values[k].clone();
             }
         }
-        let key = axes
-            .iter()
-            .zip(&values)
-            .map(|(a, v)| format!("{}={}", a.name, value_text(v)))
-            .collect::<Vec<_>>()
-            .join(";");
+        let key = CaseKey::of(axes.iter().map(|a| a.name.as_str()).zip(&values));
         cases.push(Case { index, values, key });
     }
     Ok(cases)
@@ -300,13 +296,41 @@ mod tests {
         .unwrap();
         let cases = expand(&a).unwrap();
         assert_eq!(cases.len(), 6);
-        assert_eq!(cases[0].key, "p.m=1;v=0.3;a.x=0.0");
-        assert_eq!(cases[2].key, "p.m=1;v=0.7;a.x=1.0");
-        assert_eq!(cases[3].key, "p.m=2;v=0.3;a.x=0.0");
+        assert_eq!(
+            cases[0].key.as_str(),
+            r#"[["a.x",0.0],["p.m",1],["v",0.3]]"#
+        );
+        assert_eq!(
+            cases[2].key.as_str(),
+            r#"[["a.x",1.0],["p.m",1],["v",0.7]]"#
+        );
+        assert_eq!(
+            cases[3].key.as_str(),
+            r#"[["a.x",0.0],["p.m",2],["v",0.3]]"#
+        );
         assert_eq!(
             a[2].target,
             Target::Parameters(vec!["a.x".into(), "b.x".into()])
         );
+    }
+
+    #[test]
+    fn values_holding_separators_give_distinct_keys() {
+        // `name=value;...` keys made x = "a;y=b", y = "c" and x = "a", y = "b;y=c" one case.
+        let a = axes(&axis_specs(
+            r#"
+            [[axis]]
+            name = "x"
+            values = ["a;y=b", "a"]
+            [[axis]]
+            name = "y"
+            values = ["c", "b;y=c"]
+            "#,
+        ))
+        .unwrap();
+        let cases = expand(&a).unwrap();
+        let keys: std::collections::HashSet<&str> = cases.iter().map(|c| c.key.as_str()).collect();
+        assert_eq!(keys.len(), 4, "{keys:?}");
     }
 
     #[test]

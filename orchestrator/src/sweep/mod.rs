@@ -1,14 +1,19 @@
 //! `orchestrator sweep SWEEP.toml`: one base system run over axes of parameter and scenario
 //! values, a row of metrics per run, on parallel local workers (each run its own `orchestrator
-//! run` process), resumable. The format is in the README ("Sweeps").
+//! run` process), resumable. The format is in the README ("Sweeps"), the keys, the output
+//! folders and the exit code in orchestrator/README.md ("Sweeps").
 //!
 //! - [`spec`] reads the sweep file, [`cases`] expands the axes into runs,
 //! - [`scenario`] edits scenario fields, [`runner`] runs one case,
 //! - [`metrics`] reduces a run's CSV to numbers ([`expr`] parses the expressions),
+//! - [`key`] says what a stored row stands for (case values, system and settings fingerprints,
+//!   [`hash`]) and so which rows a resumed sweep may reuse,
 //! - [`table`] stores rows as they finish and writes the table; [`plot`] draws metrics.
 
 pub mod cases;
 pub mod expr;
+pub mod hash;
+pub mod key;
 pub mod metrics;
 pub mod plot;
 pub mod runner;
@@ -18,11 +23,17 @@ pub mod table;
 
 use crate::value::Value;
 use cases::{Axis, Case, Target};
-use std::collections::BTreeMap;
+use key::{CaseKey, Inputs, Reason};
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 use table::{Row, Status};
+
+/// Exit code of `orchestrator sweep` when at least one case failed (the table is written, each
+/// failure a row with status `failed` and its reason; they run again next time). Free among the
+/// `run` codes: 2 usage, 3 input, 4 simulation, 5 stopped, 128 + signal.
+pub const EXIT_CASES_FAILED: i32 = 6;
 
 /// A sweep file read, its axes expanded and checked against the base system.
 pub struct Plan {
@@ -35,6 +46,10 @@ pub struct Plan {
     patterns: Vec<String>,
     /// `--fmu-dir` folders of the command line, after the sweep file's own.
     fmu_dirs: Vec<PathBuf>,
+    /// Case key -> position in `cases`.
+    by_key: HashMap<CaseKey, usize>,
+    /// The fingerprint of the metric and derived definitions (`key::metric_defs`).
+    metric_defs: String,
 }
 
 fn scenario_parameter(sweep: &spec::Sweep) -> String {
@@ -64,6 +79,15 @@ pub fn plan(source: &Source) -> Result<Plan, String> {
     let here = |e: String| format!("{}: {e}", sweep.file.display());
     let axes = cases::axes(&sweep.spec.axes).map_err(here)?;
     let cases = cases::expand(&axes).map_err(here)?;
+    let mut by_key = HashMap::with_capacity(cases.len());
+    for c in &cases {
+        if let Some(first) = by_key.insert(c.key.clone(), c.index) {
+            return Err(here(format!(
+                "cases {first} and {} have the same values {}: an axis lists a value twice",
+                c.index, c.key
+            )));
+        }
+    }
     let mut dirs = sweep.fmu_dirs.clone();
     dirs.extend(fmu_dirs.iter().cloned());
     let needs_scenario = axes.iter().any(|a| matches!(a.target, Target::Scenario(_)));
@@ -118,6 +142,7 @@ pub fn plan(source: &Source) -> Result<Plan, String> {
             }
         }
     }
+    let metric_defs = key::metric_defs(&sweep);
     Ok(Plan {
         sweep,
         axes,
@@ -125,7 +150,65 @@ pub fn plan(source: &Source) -> Result<Plan, String> {
         base_scenario,
         patterns,
         fmu_dirs: dirs,
+        by_key,
+        metric_defs,
     })
+}
+
+/// `--set` values of a run: (component.variable, value text).
+type Sets = Vec<(String, String)>;
+
+/// What a stored row is worth for its case now.
+enum Fate {
+    Reuse,
+    /// Only the metrics changed: the row with its metrics computed again from the run's CSV.
+    Recompute(Box<Row>),
+    Run(Reason),
+}
+
+/// The stored rows set against the current cases.
+pub struct Reconciled {
+    /// Cases whose stored row stays as it is.
+    pub reused: usize,
+    /// Rows whose metrics were computed again from their run's CSV (to be stored).
+    pub recomputed: Vec<Row>,
+    /// Cases (their index) that run, and why.
+    pub pending: Vec<(usize, Reason)>,
+}
+
+impl Reconciled {
+    /// How many cases run for each reason, in the order of [`Reason`].
+    pub fn reasons(&self) -> Vec<(Reason, usize)> {
+        let mut counts: BTreeMap<Reason, usize> = BTreeMap::new();
+        for (_, r) in &self.pending {
+            *counts.entry(*r).or_default() += 1;
+        }
+        counts.into_iter().collect()
+    }
+}
+
+/// `3 new; 2 re-run: system changed`.
+fn reasons_text(reasons: &[(Reason, usize)]) -> String {
+    reasons
+        .iter()
+        .map(|(r, n)| format!("{n} {}", r.text()))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// A fingerprint as a row stores it: the hash, or why there is none (such a row is shown in the
+/// table of the same inputs but never reused).
+fn stored_text(f: &Result<String, String>) -> String {
+    match f {
+        Ok(h) => h.clone(),
+        Err(e) => format!("unreadable: {e}"),
+    }
+}
+
+/// Is `rel` a run folder this sweep writes (`runs/<digits>`)?
+fn is_run_dir(rel: &str) -> bool {
+    rel.strip_prefix("runs/")
+        .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
 }
 
 impl Plan {
@@ -147,15 +230,30 @@ impl Plan {
         &self.sweep.out
     }
 
-    pub fn run_dir(&self, case: &Case) -> PathBuf {
-        self.sweep
-            .out
-            .join("runs")
-            .join(format!("{:05}", case.index))
+    /// `<out>/work/`: stored rows and run folders (not results to commit).
+    pub fn work_dir(&self) -> PathBuf {
+        table::work_dir(&self.sweep.out)
     }
 
-    pub fn case(&self, key: &str) -> Option<&Case> {
-        self.cases.iter().find(|c| c.key == key)
+    fn run_dir_name(case: &Case) -> String {
+        format!("runs/{:05}", case.index)
+    }
+
+    /// The case's run folder in the work folder.
+    pub fn run_dir(&self, case: &Case) -> PathBuf {
+        self.work_dir().join(Self::run_dir_name(case))
+    }
+
+    pub fn case(&self, key: &CaseKey) -> Option<&Case> {
+        self.by_key.get(key).map(|&i| &self.cases[i])
+    }
+
+    /// A case as the command line names it: its key (JSON), or its number in the table.
+    pub fn case_by_arg(&self, text: &str) -> Option<&Case> {
+        match text.trim().parse::<usize>() {
+            Ok(i) => self.cases.get(i),
+            Err(_) => self.case(&CaseKey::from_text(text)),
+        }
     }
 
     /// The base system of a case: a system axis's value, else the file's `system`.
@@ -175,37 +273,23 @@ impl Plan {
         Ok(self.sweep.system.clone())
     }
 
-    /// The `orchestrator run` arguments of a case writing into `run_dir`.
-    pub fn run_args(&self, case: &Case, run_dir: &Path) -> Result<Vec<String>, String> {
+    /// The `run` options of a case that decide its result, and its `--set` values (name, value)
+    /// in the order given. Everything here enters the settings fingerprint, so an option added
+    /// to the run that changes results belongs here, not in [`Plan::run_args`].
+    fn setting_args(&self, case: &Case) -> Result<(Vec<String>, Sets), String> {
         let s = &self.sweep.spec;
-        let system = self.system_of(case)?;
-        let mut args: Vec<String> = vec![
-            "run".into(),
-            system.display().to_string(),
-            "--out".into(),
-            run_dir.display().to_string(),
-            "--quiet".into(),
-            "--no-default-plots".into(),
-            "--no-view".into(),
-        ];
-        for d in &self.fmu_dirs {
-            args.push(format!("--fmu-dir={}", d.display()));
-        }
+        let mut options = Vec::new();
         if let Some(v) = s.stop {
-            args.extend(["--stop".into(), format!("{v:?}")]);
+            options.extend(["--stop".into(), format!("{v:?}")]);
         }
         if let Some(v) = s.step {
-            args.extend(["--step".into(), format!("{v:?}")]);
+            options.extend(["--step".into(), format!("{v:?}")]);
         }
         if let Some(v) = s.output_interval {
-            args.extend(["--output-interval".into(), format!("{v:?}")]);
+            options.extend(["--output-interval".into(), format!("{v:?}")]);
         }
         if let Some(a) = &s.algorithm {
-            args.extend(["--algorithm".into(), a.clone()]);
-        }
-        if !self.patterns.is_empty() {
-            args.push("--signals".into());
-            args.extend(self.patterns.iter().cloned());
+            options.extend(["--algorithm".into(), a.clone()]);
         }
         let mut sets: Vec<(String, String)> = s
             .set
@@ -229,21 +313,195 @@ impl Plan {
             let text = scenario::edited(base, &edits)?;
             sets.push((scenario_parameter(&self.sweep), text));
         }
+        Ok((options, sets))
+    }
+
+    /// The `orchestrator run` arguments of a case writing into `run_dir`.
+    pub fn run_args(&self, case: &Case, run_dir: &Path) -> Result<Vec<String>, String> {
+        let system = self.system_of(case)?;
+        let mut args: Vec<String> = vec![
+            "run".into(),
+            system.display().to_string(),
+            "--out".into(),
+            run_dir.display().to_string(),
+            "--quiet".into(),
+            "--no-default-plots".into(),
+            "--no-view".into(),
+        ];
+        for d in &self.fmu_dirs {
+            args.push(format!("--fmu-dir={}", d.display()));
+        }
+        let (options, sets) = self.setting_args(case)?;
+        args.extend(options);
+        if !self.patterns.is_empty() {
+            args.push("--signals".into());
+            args.extend(self.patterns.iter().cloned());
+        }
         for (k, v) in sets {
             args.push(format!("--set={k}={v}"));
         }
         Ok(args)
     }
 
-    /// Runs one case in `run_dir` and computes its row.
-    pub fn run_case(&self, case: &Case, run_dir: &Path, orchestrator: &Path) -> Row {
+    /// The settings fingerprint of a case (`key`): its deciding `run` options, its `--set`
+    /// values (by name: their order does not matter) and the files String values name.
+    pub fn settings_fingerprint(&self, case: &Case) -> Result<String, String> {
+        let (options, mut sets) = self.setting_args(case)?;
+        sets.sort_by(|a, b| a.0.cmp(&b.0));
+        let base = key::system_base(&self.system_of(case)?);
+        let mut h = hash::Sha256::new();
+        h.item("format", b"sweep-settings-1");
+        for o in &options {
+            h.item("option", o.as_bytes());
+        }
+        for (k, v) in &sets {
+            h.item("set name", k.as_bytes());
+            h.item("set value", v.as_bytes());
+            if let Some(f) = key::named_file(v, &base) {
+                h.file("named file", &f)?;
+            }
+        }
+        Ok(h.hex())
+    }
+
+    /// The inputs of every case (one fingerprint per distinct system), in case order.
+    pub fn inputs(&self) -> Vec<Inputs> {
+        let mut systems = HashMap::new();
+        self.cases
+            .iter()
+            .map(|c| self.inputs_of(c, &mut systems))
+            .collect()
+    }
+
+    fn inputs_of(
+        &self,
+        case: &Case,
+        systems: &mut HashMap<PathBuf, Result<String, String>>,
+    ) -> Inputs {
+        let system = self.system_of(case).and_then(|path| {
+            systems
+                .entry(path.clone())
+                .or_insert_with(|| key::system_fingerprint(&path, &self.fmu_dirs))
+                .clone()
+        });
+        Inputs {
+            system,
+            settings: self.settings_fingerprint(case),
+        }
+    }
+
+    /// Was `row` run with these inputs and metrics? (Then it is the case's row in the table,
+    /// whatever its status.)
+    fn is_current(&self, row: &Row, inputs: &Inputs) -> bool {
+        row.system == stored_text(&inputs.system)
+            && row.settings == stored_text(&inputs.settings)
+            && row.metric_defs == self.metric_defs
+    }
+
+    /// What the stored row (if any) of a case is worth now.
+    fn fate(&self, case: &Case, inputs: &Inputs, stored: Option<&Row>) -> Fate {
+        let Some(row) = stored else {
+            return Fate::Run(Reason::New);
+        };
+        match &inputs.system {
+            Err(_) => return Fate::Run(Reason::SystemUnreadable),
+            Ok(h) if *h != row.system => return Fate::Run(Reason::SystemChanged),
+            Ok(_) => {}
+        }
+        if inputs.settings.as_ref().ok() != Some(&row.settings) {
+            return Fate::Run(Reason::SettingsChanged);
+        }
+        if row.status == Status::Failed {
+            return Fate::Run(Reason::FailedBefore);
+        }
+        if row.metric_defs != self.metric_defs {
+            return match self.recompute(case, row) {
+                Ok(r) => Fate::Recompute(Box::new(r)),
+                Err(reason) => Fate::Run(reason),
+            };
+        }
+        Fate::Reuse
+    }
+
+    /// The row with its metrics computed again from its run's results.csv, when that run is
+    /// still in the work folder (its marker names this case and these inputs) and recorded
+    /// every signal the metrics read.
+    fn recompute(&self, case: &Case, row: &Row) -> Result<Row, Reason> {
+        if !row.signals.is_empty() && !self.patterns.iter().all(|p| row.signals.contains(p)) {
+            return Err(Reason::MetricsNewSignals);
+        }
+        let Some(rel) = row.run_dir.as_deref().filter(|r| is_run_dir(r)) else {
+            return Err(Reason::MetricsNoRun);
+        };
+        let dir = self.work_dir().join(rel);
+        let marker: Option<key::RunMarker> = std::fs::read_to_string(dir.join(key::MARKER_FILE))
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok());
+        let expected = key::RunMarker {
+            key: row.key.clone(),
+            system: row.system.clone(),
+            settings: row.settings.clone(),
+        };
+        if marker.as_ref() != Some(&expected) {
+            return Err(Reason::MetricsNoRun);
+        }
+        let recorded =
+            metrics::Recorded::read(&dir.join("results.csv")).map_err(|_| Reason::MetricsNoRun)?;
+        let mut new = row.clone();
+        new.index = case.index;
+        new.metric_defs = self.metric_defs.clone();
+        new.message = row.run_message.clone();
+        new.metrics = self.metric_names().into_iter().map(|m| (m, None)).collect();
+        self.compute_metrics(&mut new, &recorded);
+        Ok(new)
+    }
+
+    /// Sets the stored rows against the cases: one lookup per case.
+    pub fn reconcile(&self, stored: &HashMap<CaseKey, Row>, inputs: &[Inputs]) -> Reconciled {
+        let mut out = Reconciled {
+            reused: 0,
+            recomputed: Vec::new(),
+            pending: Vec::new(),
+        };
+        for (case, inputs) in self.cases.iter().zip(inputs) {
+            match self.fate(case, inputs, stored.get(&case.key)) {
+                Fate::Reuse => out.reused += 1,
+                Fate::Recompute(row) => {
+                    out.reused += 1;
+                    out.recomputed.push(*row);
+                }
+                Fate::Run(reason) => out.pending.push((case.index, reason)),
+            }
+        }
+        out
+    }
+
+    /// The table's rows: each case's stored row when it was run with the current inputs and
+    /// metrics (a row of other inputs is no result of this sweep), in case order.
+    pub fn current_rows(&self, stored: &HashMap<CaseKey, Row>, inputs: &[Inputs]) -> Vec<Row> {
+        self.cases
+            .iter()
+            .zip(inputs)
+            .filter_map(|(case, inputs)| {
+                let row = stored.get(&case.key)?;
+                self.is_current(row, inputs).then(|| {
+                    let mut row = row.clone();
+                    row.index = case.index;
+                    row
+                })
+            })
+            .collect()
+    }
+
+    /// A case's row before its run: failed, no metrics, the inputs it runs with.
+    fn new_row(&self, case: &Case, inputs: &Inputs, kept: bool) -> Row {
         let values: BTreeMap<String, String> = self
             .axes
             .iter()
             .zip(&case.values)
             .map(|(a, v)| (a.name.clone(), cases::value_text(v)))
             .collect();
-        let mut row = Row {
+        Row {
             key: case.key.clone(),
             index: case.index,
             values,
@@ -252,11 +510,31 @@ impl Plan {
             message: String::new(),
             wall_time_s: 0.0,
             metrics: self.metric_names().into_iter().map(|m| (m, None)).collect(),
-        };
+            system: stored_text(&inputs.system),
+            settings: stored_text(&inputs.settings),
+            metric_defs: self.metric_defs.clone(),
+            signals: self.patterns.clone(),
+            run_message: String::new(),
+            run_dir: kept.then(|| Self::run_dir_name(case)),
+        }
+    }
+
+    /// Runs one case in `run_dir` and computes its row. `kept`: `run_dir` is the case's folder in
+    /// the work folder (so its CSV can serve a later change of the metrics).
+    pub fn run_case(
+        &self,
+        case: &Case,
+        inputs: &Inputs,
+        run_dir: &Path,
+        orchestrator: &Path,
+        kept: bool,
+    ) -> Row {
+        let mut row = self.new_row(case, inputs, kept);
         let args = match self.run_args(case, run_dir) {
             Ok(a) => a,
             Err(e) => {
-                row.message = e;
+                row.message = e.clone();
+                row.run_message = e;
                 return row;
             }
         };
@@ -264,10 +542,23 @@ impl Plan {
         let outcome = runner::run_case(orchestrator, &args);
         row.status = outcome.status;
         row.exit_code = outcome.exit_code;
-        row.message = outcome.message;
+        row.message = outcome.message.clone();
+        row.run_message = outcome.message;
         row.wall_time_s = outcome.wall_time_s;
         if row.status == Status::Failed {
             return row;
+        }
+        if kept {
+            let marker = key::RunMarker {
+                key: row.key.clone(),
+                system: row.system.clone(),
+                settings: row.settings.clone(),
+            };
+            let text = serde_json::to_string(&marker).expect("JSON of strings");
+            if std::fs::write(run_dir.join(key::MARKER_FILE), text).is_err() {
+                // Without its marker the run's CSV is not used again (the case runs instead).
+                row.run_dir = None;
+            }
         }
         let csv = run_dir.join("results.csv");
         let recorded = match metrics::Recorded::read(&csv) {
@@ -278,9 +569,15 @@ impl Plan {
                 return row;
             }
         };
+        self.compute_metrics(&mut row, &recorded);
+        row
+    }
+
+    /// The metrics and derived numbers of a run into its row; problems join its message.
+    fn compute_metrics(&self, row: &mut Row, recorded: &metrics::Recorded) {
         let mut problems = Vec::new();
         for (m, e, w) in &self.sweep.metrics {
-            match metrics::evaluate(m, e, w.as_ref(), &recorded) {
+            match metrics::evaluate(m, e, w.as_ref(), recorded) {
                 Ok(v) => {
                     row.metrics.insert(m.name.clone(), Some(v));
                 }
@@ -319,28 +616,23 @@ impl Plan {
             }
             row.message = problems.join(" / ");
         }
-        row
     }
 
-    /// Writes sweep.csv, sweep.md and the plots from the stored rows of the current cases.
-    pub fn write_outputs(&self, rows: &[Row]) -> Result<Vec<PathBuf>, String> {
-        let current: Vec<Row> = rows
-            .iter()
-            .filter(|r| self.case(&r.key).is_some())
-            .cloned()
-            .collect();
+    /// Writes sweep.csv, sweep.md and the plots into the output folder from the current rows
+    /// ([`Plan::current_rows`]).
+    pub fn write_outputs(&self, current: &[Row]) -> Result<Vec<PathBuf>, String> {
         let (csv, md) = table::write(
             self.out_dir(),
             &self.axis_names(),
             &self.metric_names(),
-            &current,
+            current,
         )?;
         let mut written = vec![csv, md];
         for p in &self.sweep.spec.plots {
-            written.extend(plot::write(self, p, &current)?);
+            written.extend(plot::write(self, p, current)?);
         }
         for h in &self.sweep.spec.heatmaps {
-            written.extend(plot::write_heatmap(self, h, &current)?);
+            written.extend(plot::write_heatmap(self, h, current)?);
         }
         Ok(written)
     }
@@ -352,8 +644,6 @@ pub struct SweepOptions {
     pub source: Source,
     /// Overrides the file's `workers`.
     pub workers: Option<usize>,
-    /// Re-run cases whose stored row failed.
-    pub retry_failed: bool,
     pub show_progress: bool,
     /// The binary each case runs (`orchestrator run ...`).
     pub orchestrator: PathBuf,
@@ -363,7 +653,11 @@ pub struct SweepOptions {
 #[derive(Debug, Clone)]
 pub struct SweepReport {
     pub total: usize,
-    pub skipped: usize,
+    /// Cases whose stored row was valid (some with metrics computed again, `recomputed`).
+    pub reused: usize,
+    pub recomputed: usize,
+    /// The cases run now, by reason.
+    pub reasons: Vec<(Reason, usize)>,
     pub ok: usize,
     pub stopped: usize,
     pub failed: usize,
@@ -373,8 +667,21 @@ pub struct SweepReport {
 }
 
 impl SweepReport {
+    pub fn ran(&self) -> usize {
+        self.reasons.iter().map(|(_, n)| n).sum()
+    }
+
+    /// The process's exit code: [`EXIT_CASES_FAILED`] when a case failed, else 0.
+    pub fn exit_code(&self) -> i32 {
+        if self.failed > 0 {
+            EXIT_CASES_FAILED
+        } else {
+            crate::exit_code::SUCCESS
+        }
+    }
+
     pub fn summary_line(&self) -> String {
-        let ran = self.total - self.skipped;
+        let ran = self.ran();
         let throughput = if self.wall_time_s > 0.0 && ran > 0 {
             format!(
                 ", throughput {:.3} runs/s ({:.3} s per run)",
@@ -384,12 +691,24 @@ impl SweepReport {
         } else {
             String::new()
         };
+        let recomputed = if self.recomputed > 0 {
+            format!(
+                " ({} with metrics recomputed from the stored run CSV)",
+                self.recomputed
+            )
+        } else {
+            String::new()
+        };
+        let why = if ran > 0 {
+            format!(" ({})", reasons_text(&self.reasons))
+        } else {
+            String::new()
+        };
         format!(
-            "sweep: {} run{}, {} ran now ({} done before, skipped): {} ok, {} stopped, {} failed; {} worker{}, {:.2} s wall{throughput}",
+            "sweep: {} run{}: {} reused{recomputed}, {ran} ran now{why}: {} ok, {} stopped, {} failed; {} worker{}, {:.2} s wall{throughput}",
             self.total,
             if self.total == 1 { "" } else { "s" },
-            ran,
-            self.skipped,
+            self.reused,
             self.ok,
             self.stopped,
             self.failed,
@@ -405,21 +724,50 @@ fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-/// `orchestrator sweep`: runs every case not done yet, `workers` at a time.
+/// Says so when the output folder holds the rows of an older version (`<out>/rows.jsonl`, keys
+/// of the values only): they are not read.
+fn note_older_rows(out: &Path) {
+    let old = out.join("rows.jsonl");
+    if old.is_file() {
+        crate::log::warn(&format!(
+            "{} is from an older orchestrator (rows keyed by their values only) and is not read; \
+             the sweep keeps its rows in {} now (the old file and {} may be deleted)",
+            old.display(),
+            table::rows_file(out).display(),
+            out.join("runs").display()
+        ));
+    }
+}
+
+/// Loads the stored rows and sets them against the plan's cases, storing rows whose metrics
+/// were computed again.
+fn load_and_reconcile(plan: &Plan) -> Result<(Vec<Inputs>, Reconciled), String> {
+    note_older_rows(plan.out_dir());
+    let stored = table::load(plan.out_dir())?;
+    let inputs = plan.inputs();
+    let reconciled = plan.reconcile(&stored, &inputs);
+    if !reconciled.recomputed.is_empty() {
+        table::create_work_dir(plan.out_dir())?;
+        for row in &reconciled.recomputed {
+            table::append(plan.out_dir(), row)?;
+        }
+    }
+    Ok((inputs, reconciled))
+}
+
+/// `orchestrator sweep`: runs every case without a valid stored row, `workers` at a time, and
+/// writes the table.
 pub fn sweep(options: &SweepOptions) -> Result<SweepReport, String> {
     let plan = plan(&options.source)?;
     std::fs::create_dir_all(plan.out_dir())
         .map_err(|e| format!("cannot create {}: {e}", plan.out_dir().display()))?;
-    let stored = table::load(plan.out_dir())?;
-    let metric_names = plan.metric_names();
-    let done = |c: &Case| {
-        stored.iter().any(|r| {
-            r.key == c.key
-                && !(options.retry_failed && r.status == Status::Failed)
-                && metric_names.iter().all(|m| r.metrics.contains_key(m))
-        })
-    };
-    let pending: Vec<&Case> = plan.cases.iter().filter(|c| !done(c)).collect();
+    table::create_work_dir(plan.out_dir())?;
+    let (inputs, reconciled) = load_and_reconcile(&plan)?;
+    let pending: Vec<&Case> = reconciled
+        .pending
+        .iter()
+        .map(|(i, _)| &plan.cases[*i])
+        .collect();
     let workers = options
         .workers
         .or(plan.sweep.spec.workers)
@@ -444,12 +792,18 @@ pub fn sweep(options: &SweepOptions) -> Result<SweepReport, String> {
     std::thread::scope(|scope| {
         for _ in 0..workers {
             let tx = tx.clone();
-            let (plan, pending, next) = (&plan, &pending, &next);
+            let (plan, pending, next, inputs) = (&plan, &pending, &next, &inputs);
             scope.spawn(move || {
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(case) = pending.get(k) else { break };
-                    let row = plan.run_case(case, &plan.run_dir(case), &options.orchestrator);
+                    let row = plan.run_case(
+                        case,
+                        &inputs[case.index],
+                        &plan.run_dir(case),
+                        &options.orchestrator,
+                        true,
+                    );
                     if tx.send(row).is_err() {
                         break;
                     }
@@ -478,11 +832,13 @@ pub fn sweep(options: &SweepOptions) -> Result<SweepReport, String> {
         return Err(format!("storing the sweep's rows: {e}"));
     }
     let wall_time_s = started.elapsed().as_secs_f64();
-    let rows = table::load(plan.out_dir())?;
-    let outputs = plan.write_outputs(&rows)?;
+    let stored = table::load(plan.out_dir())?;
+    let outputs = plan.write_outputs(&plan.current_rows(&stored, &inputs))?;
     Ok(SweepReport {
         total: plan.cases.len(),
-        skipped: plan.cases.len() - pending.len(),
+        reused: reconciled.reused,
+        recomputed: reconciled.recomputed.len(),
+        reasons: reconciled.reasons(),
         ok: counts.0,
         stopped: counts.1,
         failed: counts.2,
@@ -492,29 +848,47 @@ pub fn sweep(options: &SweepOptions) -> Result<SweepReport, String> {
     })
 }
 
-/// `sweep --plan`: the pending cases as JSON lines (`{"index": .., "key": ..}`), for a
-/// distributed runner.
-pub fn pending_json(source: &Source, retry_failed: bool) -> Result<String, String> {
+/// `sweep --plan`: the cases to run as JSON lines (`{"index": .., "key": .., "reason": ..}`),
+/// for a distributed runner, and a summary line (`6 runs: 4 reused, 2 to run (2 re-run: failed
+/// before)`). Rows whose metrics alone changed are computed again and stored here.
+pub fn pending_json(source: &Source) -> Result<(String, String), String> {
     let plan = plan(source)?;
-    let stored = table::load(plan.out_dir())?;
-    let metric_names = plan.metric_names();
+    let (_, reconciled) = load_and_reconcile(&plan)?;
     let mut out = String::new();
-    for c in &plan.cases {
-        let done = stored.iter().any(|r| {
-            r.key == c.key
-                && !(retry_failed && r.status == Status::Failed)
-                && metric_names.iter().all(|m| r.metrics.contains_key(m))
-        });
-        if !done {
-            out.push_str(&serde_json::json!({"index": c.index, "key": c.key}).to_string());
-            out.push('\n');
-        }
+    for (i, reason) in &reconciled.pending {
+        let c = &plan.cases[*i];
+        out.push_str(
+            &serde_json::json!({"index": c.index, "key": c.key, "reason": reason.text()})
+                .to_string(),
+        );
+        out.push('\n');
     }
-    Ok(out)
+    let reasons = reconciled.reasons();
+    let summary = format!(
+        "sweep plan: {} runs: {} reused{}, {} to run{}",
+        plan.cases.len(),
+        reconciled.reused,
+        if reconciled.recomputed.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " ({} with metrics recomputed from the stored run CSV)",
+                reconciled.recomputed.len()
+            )
+        },
+        reconciled.pending.len(),
+        if reasons.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", reasons_text(&reasons))
+        }
+    );
+    Ok((out, summary))
 }
 
-/// `sweep --case KEY`: runs one case (in `run_dir`, default its folder in the sweep's output)
-/// and returns its row as JSON, without storing it.
+/// `sweep --case KEY`: runs one case (KEY: its key, or its number in the table) in `run_dir`
+/// (default its folder in the sweep's work folder) and returns its row as JSON, without storing
+/// it.
 pub fn run_one_json(
     source: &Source,
     key: &str,
@@ -522,28 +896,43 @@ pub fn run_one_json(
     orchestrator: &Path,
 ) -> Result<String, String> {
     let plan = plan(source)?;
-    let case = plan.case(key).ok_or_else(|| {
+    let case = plan.case_by_arg(key).ok_or_else(|| {
         format!(
-            "{}: no case with the key '{key}'",
+            "{}: no case with the key or number '{key}'",
             plan.sweep.file.display()
         )
     })?;
-    let dir = run_dir
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| plan.run_dir(case));
-    let row = plan.run_case(case, &dir, orchestrator);
+    let inputs = plan.inputs_of(case, &mut HashMap::new());
+    let dir = match run_dir {
+        Some(d) => d.to_path_buf(),
+        None => {
+            table::create_work_dir(plan.out_dir())?;
+            plan.run_dir(case)
+        }
+    };
+    let row = plan.run_case(case, &inputs, &dir, orchestrator, run_dir.is_none());
     serde_json::to_string(&row).map_err(|e| e.to_string())
 }
 
+/// What `sweep --table` wrote.
+pub struct TableReport {
+    pub outputs: Vec<PathBuf>,
+    pub total: usize,
+    /// Rows in the table (cases with a row of the current inputs and metrics).
+    pub rows: usize,
+    pub failed: usize,
+}
+
 /// `sweep --add-rows FILE --table`: stores rows computed elsewhere (JSON lines, e.g. by Dask
-/// workers) and writes the table from every stored row.
+/// workers) and writes the table from the stored rows of the current inputs.
 pub fn add_rows_and_write(
     source: &Source,
     rows_file: Option<&Path>,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<TableReport, String> {
     let plan = plan(source)?;
     std::fs::create_dir_all(plan.out_dir())
         .map_err(|e| format!("cannot create {}: {e}", plan.out_dir().display()))?;
+    table::create_work_dir(plan.out_dir())?;
     if let Some(path) = rows_file {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
         for (n, line) in text
@@ -565,6 +954,160 @@ pub fn add_rows_and_write(
             table::append(plan.out_dir(), &row)?;
         }
     }
-    let rows = table::load(plan.out_dir())?;
-    plan.write_outputs(&rows)
+    let (inputs, _) = load_and_reconcile(&plan)?;
+    let stored = table::load(plan.out_dir())?;
+    let current = plan.current_rows(&stored, &inputs);
+    Ok(TableReport {
+        outputs: plan.write_outputs(&current)?,
+        total: plan.cases.len(),
+        rows: current.len(),
+        failed: current
+            .iter()
+            .filter(|r| r.status == Status::Failed)
+            .count(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    /// A system whose fingerprint can be taken (an SSD and a file where its FMU would be); no
+    /// run happens here.
+    fn tiny_system(dir: &Path) -> PathBuf {
+        let sys = dir.join("sys");
+        std::fs::create_dir_all(&sys).unwrap();
+        std::fs::write(sys.join("a.fmu"), b"not an archive: only hashed").unwrap();
+        std::fs::write(
+            sys.join("SystemStructure.ssd"),
+            r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0" name="t">
+  <ssd:System name="t"><ssd:Elements>
+    <ssd:Component name="a" source="a.fmu"><ssd:Connectors>
+      <ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector>
+    </ssd:Connectors></ssd:Component>
+  </ssd:Elements></ssd:System>
+</ssd:SystemStructureDescription>
+"#,
+        )
+        .unwrap();
+        sys
+    }
+
+    fn sweep_file(dir: &Path, n: usize) -> PathBuf {
+        let values: Vec<String> = (0..n).map(|i| i.to_string()).collect();
+        let file = dir.join("sweep.toml");
+        std::fs::write(
+            &file,
+            format!(
+                "system = \"sys\"\nout = \"out\"\n[[axis]]\nname = \"i\"\nvalues = [{}]\n[[axis]]\nparameter = \"a.k\"\nvalues = [1.5]\n[[metric]]\nname = \"m\"\nexpr = \"a.y\"\n",
+                values.join(", ")
+            ),
+        )
+        .unwrap();
+        file
+    }
+
+    fn done_row(plan: &Plan, case: &Case, inputs: &Inputs) -> Row {
+        let mut row = plan.new_row(case, inputs, false);
+        row.status = Status::Ok;
+        row.exit_code = Some(0);
+        row.metrics.insert("m".into(), Some(case.index as f64));
+        row
+    }
+
+    #[test]
+    fn resuming_20000_done_cases_compares_each_key_about_once() {
+        let n = 20_000;
+        let dir = tempfile::tempdir().unwrap();
+        tiny_system(dir.path());
+        let source = Source {
+            file: sweep_file(dir.path(), n),
+            fmu_dirs: Vec::new(),
+            out: None,
+        };
+        let plan = plan(&source).unwrap();
+        let inputs = plan.inputs();
+        assert!(inputs[0].system.is_ok(), "{:?}", inputs[0].system);
+        let out = plan.out_dir().to_path_buf();
+        table::create_work_dir(&out).unwrap();
+        {
+            let mut w =
+                std::io::BufWriter::new(std::fs::File::create(table::rows_file(&out)).unwrap());
+            for case in &plan.cases {
+                let row = done_row(&plan, case, &inputs[case.index]);
+                writeln!(w, "{}", serde_json::to_string(&row).unwrap()).unwrap();
+            }
+        }
+        key::KEY_COMPARISONS.with(|c| c.set(0));
+        // What a resumed sweep does before and after running nothing.
+        let plan = super::plan(&source).unwrap();
+        let inputs = plan.inputs();
+        let stored = table::load(&out).unwrap();
+        let reconciled = plan.reconcile(&stored, &inputs);
+        let current = plan.current_rows(&stored, &inputs);
+        plan.write_outputs(&current).unwrap();
+        let comparisons = key::KEY_COMPARISONS.with(|c| c.get());
+        assert_eq!(reconciled.reused, n);
+        assert!(reconciled.pending.is_empty());
+        assert_eq!(current.len(), n);
+        // One hash lookup per case in reconcile and in the table, each one comparison on its
+        // hit, plus the rare tag collisions of the inserts; a scan per row or per case (the old
+        // load's retain, the old `done`) is n^2 / 2 = 2e8.
+        assert!(
+            comparisons <= 3 * n as u64,
+            "{comparisons} key comparisons for {n} cases"
+        );
+        let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+        assert_eq!(table.lines().count(), n + 1);
+    }
+
+    #[test]
+    fn rows_of_other_inputs_are_not_reused_nor_shown() {
+        let dir = tempfile::tempdir().unwrap();
+        let sys = tiny_system(dir.path());
+        let source = Source {
+            file: sweep_file(dir.path(), 3),
+            fmu_dirs: Vec::new(),
+            out: None,
+        };
+        let plan = plan(&source).unwrap();
+        let inputs = plan.inputs();
+        let mut stored: HashMap<CaseKey, Row> = plan
+            .cases
+            .iter()
+            .map(|c| (c.key.clone(), done_row(&plan, c, &inputs[c.index])))
+            .collect();
+        let k = |i: usize| plan.cases[i].key.clone();
+        stored.get_mut(&k(1)).unwrap().status = Status::Failed;
+        stored.get_mut(&k(2)).unwrap().metric_defs = "older".into();
+        let r = plan.reconcile(&stored, &inputs);
+        assert_eq!(r.reused, 1);
+        assert_eq!(
+            r.pending,
+            vec![(1, Reason::FailedBefore), (2, Reason::MetricsNoRun)]
+        );
+        // The failed row is this sweep's result (shown), the other metrics' row is not.
+        let shown: Vec<usize> = plan
+            .current_rows(&stored, &inputs)
+            .iter()
+            .map(|r| r.index)
+            .collect();
+        assert_eq!(shown, vec![0, 1]);
+        // Another SSD content: every row is of another system.
+        let ssd = sys.join("SystemStructure.ssd");
+        let text = std::fs::read_to_string(&ssd).unwrap();
+        std::fs::write(&ssd, text.replace("name=\"t\">", "name=\"t\"> ")).unwrap();
+        let now = plan.inputs();
+        assert_ne!(now[0].system, inputs[0].system);
+        let r = plan.reconcile(&stored, &now);
+        assert!(
+            r.pending
+                .iter()
+                .all(|(_, why)| *why == Reason::SystemChanged)
+        );
+        assert!(plan.current_rows(&stored, &now).is_empty());
+    }
 }

@@ -2,7 +2,7 @@
 //! errors (a misspelled key never vanishes); paths are relative to the sweep file.
 
 use super::expr::Expr;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Most runs one sweep may expand to (grids multiply quickly; the message names this bound).
@@ -132,8 +132,9 @@ pub struct RandomSpec {
     pub seed: u64,
 }
 
-/// A number per run, from recorded signals.
-#[derive(Debug, Clone, Deserialize)]
+/// A number per run, from recorded signals (serialized for the stored rows' metrics
+/// fingerprint, `key::metric_defs`).
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MetricSpec {
     pub name: String,
@@ -163,7 +164,7 @@ fn default_lanes() -> String {
 }
 
 /// `name = expr`, the expression over metric names, earlier derived names and axis names.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DerivedSpec {
     pub name: String,

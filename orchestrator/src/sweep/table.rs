@@ -1,14 +1,20 @@
-//! The sweep's results: `rows.jsonl` (one JSON object per finished run, appended as runs finish,
-//! so an interrupted sweep loses nothing and a re-run skips what is done), and the table written
-//! from it, `sweep.csv` and `sweep.md`, a row per run in case order.
+//! The sweep's results. Working state, in `<out>/work/` (never committed: the folder holds a
+//! `.gitignore` of `*`): `rows.jsonl`, one JSON object per finished run, appended as runs finish
+//! (an interrupted sweep loses nothing; a resumed one reuses what is still valid, see `key`),
+//! and `runs/<case>/`, each run's folder. The results, in `<out>/`: the table written from the
+//! rows of the current cases, `sweep.csv` and `sweep.md`, a row per case in case order.
 
+use super::key::CaseKey;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
 /// Most bytes of one stored row (a bound on what a damaged rows.jsonl can make us read).
 const MAX_ROW_BYTES: usize = 1 << 20;
+
+/// The working folder inside the output folder.
+pub const WORK_DIR: &str = "work";
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -35,9 +41,10 @@ impl Status {
 /// One finished run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Row {
-    pub key: String,
+    /// The case's key: its axis values as JSON (`key::CaseKey`).
+    pub key: CaseKey,
     pub index: usize,
-    /// Axis name -> value as written to `--set` / the scenario.
+    /// Axis name -> value as written to `--set` / the scenario (readable beside the key).
     pub values: BTreeMap<String, String>,
     pub status: Status,
     pub exit_code: Option<i32>,
@@ -46,22 +53,59 @@ pub struct Row {
     pub wall_time_s: f64,
     /// Metric name -> value (None: not computable, see `message`).
     pub metrics: BTreeMap<String, Option<f64>>,
+    /// The fingerprints of what decided the run (`key`): the system's files, the run settings,
+    /// the metric definitions. Empty in rows of older versions (never reused).
+    #[serde(default)]
+    pub system: String,
+    #[serde(default)]
+    pub settings: String,
+    #[serde(default)]
+    pub metric_defs: String,
+    /// The signal patterns the run recorded (empty: every output).
+    #[serde(default)]
+    pub signals: Vec<String>,
+    /// What the run itself said (`message` without the metrics' problems).
+    #[serde(default)]
+    pub run_message: String,
+    /// The run's folder, relative to the work folder, when the run was kept there (not for a
+    /// run in a `--run-dir` elsewhere, e.g. a Dask worker's temporary folder).
+    #[serde(default)]
+    pub run_dir: Option<String>,
+}
+
+/// `<out>/work/`, created with a `.gitignore` that keeps it out of version control.
+pub fn work_dir(out: &Path) -> PathBuf {
+    out.join(WORK_DIR)
+}
+
+pub fn create_work_dir(out: &Path) -> Result<PathBuf, String> {
+    let work = work_dir(out);
+    std::fs::create_dir_all(&work).map_err(|e| format!("cannot create {}: {e}", work.display()))?;
+    let ignore = work.join(".gitignore");
+    if !ignore.exists() {
+        std::fs::write(
+            &ignore,
+            "# The sweep's working state (stored rows, run folders): not results to commit.\n*\n",
+        )
+        .map_err(|e| format!("{}: {e}", ignore.display()))?;
+    }
+    Ok(work)
 }
 
 pub fn rows_file(out: &Path) -> PathBuf {
-    out.join("rows.jsonl")
+    work_dir(out).join("rows.jsonl")
 }
 
-/// The rows stored so far (the last one of a key wins). A line cut by an interruption is skipped
-/// with a warning; it is re-run.
-pub fn load(out: &Path) -> Result<Vec<Row>, String> {
+/// The rows stored so far, by key (the last one of a key wins), read in one pass. A line cut by
+/// an interruption is skipped with a warning; its case runs again.
+pub fn load(out: &Path) -> Result<HashMap<CaseKey, Row>, String> {
     let path = rows_file(out);
     let file = match std::fs::File::open(&path) {
         Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(HashMap::new()),
         Err(e) => return Err(format!("{}: {e}", path.display())),
     };
-    let mut rows: Vec<Row> = Vec::new();
+    let mut rows: HashMap<CaseKey, Row> = HashMap::new();
     let mut reader = std::io::BufReader::new(file);
     let mut line = String::new();
     let mut number = 0;
@@ -85,8 +129,7 @@ pub fn load(out: &Path) -> Result<Vec<Row>, String> {
         }
         match serde_json::from_str::<Row>(&line) {
             Ok(row) => {
-                rows.retain(|r| r.key != row.key);
-                rows.push(row);
+                rows.insert(row.key.clone(), row);
             }
             Err(e) => crate::log::warn(&format!(
                 "{}:{number}: skipped an unreadable row ({e}); its run is done again",
@@ -198,7 +241,7 @@ mod tests {
 
     fn row(index: usize, key: &str, status: Status) -> Row {
         Row {
-            key: key.into(),
+            key: CaseKey::from_text(key),
             index,
             values: BTreeMap::from([("m".to_string(), key.to_string())]),
             status,
@@ -206,12 +249,24 @@ mod tests {
             message: String::new(),
             wall_time_s: 0.5,
             metrics: BTreeMap::from([("peak".to_string(), Some(0.1)), ("other".to_string(), None)]),
+            system: "s".into(),
+            settings: "t".into(),
+            metric_defs: "m".into(),
+            signals: vec!["p.*".into()],
+            run_message: String::new(),
+            run_dir: Some("runs/00000".into()),
         }
     }
 
     #[test]
     fn rows_round_trip_and_the_last_of_a_key_wins() {
         let dir = tempfile::tempdir().unwrap();
+        let work = create_work_dir(dir.path()).unwrap();
+        assert!(
+            std::fs::read_to_string(work.join(".gitignore"))
+                .unwrap()
+                .ends_with("\n*\n")
+        );
         append(dir.path(), &row(1, "b", Status::Failed)).unwrap();
         append(dir.path(), &row(0, "a", Status::Ok)).unwrap();
         append(dir.path(), &row(1, "b", Status::Ok)).unwrap();
@@ -222,9 +277,10 @@ mod tests {
             .unwrap()
             .write_all(b"{\"key\": \"c\", \"ind")
             .unwrap();
-        let rows = load(dir.path()).unwrap();
-        assert_eq!(rows.len(), 2);
-        assert_eq!(rows[1], row(1, "b", Status::Ok));
+        let stored = load(dir.path()).unwrap();
+        assert_eq!(stored.len(), 2);
+        assert_eq!(stored[&CaseKey::from_text("b")], row(1, "b", Status::Ok));
+        let rows: Vec<Row> = stored.into_values().collect();
         let (csv_path, md_path) = write(
             dir.path(),
             &["m".into()],
