@@ -7,6 +7,6 @@ client, which stores them and writes the same table (sweep.csv, sweep.md, plots)
     table = run_sweep("studies/mass/sweep.toml", scheduler="tcp://scheduler:8786")
 """
 
-from .dask_runner import SweepError, run_sweep
+from .dask_runner import EXIT_CASES_FAILED, SweepError, run_sweep
 
-__all__ = ["SweepError", "run_sweep"]
+__all__ = ["EXIT_CASES_FAILED", "SweepError", "run_sweep"]

@@ -11,6 +11,10 @@ import tempfile
 from pathlib import Path
 
 
+# `orchestrator sweep`'s exit code when a case failed (orchestrator/README.md, "Sweeps").
+EXIT_CASES_FAILED = 6
+
+
 class SweepError(RuntimeError):
     """The orchestrator refused the sweep (its message is the text), or a case could not run."""
 
@@ -28,10 +32,13 @@ def _fmu_dir_args(fmu_dirs) -> list[str]:
     return [f"--fmu-dir={Path(d)}" for d in fmu_dirs]
 
 
-def _call(args: list[str]) -> str:
+def _call(args: list[str], echo_stderr: bool = False) -> str:
     run = subprocess.run(args, capture_output=True, text=True)
     if run.returncode != 0:
         raise SweepError(f"{' '.join(args[:3])} ... exited {run.returncode}: {run.stderr.strip()}")
+    if echo_stderr and run.stderr.strip():
+        # The plan's summary (how many rows are reused, why the others run) and warnings.
+        print(run.stderr.rstrip(), file=sys.stderr)
     return run.stdout
 
 
@@ -45,13 +52,17 @@ def run_case(orchestrator: str, sweep_file: str, key: str, fmu_dirs: tuple[str, 
 
 
 def run_sweep(sweep_file, *, client=None, scheduler: str | None = None, orchestrator=None,
-              fmu_dirs=(), retry_failed: bool = False, progress=None) -> Path:
+              fmu_dirs=(), out=None, retry_failed: bool = False, progress=None) -> Path:
     """Runs every pending case of `sweep_file` on a Dask cluster and writes the table.
 
     client: a `distributed.Client` (or give `scheduler`, its address). orchestrator: the binary
     (the same path must work on the workers). fmu_dirs: FMU folders, as `--fmu-dir` (paths as
-    the workers see them). Returns the path of sweep.csv. Rows are stored as they arrive, so an
-    interrupted sweep keeps what finished and a re-run skips it, as the local sweep does.
+    the workers see them). out: the output folder, as `orchestrator sweep --out` (default: the
+    sweep file's `out`). Returns the path of sweep.csv. Pending are the cases without a stored
+    row of the same system, settings and metrics, and every failed one (`orchestrator sweep
+    --plan` says why each runs). Rows are stored as they arrive, so an interrupted sweep keeps
+    what finished and a re-run reuses it, as the local sweep does. retry_failed has no effect
+    (failed cases always run again).
     """
     from distributed import Client, as_completed
 
@@ -59,8 +70,9 @@ def run_sweep(sweep_file, *, client=None, scheduler: str | None = None, orchestr
     sweep_file = str(Path(sweep_file).resolve())
     fmu_dirs = tuple(str(Path(d).resolve()) for d in fmu_dirs)
     dirs = _fmu_dir_args(fmu_dirs)
-    plan_args = [orch, *dirs, "sweep", sweep_file, "--plan"] + (["--retry-failed"] if retry_failed else [])
-    pending = [json.loads(line) for line in _call(plan_args).splitlines() if line.strip()]
+    out_args = ["--out", str(Path(out).resolve())] if out is not None else []
+    plan_args = [orch, *dirs, "sweep", sweep_file, "--plan", *out_args]
+    pending = [json.loads(line) for line in _call(plan_args, echo_stderr=True).splitlines() if line.strip()]
     own_client = client is None
     if own_client:
         if scheduler is None:
@@ -80,16 +92,17 @@ def run_sweep(sweep_file, *, client=None, scheduler: str | None = None, orchestr
             if progress:
                 progress(done, len(pending), row)
         rows_file.close()
-        out = _call([orch, *dirs, "sweep", sweep_file, "--table", "--add-rows", rows_file.name])
+        written = _call([orch, *dirs, "sweep", sweep_file, "--table", "--add-rows", rows_file.name, *out_args],
+                        echo_stderr=True)
     finally:
         rows_file.close()
         os.unlink(rows_file.name)
         if own_client:
             client.close()
-    for line in out.splitlines():
+    for line in written.splitlines():
         if line.startswith("wrote ") and line.endswith("sweep.csv"):
             return Path(line[len("wrote "):])
-    raise SweepError(f"the table was not written: {out}")
+    raise SweepError(f"the table was not written: {written}")
 
 
 def print_progress(done: int, total: int, row: dict) -> None:

@@ -1,9 +1,10 @@
 """`orchestrator sweep` on the single_panda_move system, locally and on Dask.
 
 Local: a grid of zipped payloads (plant and controller together) and mass multipliers, with a
-failing case in it, and metrics of several kinds; the table, the failure row, resuming, the
-plot. Dask: the same sweep file on a LocalCluster of 2 worker processes (started and stopped
-here) gives the same table as the local run, wall times aside.
+failing case in it, and metrics of several kinds; the table, the failure row, the exit code 6,
+resuming (the failures run again), the plot. Dask: the same sweep file on a LocalCluster of 2
+worker processes (started and stopped here) gives the same table as the local run, wall times
+aside, also into another output folder (--out).
 """
 
 import csv
@@ -16,6 +17,8 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
+# `orchestrator sweep` exits with this when a case failed (orchestrator/README.md, "Sweeps").
+EXIT_CASES_FAILED = 6
 sys.path.insert(0, str(REPO / "python"))
 
 
@@ -100,8 +103,9 @@ def test_local_sweep_table_failures_resume_and_plot(orchestrator, fmu_dir, tmp_p
     file = sweep_file(tmp_path, fmu_dir)
     # From a foreign working directory: nothing depends on it.
     proc = run(orchestrator, "sweep", file, "--quiet", cwd=tmp_path)
-    assert proc.returncode == 0, proc.stderr
-    assert "6 runs, 6 ran now" in proc.stdout and "4 ok, 0 stopped, 2 failed" in proc.stdout, proc.stdout
+    assert proc.returncode == EXIT_CASES_FAILED, proc.stderr
+    assert "6 runs: 0 reused, 6 ran now (6 new): 4 ok, 0 stopped, 2 failed" in proc.stdout, proc.stdout
+    assert "2 of 6 cases failed" in proc.stderr, proc.stderr
     rows = read_table(tmp_path / "payload.results" / "sweep.csv")
     assert [r["case"] for r in rows] == [str(i) for i in range(6)]
     assert [(r["payload"], r["mass"]) for r in rows] == [
@@ -127,18 +131,24 @@ def test_local_sweep_table_failures_resume_and_plot(orchestrator, fmu_dir, tmp_p
         assert float(r["bump"]) == pytest.approx(float(r["peak_tau4"]) - abs(float(r["tau4_at_0"])), rel=1e-12)
         assert float(r["bump_per_kg"]) == pytest.approx(float(r["bump"]) / float(r["payload"]), rel=1e-12)
     # The recorded CSV of a case holds only the signals the metrics read (plus time).
-    header = (tmp_path / "payload.results" / "runs" / "00000" / "results.csv").read_text().splitlines()[0]
+    # (in the sweep's working folder, apart from the table and git-ignored)
+    work = tmp_path / "payload.results" / "work"
+    assert (work / ".gitignore").read_text().splitlines()[-1] == "*"
+    header = (work / "runs" / "00000" / "results.csv").read_text().splitlines()[0]
     assert header.split(",")[0] == "time"
     assert all(h.startswith(("plant.tau_applied[", "plant.dq[")) for h in header.split(",")[1:]), header
     assert (tmp_path / "payload.results" / "peak_tau4_vs_payload.png").stat().st_size > 1000
     md = (tmp_path / "payload.results" / "sweep.md").read_text()
     assert md.count("\n") == 8 and "| failed |" in md
-    # Re-running skips every case; --retry-failed runs the two failures again.
+    # Re-running reuses the four good rows and runs the two failures again (always).
     again = run(orchestrator, "sweep", file, "--quiet")
-    assert again.returncode == 0 and "0 ran now (6 done before, skipped)" in again.stdout, again.stdout
-    retry = run(orchestrator, "sweep", file, "--quiet", "--retry-failed")
-    assert "2 ran now (4 done before, skipped)" in retry.stdout, retry.stdout
+    assert again.returncode == EXIT_CASES_FAILED, again.stderr
+    assert "4 reused, 2 ran now (2 re-run: failed before)" in again.stdout, again.stdout
     assert read_table(tmp_path / "payload.results" / "sweep.csv")[:4] == rows[:4]
+    # Another stop time is another run for every case.
+    file.write_text(file.read_text().replace("stop = 0.3", "stop = 0.25"))
+    changed = run(orchestrator, "sweep", file, "--quiet")
+    assert "0 reused, 6 ran now (6 re-run: run settings changed)" in changed.stdout, changed.stdout
 
 
 def test_sweep_file_errors_name_the_file_and_the_key(orchestrator, fmu_dir, tmp_path):
@@ -155,9 +165,15 @@ def test_sweep_file_errors_name_the_file_and_the_key(orchestrator, fmu_dir, tmp_
     file = sweep_file(tmp_path, fmu_dir)
     file.write_text(file.read_text().replace('"plant.integration_step"', '"plant.integration_stpe"'))
     proc = run(orchestrator, "sweep", file, "--quiet")
-    assert "0 ok" in proc.stdout, proc.stdout
+    assert proc.returncode == EXIT_CASES_FAILED and "0 ok" in proc.stdout, proc.stdout
     rows = read_table(tmp_path / "payload.results" / "sweep.csv")
     assert all("has no variable 'integration_stpe'" in r["message"] for r in rows), rows[0]["message"]
+    # The typo fixed: every case runs again (other settings) and the table holds no trace of it.
+    file = sweep_file(tmp_path, fmu_dir)
+    proc = run(orchestrator, "sweep", file, "--quiet")
+    assert "0 reused, 6 ran now (6 re-run: run settings changed): 4 ok" in proc.stdout, proc.stdout
+    rows = read_table(tmp_path / "payload.results" / "sweep.csv")
+    assert not any("integration_stpe" in r["message"] for r in rows)
 
 
 def test_run_set_overrides_a_binding(orchestrator, fmu_dir, tmp_path):
@@ -186,13 +202,22 @@ def test_dask_local_cluster_gives_the_local_table(orchestrator, fmu_dir, tmp_pat
     local_dir.mkdir()
     dask_dir.mkdir()
     local = run(orchestrator, "sweep", sweep_file(local_dir, fmu_dir), "--quiet")
-    assert local.returncode == 0, local.stderr
+    assert local.returncode == EXIT_CASES_FAILED, local.stderr
+    from dualarm_sweep.cli import main as cli_main
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         assert len(client.scheduler_info()["workers"]) == 2
         table = run_sweep(sweep_file(dask_dir, fmu_dir), client=client, orchestrator=orchestrator)
+        # The command line takes --out as the local one does, and exits 6 for the failures.
+        code = cli_main([str(sweep_file(dask_dir, fmu_dir)), "--scheduler", cluster.scheduler_address,
+                         "--orchestrator", str(orchestrator), "--out", str(tmp_path / "elsewhere")])
     assert table == dask_dir / "payload.results" / "sweep.csv"
     strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
     assert strip(read_table(table)) == strip(read_table(local_dir / "payload.results" / "sweep.csv"))
-    # resuming through Dask: nothing left to run
-    assert run(orchestrator, "sweep", sweep_file(dask_dir, fmu_dir), "--plan").stdout == ""
+    assert code == EXIT_CASES_FAILED
+    assert strip(read_table(tmp_path / "elsewhere" / "sweep.csv")) == strip(read_table(table))
+    # resuming through Dask: only the two failures are left to run, and the plan says why
+    plan = run(orchestrator, "sweep", sweep_file(dask_dir, fmu_dir), "--plan")
+    pending = [json.loads(line) for line in plan.stdout.splitlines()]
+    assert [(p["index"], p["reason"]) for p in pending] == [(4, "re-run: failed before"), (5, "re-run: failed before")]
+    assert "6 runs: 4 reused, 2 to run (2 re-run: failed before)" in plan.stderr, plan.stderr
