@@ -10,7 +10,7 @@ use crate::errors::{
 use crate::follower::FollowerRelation;
 use crate::phases::{Clocks, Phase, PhasePlan, check_continuity};
 use crate::pose::Pose;
-use crate::reference_model::{continued_state, linear_state};
+use crate::reference_model::{continued_state, linear_state, peak_acceleration};
 use crate::schedule::{ClockLimits, MotionLimits, Profile};
 use crate::segment::{SegmentCommand, Twist};
 use crate::switching::{bumped_start, crossed, reached, waypoint_acceleration, waypoint_twist};
@@ -883,11 +883,33 @@ fn start_segment(
                     .min(clock.cruise_at_unit_scale[i + 1])
                     .min(clock.curvature_cap[i])
                     .min(clock.curvature_cap[i + 1]);
-            let duration =
+            let a_bound = clock.acceleration[i];
+            let duration_for = |w1| {
                 clock
                     .profile
-                    .segment_duration(d, w0, w1, a0_along, clock.acceleration[i], cruise);
-            (w1, duration)
+                    .segment_duration(d, w0, w1, a0_along, a_bound, cruise)
+            };
+            let peak = |w1| peak_acceleration(clock.profile, d, w0, w1, a0_along, duration_for(w1));
+            let mut w1 = w1;
+            // The budget assumes zero acceleration at the start; a segment that continues a
+            // running one (a hit before the waypoint, a restart while braking) starts with
+            // some: lower the end rate until the whole segment keeps the bound.
+            // (The sampled peak is within 1e-5 of the true one: keep 1e-4 clear of the bound.)
+            let within = |w1| peak(w1) <= a_bound * (1.0 - 1e-4);
+            if w0 > 0.0 && peak(w1) > a_bound * (1.0 + 1e-9) {
+                let budget = clock.profile.speed_squared_budget(a_bound, d);
+                let (mut lo, mut hi) = ((w0 * w0 - budget).max(0.0).sqrt().min(w1), w1);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if within(mid) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                w1 = lo;
+            }
+            (w1, duration_for(w1))
         },
         |s| (s.w1, s.duration_s),
     );

@@ -67,6 +67,32 @@ pub fn continued_state(
     (p + v * dt + a * (0.5 * dt * dt), v + a * dt, a)
 }
 
+/// Largest |acceleration| (units of `d_m` per s²) of the scalar law from 0 at rate `v0`,
+/// acceleration `a0` to `d_m` at rate `v1`, acceleration 0, over `duration_s`: the along-path
+/// profile of a segment. Sampled at 1/256 of the duration (the acceleration is a polynomial of
+/// degree 3 or 5: the sampled peak is within 1e-5 of the true one).
+pub fn peak_acceleration(
+    profile: Profile,
+    d_m: f64,
+    v0: f64,
+    v1: f64,
+    a0: f64,
+    duration_s: f64,
+) -> f64 {
+    let t = duration_s;
+    let c = coefficients(profile, [0.0, v0 * t, a0 * t * t], [d_m, v1 * t, 0.0]);
+    let mut peak: f64 = 0.0;
+    for k in 0..=256 {
+        let s = k as f64 / 256.0;
+        let mut dd = 0.0;
+        for j in (2..8).rev() {
+            dd = dd * s + (j * (j - 1)) as f64 * c[j];
+        }
+        peak = peak.max(dd.abs());
+    }
+    peak / (t * t)
+}
+
 /// Coefficients in normalised time of the polynomial with the given value, first and second
 /// s-derivative at s = 0 and s = 1 (and zero third derivative at both ends for the septic).
 fn coefficients(profile: Profile, start: [f64; 3], end: [f64; 3]) -> [f64; 8] {

@@ -146,6 +146,12 @@ fn largest_acceleration_jump(samples: &[Sample], leader: bool) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Largest change of the reference acceleration between 1 ms samples a continuous profile
+/// makes (m/s²): the start and stop bells of the thesis settings reach a_max in 1.5 v / (2 a_max)
+/// with a peak jerk of 6 v / T² = 8 a_max² / (3 v) = 533 m/s³, i.e. 0.53 m/s² per sample; a
+/// discontinuity adds to it.
+const CONTINUOUS_ACCELERATION_STEP: f64 = 8.0 * A_MAX * A_MAX / (3.0 * V_EE) * H * 1.02;
+
 /// Largest jump of the reference position between samples beyond what its speed explains (m).
 fn largest_position_jump(samples: &[Sample]) -> f64 {
     samples
@@ -188,7 +194,7 @@ fn perfect_transformation_line_keeps_equal_progress_and_the_schedule_bounds() {
     let peak_a = peak_acceleration(&s, true);
     assert!(peak_a <= A_MAX, "peak acceleration {peak_a}");
     assert!(
-        largest_acceleration_jump(&s, true) < 0.5,
+        largest_acceleration_jump(&s, true) < CONTINUOUS_ACCELERATION_STEP,
         "continuous acceleration: {}",
         largest_acceleration_jump(&s, true)
     );
@@ -227,7 +233,7 @@ fn xray_scan_phases_run_in_order_with_equal_progress_around_the_goal() {
     for leader in [true, false] {
         let a = peak_acceleration(&s, leader);
         assert!(a <= A_MAX, "peak acceleration {a} (leader: {leader})");
-        assert!(largest_acceleration_jump(&s, leader) < 0.5);
+        assert!(largest_acceleration_jump(&s, leader) < CONTINUOUS_ACCELERATION_STEP);
     }
     let peak_vf = s.iter().map(|x| x.follower.v.norm()).fold(0.0, f64::max);
     assert!(

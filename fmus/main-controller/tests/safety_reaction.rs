@@ -100,7 +100,9 @@ fn a_lowered_scale_slows_the_scan_within_the_acceleration_bound() {
         end(&full)
     );
     // Braking from 0.5 to 0.15 m/s takes a few waypoints; well inside the window the leader
-    // runs at the scaled speed (the 1 % is the switch's carried acceleration, as in closed_loop).
+    // runs at the scaled speed (the 2 % is the switch's carried acceleration, as in closed_loop:
+    // braking at the whole bound on a straight line, the last braking segment hands on up to
+    // 1.2 % of overshoot).
     let inside: Vec<Sample> = slowed
         .iter()
         .filter(|s| (0.7..0.9).contains(&s.t_s))
@@ -108,7 +110,7 @@ fn a_lowered_scale_slows_the_scan_within_the_acceleration_bound() {
         .collect();
     let v = peak(&inside, |s| s.leader.v.norm());
     assert!(
-        v <= 0.3 * 0.5 * 1.01,
+        v <= 0.3 * 0.5 * 1.02,
         "leader speed {v} m/s under scale 0.3"
     );
     for (name, a) in [
