@@ -446,22 +446,6 @@ def robot_connections(r: str):
     return out
 
 
-def ideal_follower_component():
-    """One robot: the MainController always coordinates two, so the follower channel is closed
-    by an ideal follower, a TrajectoryGenerator whose reference is fed back as the measured
-    pose (it tracks exactly). The follower's phases then end as soon as its segments do."""
-    tg = [(s, "input", "Real") for s in SEGMENT] + [(s, "output", "Real") for s in REF + ["seg_progress"]]
-    return ("follower_tg", "TrajectoryGenerator", tg)
-
-
-def ideal_follower_connections():
-    out = [("main", f"follower_{s}", "follower_tg", s) for s in SEGMENT]
-    for x in vec("p", 3) + vec("quat", 4):
-        out.append(("follower_tg", f"ref_{x}", "main", f"follower_ref_{x}"))
-        out.append(("follower_tg", f"ref_{x}", "main", f"follower_tool_{x}"))
-    return out
-
-
 def joint_ranges(joints: list[int]) -> str:
     """[1, 2, 3, 4] -> "1-4", [5, 7] -> "5, 7" (1-based joint numbers)."""
     if joints == list(range(joints[0], joints[-1] + 1)) and len(joints) > 1:
@@ -578,9 +562,6 @@ def ssd_text(s: Scenario) -> str:
     conns = []
     for r in robots:
         conns += robot_connections(r)
-    if not s.follower:
-        comps.append(ideal_follower_component())
-        conns += ideal_follower_connections()
     if has_safety(s):
         comps[0][2].extend([("safety_speed_scale", "input", "Real"), ("safety_stop", "input", "Boolean")])
         comps.append(safety_component())
@@ -646,11 +627,14 @@ def parameters(s: Scenario) -> list[tuple[str, object]]:
     p.append(("main.desired_error", DESIRED_ERROR))
     p.append(("main.time_scaling", False))
     p.append(("main.deviation_policy", "stop"))
+    # One robot: the MainController plans, times and reports the leader alone; its follower
+    # inputs stay unconnected.
+    p.append(("main.robot_count", 2 if s.follower else 1))
     for r, robot in robots:
         p.append((f"main.{r}_speed", SPEED))
         p.append((f"main.{r}_acceleration", ACCELERATION))
-    # Bases of both robots in the world and the end-effector relation. One robot: the ideal
-    # follower shares the leader's base and tool, so its path (and schedule) is the leader's.
+    # Bases of both robots in the world and the end-effector relation. One robot: the follower's
+    # are the leader's (robot_count = 1 ignores them).
     bases = [("leader", s.leader), ("follower", s.follower or s.leader)]
     for r, robot in bases:
         for i in range(3):
@@ -718,6 +702,8 @@ def ssv_text(s: Scenario, component: str, params) -> str:
             v = f'<ssv:Boolean value="{str(value).lower()}"/>'
         elif isinstance(value, str):
             v = f'<ssv:String value="{xml_attr(value)}"/>'
+        elif isinstance(value, int):
+            v = f'<ssv:Integer value="{value}"/>'
         else:
             v = f'<ssv:Real value="{fmt(float(value))}"/>'
         lines.append(f'    <ssv:Parameter name="{name}">{v}</ssv:Parameter>')

@@ -8,6 +8,7 @@ use crate::errors::{
     PoseError, ScanError, Sender, offset_in_sender_tool, pose_error, projection_error, scan_error,
 };
 use crate::follower::FollowerRelation;
+use crate::leader_follower::Algorithm;
 use crate::phases::{Clocks, Phase, PhasePlan, check_continuity};
 use crate::pose::Pose;
 use crate::reference_model::{continued_state, linear_state, peak_acceleration};
@@ -51,6 +52,10 @@ pub struct ControllerConfig {
     /// `None`: time scaling off (the default).
     pub time_scaling: Option<TimeScalingConfig>,
     pub profile: Profile,
+    /// False: a one-robot scenario. The follower is neither planned, timed nor measured: its
+    /// run is finished from the start, its errors are zero, and every phase is planned for the
+    /// leader alone (on its own clock, whatever the phase's algorithm).
+    pub follower_present: bool,
 }
 
 /// One robot's inputs at a communication point (base frame of that robot).
@@ -297,12 +302,23 @@ impl MainController {
             .phases
             .iter()
             .map(|p| {
-                PhasePlan::new(
-                    p,
-                    &config.relation,
-                    config.profile,
-                    2.0 * config.tolerance_m,
-                )
+                if config.follower_present {
+                    PhasePlan::new(
+                        p,
+                        &config.relation,
+                        config.profile,
+                        2.0 * config.tolerance_m,
+                    )
+                } else {
+                    let mut alone = p.clone();
+                    alone.algorithm = Algorithm::Leaderless;
+                    PhasePlan::leader_only(
+                        &alone,
+                        &config.relation,
+                        config.profile,
+                        2.0 * config.tolerance_m,
+                    )
+                }
             })
             .collect();
         let mut phase_offset = Vec::with_capacity(plans.len());
@@ -354,6 +370,11 @@ impl MainController {
         &self.outputs
     }
 
+    /// Whether the scenario has a follower (see [`ControllerConfig::follower_present`]).
+    pub fn follower_present(&self) -> bool {
+        self.config.follower_present
+    }
+
     /// Plans of all phases (for inspection and tests).
     pub fn plans(&self) -> &[PhasePlan] {
         &self.plans
@@ -397,6 +418,15 @@ impl MainController {
     fn update_errors(&mut self, inputs: &Inputs) {
         let rel = &self.config.relation;
         let el = pose_error(&inputs.leader.reference, &inputs.leader.tool);
+        if !self.config.follower_present {
+            // One robot: the scan error is the leader's own.
+            self.outputs.scan = scan_error(el.position_m, 0.0, 0.0);
+            self.outputs.leader.error = el;
+            self.outputs.leader.projection_error_m = 0.0;
+            self.outputs.follower.error = PoseError::default();
+            self.outputs.follower.projection_error_m = 0.0;
+            return;
+        }
         let ef = pose_error(&inputs.follower.reference, &inputs.follower.tool);
         // Distances between the tools, in each tool's frame (eq. 4.9).
         let follower_in_leader_base = rel.to_leader_base(&inputs.follower.tool);
@@ -424,7 +454,12 @@ impl MainController {
     /// Returns true when the run stops.
     fn check_deviation(&mut self, inputs: &Inputs) -> bool {
         let limits = self.config.deviation_limits;
-        for (k, role) in [Role::Leader, Role::Follower].into_iter().enumerate() {
+        let robots = if self.config.follower_present { 2 } else { 1 };
+        for (k, role) in [Role::Leader, Role::Follower]
+            .into_iter()
+            .enumerate()
+            .take(robots)
+        {
             let (input, run, name, code) = match role {
                 Role::Leader => (
                     &inputs.leader,
@@ -750,6 +785,11 @@ impl MainController {
         let plan = &self.plans[self.phase_index];
         self.leader = RobotRun::holding(plan.leader.waypoints[0], t0_s);
         self.follower = RobotRun::holding(plan.follower.waypoints[0], t0_s);
+        if !self.config.follower_present {
+            // Finished from the start: never ready, never stalled, always done.
+            self.follower.reached = plan.last();
+            self.follower.target = plan.last();
+        }
         // Time scaling restarts with each phase's own V_EE.
         if let Some(c) = self.config.time_scaling {
             self.leader_scaler = Some(TimeScaler::new(c, t0_s));
@@ -1118,7 +1158,6 @@ fn pop_pose(next: &mut impl FnMut() -> Result<f64, String>) -> Result<Pose, Stri
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::leader_follower::Algorithm;
     use crate::pose::pose_from_p_rpy;
     use crate::schedule::MotionLimits;
     use std::f64::consts::PI;
@@ -1152,6 +1191,7 @@ mod tests {
             deviation_limits: DeviationLimits::default(),
             time_scaling: None,
             profile: Profile::Quintic,
+            follower_present: true,
         }
     }
 

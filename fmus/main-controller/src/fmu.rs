@@ -159,12 +159,17 @@ impl Block for MainControllerFmu {
             leader_base_world,
             isocentre_world_m,
         } = setup_from(vars, ctx)?;
-        self.quality = Some(PathQuality::new(
+        let quality = PathQuality::new(
             &paths,
             &config.relation,
             &leader_base_world,
             isocentre_world_m,
-        ));
+        );
+        self.quality = Some(if config.follower_present {
+            quality
+        } else {
+            quality.without_follower()
+        });
         self.published_summary = u64::MAX;
         let mc = MainController::new(config, ctx.start_time_s).map_err(BlockError::new)?;
         let plans = mc.plans();
@@ -224,14 +229,18 @@ impl Block for MainControllerFmu {
         step_s: f64,
         ctx: &Context<'_>,
     ) -> BlockResult<StepOutcome> {
-        let inputs = Inputs {
-            leader: read_robot(vars, &LEADER, "leader", ctx)?,
-            follower: read_robot(vars, &FOLLOWER, "follower", ctx)?,
-        };
         let arc = self
             .controller
             .as_mut()
             .ok_or("do_step before initialize")?;
+        let leader = read_robot(vars, &LEADER, "leader", ctx)?;
+        // One robot: the follower inputs are not read (they may be left unconnected).
+        let follower = if arc.follower_present() {
+            read_robot(vars, &FOLLOWER, "follower", ctx)?
+        } else {
+            RobotInputs::ideal(Pose::identity())
+        };
+        let inputs = Inputs { leader, follower };
         // Copy-on-write: an FMU state snapshot may share the controller.
         let mc = Arc::make_mut(arc);
         let phase_before = mc.phase_index();
@@ -461,13 +470,35 @@ fn setup_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<Setup> {
             "parameter tg_profile = '{profile_name}': expected quintic or septic"
         ))
     })?;
-    let leader = MotionLimits {
-        speed_m_s: positive(vars, vr::LEADER_SPEED, "leader_speed")?,
-        acceleration_m_s2: positive(vars, vr::LEADER_ACCELERATION, "leader_acceleration")?,
+    let limits = |speed, acceleration, speed_name: &str, acceleration_name: &str| {
+        MotionLimits::checked(
+            vars.real(speed),
+            vars.real(acceleration),
+            &format!("parameter {speed_name}"),
+            &format!("parameter {acceleration_name}"),
+        )
+        .map_err(BlockError::new)
     };
-    let follower = MotionLimits {
-        speed_m_s: positive(vars, vr::FOLLOWER_SPEED, "follower_speed")?,
-        acceleration_m_s2: positive(vars, vr::FOLLOWER_ACCELERATION, "follower_acceleration")?,
+    let leader = limits(
+        vr::LEADER_SPEED,
+        vr::LEADER_ACCELERATION,
+        "leader_speed",
+        "leader_acceleration",
+    )?;
+    let follower = limits(
+        vr::FOLLOWER_SPEED,
+        vr::FOLLOWER_ACCELERATION,
+        "follower_speed",
+        "follower_acceleration",
+    )?;
+    let follower_present = match vars.integer(vr::ROBOT_COUNT) {
+        1 => false,
+        2 => true,
+        n => {
+            return Err(BlockError::new(format!(
+                "parameter robot_count = {n}: expected 1 (the leader alone) or 2 (leader and follower)"
+            )));
+        }
     };
     let spacing_m = positive(vars, vr::WAYPOINT_SPACING, "waypoint_spacing")?;
     let tolerance_m = positive(vars, vr::WAYPOINT_TOLERANCE, "waypoint_tolerance")?;
@@ -542,6 +573,7 @@ fn setup_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<Setup> {
         },
         time_scaling,
         profile,
+        follower_present,
     };
     Ok(Setup {
         config,

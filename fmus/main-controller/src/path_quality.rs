@@ -107,6 +107,8 @@ pub struct PathQuality {
     scratch: String,
     /// Counts the changes of `summary` (the FMU writes the String output only when it changed).
     summary_revision: u64,
+    /// False in a one-robot scenario: the follower is not measured or reported.
+    follower_present: bool,
 }
 
 /// A clone (an FMU-state snapshot) keeps the summary buffers' full capacity, so stepping on from
@@ -128,6 +130,7 @@ impl Clone for PathQuality {
             summary: buffer(&self.summary),
             scratch: buffer(""),
             summary_revision: self.summary_revision,
+            follower_present: self.follower_present,
         }
     }
 }
@@ -186,7 +189,16 @@ impl PathQuality {
             summary: String::with_capacity(SUMMARY_CAPACITY),
             scratch: String::with_capacity(SUMMARY_CAPACITY),
             summary_revision: 0,
+            follower_present: true,
         }
+    }
+
+    /// The same monitor for a one-robot scenario: no follower measured or reported, no beam.
+    pub fn without_follower(mut self) -> Self {
+        self.follower_present = false;
+        self.beam = None;
+        self.outputs.follower_path_point_world_m = Vector3::zeros();
+        self
     }
 
     pub fn outputs(&self) -> &QualityOutputs {
@@ -228,12 +240,14 @@ impl PathQuality {
         let leader = self.leader_base_world * leader_tool_base;
         let follower = self.follower_base_world * follower_tool_base;
         let on_leader = paths.leader.closest(&leader.translation.vector);
-        let on_follower = paths.follower.closest(&follower.translation.vector);
         let o = &mut self.outputs;
         o.leader_path_deviation_m = on_leader.distance_m;
-        o.follower_path_deviation_m = on_follower.distance_m;
         o.leader_path_point_world_m = on_leader.point_m;
-        o.follower_path_point_world_m = on_follower.point_m;
+        if self.follower_present {
+            let on_follower = paths.follower.closest(&follower.translation.vector);
+            o.follower_path_deviation_m = on_follower.distance_m;
+            o.follower_path_point_world_m = on_follower.point_m;
+        }
         o.beam_defined = self.beam.is_some();
         if let Some(plan) = &self.beam {
             o.beam = beam_figures(
@@ -279,12 +293,20 @@ impl PathQuality {
         let l = self.largest;
         self.scratch.clear();
         // Writing into a String cannot fail.
-        let _ = write!(
-            self.scratch,
-            "largest path deviation leader {:.3} mm, follower {:.3} mm; ",
-            l.leader_path_deviation_m * 1e3,
-            l.follower_path_deviation_m * 1e3
-        );
+        let _ = if self.follower_present {
+            write!(
+                self.scratch,
+                "largest path deviation leader {:.3} mm, follower {:.3} mm; ",
+                l.leader_path_deviation_m * 1e3,
+                l.follower_path_deviation_m * 1e3
+            )
+        } else {
+            write!(
+                self.scratch,
+                "largest path deviation {:.3} mm (one robot); ",
+                l.leader_path_deviation_m * 1e3
+            )
+        };
         let _ = if self.beam.is_some() {
             write!(
                 self.scratch,

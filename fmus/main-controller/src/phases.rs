@@ -54,6 +54,27 @@ impl PhasePlan {
         profile: Profile,
         margin_m: f64,
     ) -> Self {
+        Self::plan(phase, relation, profile, margin_m, true)
+    }
+
+    /// A plan for a one-robot scenario: the start-to-end profile follows the leader's clock
+    /// alone (the follower track is kept only so that both tracks have the same waypoints).
+    pub fn leader_only(
+        phase: &Phase,
+        relation: &FollowerRelation,
+        profile: Profile,
+        margin_m: f64,
+    ) -> Self {
+        Self::plan(phase, relation, profile, margin_m, false)
+    }
+
+    fn plan(
+        phase: &Phase,
+        relation: &FollowerRelation,
+        profile: Profile,
+        margin_m: f64,
+        with_follower: bool,
+    ) -> Self {
         let follower_waypoints = relation.follower_waypoints(&phase.leader_waypoints);
         // A single segment gets a midpoint first, so that its start and its stop can each be
         // split off below (a rest-to-rest move never cruises).
@@ -69,7 +90,7 @@ impl PhasePlan {
             )
         };
         let base = Self::build(phase, profile, margin_m, leader_w, follower_w);
-        let splits = base.profile_splits();
+        let splits = base.profile_splits(with_follower);
         if splits.is_empty() {
             return base;
         }
@@ -131,12 +152,13 @@ impl PhasePlan {
     /// a segment allows: the speed change is moved into the part of the segment it needs at the
     /// full bound, the rest cruises. Returns (segment, fraction of its progress) sorted, for
     /// every clock; fractions closer than 2 % to a waypoint or to each other are dropped.
-    fn profile_splits(&self) -> Vec<(usize, f64)> {
+    fn profile_splits(&self, with_follower: bool) -> Vec<(usize, f64)> {
         let clocks: Vec<(&ClockLimits, &Track)> = match &self.clocks {
             Clocks::Shared(c) => vec![(c, &self.leader)],
-            Clocks::Separate { leader, follower } => {
+            Clocks::Separate { leader, follower } if with_follower => {
                 vec![(leader, &self.leader), (follower, &self.follower)]
             }
+            Clocks::Separate { leader, .. } => vec![(leader, &self.leader)],
         };
         let mut splits = Vec::new();
         for (clock, track) in clocks {

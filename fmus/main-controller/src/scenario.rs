@@ -148,21 +148,20 @@ pub fn parse_scenario_with_paths(
             })?,
             None => defaults.algorithm,
         };
+        // Each value the phase sets is checked where it is written; a default was checked as
+        // the FMU parameter it comes from.
         let limits = |speed: Option<f64>,
                       accel: Option<f64>,
-                      d: MotionLimits|
+                      d: MotionLimits,
+                      robot: &str|
          -> Result<MotionLimits, String> {
-            let l = MotionLimits {
-                speed_m_s: speed.unwrap_or(d.speed_m_s),
-                acceleration_m_s2: accel.unwrap_or(d.acceleration_m_s2),
-            };
-            if l.speed_m_s > 0.0 && l.acceleration_m_s2 > 0.0 {
-                Ok(l)
-            } else {
-                Err(err(format!(
-                    "speed and acceleration must be > 0, got {l:?}"
-                )))
-            }
+            MotionLimits::checked(
+                speed.unwrap_or(d.speed_m_s),
+                accel.unwrap_or(d.acceleration_m_s2),
+                &format!("{robot}_speed"),
+                &format!("{robot}_acceleration"),
+            )
+            .map_err(err)
         };
         phases.push(Phase {
             name: name.clone(),
@@ -171,11 +170,13 @@ pub fn parse_scenario_with_paths(
                 entry.leader_speed,
                 entry.leader_acceleration,
                 defaults.leader,
+                "leader",
             )?,
             follower_limits: limits(
                 entry.follower_speed,
                 entry.follower_acceleration,
                 defaults.follower,
+                "follower",
             )?,
             leader_waypoints,
         });
@@ -281,6 +282,37 @@ mod tests {
             leader: MotionLimits::THESIS,
             follower: MotionLimits::THESIS,
         }
+    }
+
+    #[test]
+    fn speeds_and_accelerations_that_cannot_be_honoured_are_refused_by_name() {
+        let phase = |line: &str| {
+            format!(
+                "[[phase]]\nname = \"down\"\nshape = \"line\"\nstart_p = [0.5, 0.0, 0.45]\n\
+                 start_rpy = [0.0, 1.5, 0.0]\nend_p = [0.5, 0.0, 0.3]\n{line}\n"
+            )
+        };
+        for (line, name) in [
+            ("leader_speed = 1e-12", "leader_speed = 0.000000000001 m/s"),
+            ("follower_speed = -0.5", "follower_speed = -0.5 m/s"),
+            ("leader_speed = inf", "leader_speed = inf m/s"),
+            ("leader_speed = nan", "leader_speed = NaN m/s"),
+            ("leader_speed = 11.0", "leader_speed = 11 m/s"),
+            ("leader_acceleration = 0.0", "leader_acceleration = 0 m/s2"),
+            (
+                "follower_acceleration = 1e4",
+                "follower_acceleration = 10000 m/s2",
+            ),
+        ] {
+            let e = parse_scenario(&phase(line), "scan.toml", None, &defaults()).unwrap_err();
+            assert!(
+                e.starts_with("scan.toml: phase 'down': ") && e.contains(name),
+                "{line}: {e}"
+            );
+            assert!(e.contains("cannot be honoured"), "{e}");
+        }
+        let ok = parse_scenario(&phase("leader_speed = 0.001"), "s", None, &defaults()).unwrap();
+        assert_eq!(ok[0].leader_limits.speed_m_s, 1e-3);
     }
 
     #[test]

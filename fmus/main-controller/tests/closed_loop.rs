@@ -71,6 +71,7 @@ fn config(phases: Vec<Phase>) -> ControllerConfig {
         deviation_limits: DeviationLimits::default(),
         time_scaling: None,
         profile: Profile::Quintic,
+        follower_present: true,
     }
 }
 

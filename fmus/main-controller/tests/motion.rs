@@ -78,6 +78,7 @@ fn config(phases: Vec<Phase>) -> ControllerConfig {
         deviation_limits: DeviationLimits::default(),
         time_scaling: None,
         profile: Profile::Quintic,
+        follower_present: true,
     }
 }
 
@@ -177,6 +178,8 @@ struct Run {
     /// Segments issued that end at rest, per robot (one per phase when nothing goes wrong;
     /// more when a robot brakes through a waypoint or is brought back to it).
     rest_segments: [usize; 2],
+    /// Largest follower position error output (m).
+    follower_error_m: f64,
 }
 
 /// Runs the controller with the two tools until done/stopped (then `settle_s` more), at most
@@ -215,6 +218,7 @@ fn run(mut mc: MainController, mut tools: [Tool; 2], t_max_s: f64, settle_s: f64
         };
         mc.step(t, H_S, &inputs);
         let o = mc.outputs();
+        out.follower_error_m = out.follower_error_m.max(o.follower.error.position_m);
         for (k, seg) in [o.leader.segment, o.follower.segment].iter().enumerate() {
             if *seg != segs[k] && seg.end_speed_m_s() == 0.0 {
                 out.rest_segments[k] += 1;
@@ -440,4 +444,34 @@ fn a_tool_held_off_the_path_is_brought_back_to_the_waypoint_it_missed() {
     // A restart continues the braking reference's state; its polynomial may overshoot the
     // cruise speed by a fraction of a percent.
     assert!(r.peak_speed_m_s <= 0.5 * 1.005, "{r:?}");
+}
+
+#[test]
+fn a_one_robot_scenario_plans_times_and_reports_the_leader_alone() {
+    // The leader at 1 m/s; the follower's 0.5 m/s would set the pace if it were planned.
+    let limits = MotionLimits {
+        speed_m_s: 1.0,
+        ..MotionLimits::THESIS
+    };
+    let mut phase = line_phase(0.4, 0.03, limits);
+    phase.follower_limits = MotionLimits::THESIS;
+    let mut c = config(vec![phase]);
+    c.follower_present = false;
+    let mc = MainController::new(c, 0.0).unwrap();
+    let mut tools = start_tools(&mc, -1.0);
+    // Wherever the follower's inputs are, they change nothing.
+    tools[1] = Tool::at(Vector3::new(9.0, 9.0, 9.0));
+    let r = run(mc, tools, 5.0, 0.0);
+    let done = r.done_at_s.expect("done");
+    let ideal = 0.4 / 1.0 + 1.5 * 1.0 / 10.0;
+    assert!(
+        (done - ideal).abs() < 0.03,
+        "done at {done} s, ideal {ideal} s"
+    );
+    // No follower segment was ever issued, no follower error reported. (At 1 m/s a 1 ms step
+    // is the whole 1 mm tolerance: some hits come a step after the reference passed, and the
+    // leader's segment brakes through for that step, losing 0.01 % of its speed.)
+    assert_eq!(r.rest_segments[1], 0, "{r:?}");
+    assert_eq!(r.follower_error_m, 0.0, "{r:?}");
+    assert!(r.peak_accel_m_s2 <= 10.0 * (1.0 + 1e-9), "{r:?}");
 }

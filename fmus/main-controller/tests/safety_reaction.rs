@@ -49,6 +49,7 @@ fn controller() -> MainController {
         deviation_limits: DeviationLimits::default(),
         time_scaling: None,
         profile: Profile::Quintic,
+        follower_present: true,
     };
     MainController::new(config, 0.0).unwrap()
 }
