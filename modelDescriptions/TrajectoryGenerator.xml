@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="TrajectoryGenerator" guid="{0992cf1d-4f8a-409f-a84d-ca9cb412eb2e}"
-  description="Waypoint-to-waypoint trajectory generator (thesis 3.5, 4.3): reference pose, twist and acceleration of one segment in the base frame; stateless, outputs are a function of the segment inputs and time"
+  description="Waypoint-to-waypoint trajectory generator (thesis 3.5, 4.3): reference pose, twist and acceleration of one segment in the base frame; stateless, outputs are a function of the segment inputs and time; before seg_t0 the start state is held, after seg_t0 + seg_duration the end pose at rest (zero twist and acceleration)"
   generationTool="hand-written" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TrajectoryGenerator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>

@@ -1,0 +1,66 @@
+"""Motion under model error and disturbances (issue 19): on the dual-arm X-ray scan with the real
+FMUs, random draws of the follower's unmodelled joint friction (0-2 N m s/rad on every joint),
+the follower controller's believed payload (-50 % .. +50 % of the plant's 0.7 kg) and its
+whole-robot mass multiplier (0.9-1.1). No run may stall at an equilibrium (the park of a robot
+fed its end twist after its segment ended: stop_code 3); every run finishes, or stops with a
+named reason.
+
+The seed is printed (and can be set with MOTION_SEED) so that a failing draw can be replayed.
+"""
+
+import csv
+import os
+import random
+import subprocess
+
+import pytest
+
+SAMPLES = 8
+STALLED = 3
+
+
+def draws(seed: int, n: int):
+    rng = random.Random(seed)
+    for _ in range(n):
+        yield {
+            "friction_Nms_per_rad": rng.uniform(0.0, 2.0),
+            "jc_payload_kg": rng.uniform(0.35, 1.05),
+            "jc_mass_multiplier": rng.uniform(0.9, 1.1),
+        }
+
+
+def last_row(csv_path):
+    with open(csv_path, newline="") as f:
+        rows = csv.DictReader(f)
+        last = None
+        largest = 0.0
+        for row in rows:
+            last = row
+            largest = max(largest, float(row["main.follower_position_error"]))
+    return last, largest
+
+
+@pytest.mark.parametrize("k", range(SAMPLES))
+def test_no_draw_stalls_and_every_run_ends_with_a_reason(k, orchestrator_exe, fmu_dir, repo_root, tmp_path):
+    seed = int(os.environ.get("MOTION_SEED", "19"))
+    draw = list(draws(seed, SAMPLES))[k]
+    print(f"MOTION_SEED={seed} sample {k}: {draw}")
+    args = [
+        str(orchestrator_exe), "run", str(repo_root / "examples" / "dual_panda_xray"),
+        "--fmu-dir", str(fmu_dir), "--out", str(tmp_path / "out"), "--no-default-plots", "--quiet",
+        "--set", f"follower_jc.payload_mass={draw['jc_payload_kg']}",
+        "--set", f"follower_jc.mass_multiplier={draw['jc_mass_multiplier']}",
+    ]
+    for j in range(1, 8):
+        args += ["--set", f"follower_plant.joint_damping[{j}]={draw['friction_Nms_per_rad']}"]
+    proc = subprocess.run(args, capture_output=True, text=True, cwd=tmp_path)
+    # 0: done; 5: the MainController stopped the scan (a named reason).
+    assert proc.returncode in (0, 5), proc.stdout + proc.stderr
+    last, largest = last_row(tmp_path / "out" / "results.csv")
+    code = int(float(last["main.stop_code"]))
+    assert code != STALLED, f"stalled: {last.get('main.stop_reason')}"
+    if proc.returncode == 0:
+        assert last["main.done"] in ("1", "true"), last["main.done"]
+    else:
+        assert code != 0 and last["main.stop_reason"], last
+    print(f"  exit {proc.returncode}, stop_code {code}, largest follower error {largest * 1e3:.3f} mm")
