@@ -7,5 +7,8 @@ pub mod select;
 pub mod view;
 
 pub use csv::ResultsWriter;
-pub use plot::{Figure, Limit, PlotEntry, PlotSpec, Series, resolve_plot, write_figures};
+pub use plot::{
+    FOLLOWER_COLOUR, Figure, LEADER_COLOUR, Limit, PlotEntry, PlotSpec, Series, resolve_plot,
+    write_figures,
+};
 pub use select::{glob_match, select_signals};
