@@ -238,11 +238,13 @@ def test_beam_and_path_quality_match_forward_kinematics_and_stay_within_1mm(runs
 
 
 def test_the_reference_itself_leaves_the_arc(runs):
-    """Why the outputs exist: on the orbit the tools' distance from the planned arc is several
-    times their tracking error against the reference, which cuts inside/outside the arc between
-    waypoints (the issue's independent check: 0.053 mm against 0.0103 mm)."""
+    """Why the outputs exist: on the orbit the tools' distance from the planned arc is not their
+    tracking error against the reference, which itself cuts inside/outside the arc between
+    waypoints: before the start-to-end profile of issue 19 0.053 mm against 0.0103 mm; since
+    (end tangents from a three-point parabola, ramps split off where they end) 0.024 mm against
+    0.017 mm, the reference's own excursion still about 0.01 mm."""
     result, _ = runs["dual_panda_xray"]
     scan = result["main.phase"][1:] == 2
     deviation = result["main.leader_path_deviation"][1:][scan].max()
     tracking = result["main.leader_position_error"][1:][scan].max()
-    assert deviation > 3 * tracking, (deviation, tracking)
+    assert deviation > 1.2 * tracking, (deviation, tracking)

@@ -4,6 +4,7 @@ the follower by eq. 4.2) where each robot's measured tool pose and reference are
 the segment it was commanded, so segments advance, plus the deviation stop through FMI."""
 
 import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -128,7 +129,8 @@ def test_deviation_stop_names_robot_and_waypoint(mc_fmu, tmp_path):
     assert slave.getInteger([vr["stop_code"]])[0] == 2
     reason = slave.getString([vr["stop_reason"]])[0].decode()
     assert reason.startswith("follower: reference deviation (IK position residual 2.000 mm"), reason
-    assert "waypoint 1 of 4" in reason, reason
+    # waypoint 1 of the phase (its count includes the start-to-end profile's split points)
+    assert re.search(r"waypoint 1 of \d+ in phase", reason), reason
     v = slave.getReal([vr[n] for n in _names("follower", "end_v", 3)])
     assert v == [0.0, 0.0, 0.0], "holds"
     slave.terminate()

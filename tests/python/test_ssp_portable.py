@@ -161,10 +161,13 @@ NOISE_PEAK = 1e-12
 # The IK's `iterations` counts Newton steps until the residual is below its 1e-10 tolerance: a
 # residual within rounding of that threshold flips the count by one, with no visible effect on
 # the solution (q_des agrees to ~1e-10 of its range all the same). Measured against libcosim: at
-# most 2 rows of 1440 (panda_ur10_xray). Such counts must agree but on at most 1 row in 500, by
-# one step.
-DECISION_COUNTS = {"iterations"}
-DECISION_MAX_ROW_FRACTION = 1 / 500
+# most 2 rows of 1440 (panda_ur10_xray) before the start-to-end profile of issue 19, 8 rows of
+# 1480 (single_panda) since (its ramps at the whole a_max put more residuals near the
+# threshold). The plant's adaptive integrator likewise rejects a trial step or not by rounding
+# (`integrator_rejected_steps`, a count). Such counts must agree but on at most 1 row in 100,
+# by one.
+DECISION_COUNTS = {"iterations", "integrator_rejected_steps"}
+DECISION_MAX_ROW_FRACTION = 1 / 100
 
 
 def group_of(name):

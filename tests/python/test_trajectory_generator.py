@@ -203,6 +203,10 @@ class ReferenceModel:
                 ref_alpha=self.rot0 @ (jl @ r_ddot + jl_rate @ r_dot),
             )
             progress = tau / self.duration
+            if t > self.t0 + self.duration:
+                # Ended with no successor: the end pose held at rest.
+                for name in ("ref_v", "ref_omega", "ref_a", "ref_alpha"):
+                    vectors[name] = np.zeros(3)
         out = {f"{name}[{i + 1}]": float(np.real(vectors[name][i])) for name, n in OUTPUT_VECTORS for i in range(n)}
         out["seg_progress"] = progress
         return out
@@ -393,11 +397,14 @@ def test_boundary_values_met_at_both_ends(tg_fmu, profile):
         worst = max(worst, error)
         assert error < 1e-9, f"{profile} ref_quat at segment {side}: error {error:.3g}"
     print(f"{profile}: max boundary error {worst:.3g}")
-    # Held outside the segment: start before t0, end pose (no extrapolation) after the end.
+    # Held outside the segment: start before t0, end pose (no extrapolation) after the end, at
+    # rest (a segment that has ended with no successor commands no twist).
     before, after = row_at(result, 0.125), row_at(result, 1.0)
     # Held values pass through unchanged: EXACT_PATH of the workspace scale (1 m).
     assert_close(vector(result, "ref_p", 3, before), model.start["p"], EXACT_PATH, floor=1.0)
     assert_close(vector(result, "ref_p", 3, after), model.end["p"], EXACT_PATH, floor=1.0)
+    for name in ("ref_v", "ref_omega", "ref_a", "ref_alpha"):
+        assert np.all(vector(result, name, 3, after) == 0.0), name
     assert result["seg_progress"][before] == 0.0 and result["seg_progress"][after] == 1.0
 
 

@@ -884,7 +884,10 @@ fn start_segment(
         // From rest where the reference rests.
         (run.segment.end, Twist::zero(), Vector3::zeros())
     };
-    // Braking through a missed waypoint may have carried the reference past the next ones.
+    // Braking through a missed waypoint may have carried the reference past the next ones, or
+    // to just before one: a restart aims at the first waypoint it has not passed and that is at
+    // least a quarter of the spacing ahead (a segment of a millimetre between two different
+    // boundary accelerations would need far more than the bound).
     let mut i = run.reached;
     if let Some(s) = shared {
         i = s.from;
@@ -892,7 +895,10 @@ fn start_segment(
         while i + 1 < track.last() {
             let (a, b) = (&track.waypoints[i], &track.waypoints[i + 1]);
             let spacing = (b.translation.vector - a.translation.vector).norm();
-            if !crossed(&start, b, &track.velocity_per_progress[i + 1], spacing) {
+            let ahead = (b.translation.vector - start.translation.vector).norm();
+            if !(crossed(&start, b, &track.velocity_per_progress[i + 1], spacing)
+                || ahead < 0.25 * spacing)
+            {
                 break;
             }
             i += 1;

@@ -168,7 +168,9 @@ impl PhasePlan {
                 let d = track.progress_segment_m(k);
                 let a = clock.acceleration[k];
                 let change = w[k + 1] * w[k + 1] - w[k] * w[k];
-                // Length (m of progress) the change needs at the full bound.
+                // Length (m of progress) the change needs at the full bound. (On a curve the
+                // split segment's arc length and bound are recomputed from the inserted point:
+                // its end speed may fall short of the cap by ~1e-4, the next segment adds it.)
                 let needed = c * change.abs() / (2.0 * a);
                 if !(needed.is_finite() && d > 0.0) || needed >= 0.98 * d || change == 0.0 {
                     continue;
