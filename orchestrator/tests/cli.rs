@@ -1,5 +1,7 @@
 //! End-to-end tests of the `orchestrator` binary against small FMUs compiled from C
-//! (tests/fixtures/block.c) inside each test's temporary folder. Skipped without gcc.
+//! (tests/fixtures/block.c) inside each test's temporary folder. They need gcc (and one needs a
+//! tmpfs mount, i.e. root): without it a test fails under CI (env CI, or REQUIRE_ALL=1 as
+//! scripts/test.sh sets it) and elsewhere skips with a `skipped:` line (docs/testing.md).
 
 use std::fs;
 use std::io::Write;
@@ -15,10 +17,36 @@ fn have_gcc() -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
+/// True under CI (env CI) or REQUIRE_ALL (scripts/test.sh sets REQUIRE_ALL=1): a missing
+/// prerequisite is then a failure, not a skip. REQUIRE_ALL=0 turns it off even under CI.
+fn prerequisites_required() -> bool {
+    let on = |v: String| !matches!(v.trim(), "" | "0" | "false" | "no" | "off");
+    match std::env::var("REQUIRE_ALL") {
+        Ok(v) => on(v),
+        Err(_) => std::env::var("CI").is_ok_and(on),
+    }
+}
+
+/// A prerequisite of the running test is missing: under CI/REQUIRE_ALL the test fails naming
+/// it; otherwise the caller returns and the skip is reported on the real stderr (not captured
+/// by the test harness, so it shows in `cargo test` output although the test reports ok).
+fn missing_prerequisite(what: &str) {
+    let test = std::thread::current().name().unwrap_or("?").to_string();
+    if prerequisites_required() {
+        panic!(
+            "{test}: missing prerequisite: {what} (CI/REQUIRE_ALL=1: a skip is a failure; docs/testing.md)"
+        );
+    }
+    let _ = writeln!(
+        std::io::stderr(),
+        "skipped: {test}: missing prerequisite: {what} (it did not run; under CI it fails)"
+    );
+}
+
 macro_rules! require_gcc {
     () => {
         if !have_gcc() {
-            eprintln!("skipped: gcc not found");
+            missing_prerequisite("gcc (builds the C test FMUs from tests/fixtures/block.c)");
             return;
         }
     };
@@ -849,7 +877,7 @@ fn a_signal_stops_the_run_with_complete_rows_and_no_temporary_folders() {
         fs::create_dir(&tmp).unwrap();
         let sys = labelled_folder(dir.path(), "slow", 0.0);
         let out = dir.path().join("out");
-        let child = Command::new(BIN)
+        let mut child = Command::new(BIN)
             .args([
                 "run",
                 sys.to_str().unwrap(),
@@ -863,10 +891,18 @@ fn a_signal_stops_the_run_with_complete_rows_and_no_temporary_folders() {
             .stderr(std::process::Stdio::piped())
             .spawn()
             .unwrap();
-        // Wait for rows (the first row renames the file to results.csv).
-        let started = std::time::Instant::now();
-        while !out.join("results.csv").exists() && started.elapsed().as_secs() < 30 {
+        // Wait for rows (the first row renames the file to results.csv), or for the run to end
+        // early (then the assertions below say why); no wall-clock limit, which a slow debug
+        // build on a loaded machine could exceed.
+        while !out.join("results.csv").exists() && child.try_wait().unwrap().is_none() {
             std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            let o = child.wait_with_output().unwrap();
+            panic!(
+                "{name}: the run ended ({status}) before its first row: {}",
+                stderr(&o)
+            );
         }
         std::thread::sleep(std::time::Duration::from_millis(300));
         assert!(
@@ -1019,11 +1055,18 @@ fn a_system_with_many_connectors_and_connections_is_checked_in_linear_time() {
         "{}",
         &err[..500]
     );
-    assert!(took < std::time::Duration::from_secs(60), "took {took:?}");
+    // A hang guard, not a speed goal: asserted in release builds only (`cargo test --release
+    // -p orchestrator --test cli`). A debug build's time depends on the profile and on the load
+    // of a shared CI machine more than on the code, so there it is only printed (`--nocapture`;
+    // 0.9 s on a 2-core machine), never a limit.
+    eprintln!("check of {n} connectors and connections took {took:?}");
+    if !cfg!(debug_assertions) {
+        assert!(took < std::time::Duration::from_secs(60), "took {took:?}");
+    }
 }
 
-/// A full TMPDIR is reported as such, not as a bad archive (needs root for a small tmpfs;
-/// skipped otherwise).
+/// A full TMPDIR is reported as such, not as a bad archive (needs root for a small tmpfs; a
+/// missing prerequisite as for gcc: a failure under CI, else a reported skip).
 #[test]
 fn a_full_temporary_folder_is_named_as_such() {
     require_gcc!();
@@ -1031,13 +1074,19 @@ fn a_full_temporary_folder_is_named_as_such() {
     let sys = feedback_folder(dir.path(), &[]);
     let tmp = dir.path().join("full");
     fs::create_dir(&tmp).unwrap();
-    let mounted = Command::new("mount")
+    let refused = match Command::new("mount")
         .args(["-t", "tmpfs", "-o", "size=8k", "tmpfs"])
         .arg(&tmp)
         .output()
-        .is_ok_and(|o| o.status.success());
-    if !mounted {
-        eprintln!("skipped: cannot mount a small tmpfs here");
+    {
+        Ok(o) if o.status.success() => None,
+        Ok(o) => Some(String::from_utf8_lossy(&o.stderr).trim().to_string()),
+        Err(e) => Some(e.to_string()),
+    };
+    if let Some(why) = refused {
+        missing_prerequisite(&format!(
+            "a small tmpfs (`mount -t tmpfs`, needs root or CAP_SYS_ADMIN): {why}"
+        ));
         return;
     }
     let o = Command::new(BIN)

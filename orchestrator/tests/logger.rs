@@ -1,7 +1,8 @@
 //! The importer's logger formats printf-style FMU messages with their arguments: a C FMU
 //! (tests/fixtures/logging_block.c, built against the vendored FMI 2.0 headers) logs
 //! "%s %d %g %%" and a message longer than the shim's buffer; the exact text must reach the
-//! orchestrator's log. Skipped without gcc.
+//! orchestrator's log. Needs gcc: without it a test fails under CI (env CI, or REQUIRE_ALL=1 as
+//! scripts/test.sh sets it) and elsewhere skips with a `skipped:` line (docs/testing.md).
 
 use std::fs;
 use std::io::Write;
@@ -48,6 +49,37 @@ fn have_gcc() -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
+/// True under CI (env CI) or REQUIRE_ALL (scripts/test.sh sets REQUIRE_ALL=1): a missing
+/// prerequisite is then a failure, not a skip. REQUIRE_ALL=0 turns it off even under CI.
+fn prerequisites_required() -> bool {
+    let on = |v: String| !matches!(v.trim(), "" | "0" | "false" | "no" | "off");
+    match std::env::var("REQUIRE_ALL") {
+        Ok(v) => on(v),
+        Err(_) => std::env::var("CI").is_ok_and(on),
+    }
+}
+
+/// False when gcc is missing and the test may skip (it then returns); under CI/REQUIRE_ALL the
+/// test fails naming gcc. The skip goes to the real stderr, which the test harness does not
+/// capture, so it shows in `cargo test` output although the test reports ok.
+fn gcc_or_skip() -> bool {
+    if have_gcc() {
+        return true;
+    }
+    let test = std::thread::current().name().unwrap_or("?").to_string();
+    let what = "gcc (builds tests/fixtures/logging_block.c)";
+    if prerequisites_required() {
+        panic!(
+            "{test}: missing prerequisite: {what} (CI/REQUIRE_ALL=1: a skip is a failure; docs/testing.md)"
+        );
+    }
+    let _ = writeln!(
+        std::io::stderr(),
+        "skipped: {test}: missing prerequisite: {what} (it did not run; under CI it fails)"
+    );
+    false
+}
+
 fn build_system(dir: &Path) -> std::path::PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let so = dir.join("Logging.so");
@@ -84,8 +116,7 @@ fn build_system(dir: &Path) -> std::path::PathBuf {
 
 #[test]
 fn fmu_log_messages_reach_the_log_formatted() {
-    if !have_gcc() {
-        eprintln!("skipped: gcc not found");
+    if !gcc_or_skip() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -127,8 +158,7 @@ fn fmu_log_messages_reach_the_log_formatted() {
 
 #[test]
 fn without_verbose_only_the_warning_is_shown() {
-    if !have_gcc() {
-        eprintln!("skipped: gcc not found");
+    if !gcc_or_skip() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
