@@ -246,6 +246,11 @@ impl RobotRun {
         self.w_start = self.w_end;
         self.w_end = 0.0;
         self.at_rest_from_s = t_end + duration_s;
+        // A restart continues this segment: a hit before it (the robot had reached its target
+        // and was waiting) is rebased onto its start, where the reference then was; a hit
+        // during it overwrites this.
+        self.reference_at_hit = seg.end;
+        self.t_hit_s = t_end;
     }
 
     /// From rest where the reference stands, a rest-to-rest move to `target` starting at `t0_s`.
@@ -710,7 +715,15 @@ impl MainController {
         let (scale_l, scale_f) = self.scales();
         let plan = &self.plans[self.phase_index];
         let last = plan.last();
-        let ready = |r: &RobotRun| r.reached == r.target && r.target < last && r.can_start(t_next);
+        // A restart while braking aims at a waypoint the robot must stop at (the phase's end):
+        // its segment from a low speed to rest would last for ever and carry the braking
+        // acceleration along; it waits for rest and starts from there.
+        let ready = |r: &RobotRun| {
+            r.reached == r.target
+                && r.target < last
+                && r.can_start(t_next)
+                && !(r.mode == Mode::Stopping && r.target + 1 >= last && t_next < r.at_rest_from_s)
+        };
         match (&plan.clocks, plan.algorithm) {
             (Clocks::Shared(clock), _) => {
                 if ready(&self.leader) && ready(&self.follower) {

@@ -180,6 +180,11 @@ struct Run {
     rest_segments: [usize; 2],
     /// Largest follower position error output (m).
     follower_error_m: f64,
+    /// Largest step of a reference position between communication points beyond what its
+    /// speed explains (m): a jump.
+    position_jump_m: f64,
+    /// Longest segment issued (s).
+    longest_segment_s: f64,
 }
 
 /// Runs the controller with the two tools until done/stopped (then `settle_s` more), at most
@@ -188,6 +193,7 @@ fn run(mut mc: MainController, mut tools: [Tool; 2], t_max_s: f64, settle_s: f64
     let mut out = Run::default();
     let mut t = 0.0;
     let mut last_ref = [None::<Vector3<f64>>; 2];
+    let mut last_state = [None::<(Vector3<f64>, f64)>; 2];
     let mut end_at: Option<f64> = None;
     while t < t_max_s {
         let o = mc.outputs();
@@ -195,6 +201,12 @@ fn run(mut mc: MainController, mut tools: [Tool; 2], t_max_s: f64, settle_s: f64
         // The TG at this communication point, held over the step (as the co-simulation does).
         let refs = [tg_sample(&segs[0], t), tg_sample(&segs[1], t)];
         for k in 0..2 {
+            if let Some((p, v)) = last_state[k] {
+                let step: f64 = (refs[k].position_m - p).norm();
+                let explained = 0.5 * (v + refs[k].velocity_m_s.norm()) * H_S;
+                out.position_jump_m = out.position_jump_m.max(step - explained);
+            }
+            last_state[k] = Some((refs[k].position_m, refs[k].velocity_m_s.norm()));
             // Holding is holding: no twist while the reference pose stands still.
             if let Some(prev) = last_ref[k]
                 && (refs[k].position_m - prev).norm() < 1e-13
@@ -223,6 +235,7 @@ fn run(mut mc: MainController, mut tools: [Tool; 2], t_max_s: f64, settle_s: f64
             if *seg != segs[k] && seg.end_speed_m_s() == 0.0 {
                 out.rest_segments[k] += 1;
             }
+            out.longest_segment_s = out.longest_segment_s.max(seg.duration_s);
         }
         if end_at.is_none() && (o.done || o.stopped) {
             end_at = Some(t + H_S);
@@ -476,4 +489,21 @@ fn a_one_robot_scenario_plans_times_and_reports_the_leader_alone() {
     assert_eq!(r.rest_segments[1], 0, "{r:?}");
     assert_eq!(r.follower_error_m, 0.0, "{r:?}");
     assert!(r.peak_accel_m_s2 <= 10.0 * (1.0 + 1e-9), "{r:?}");
+}
+
+#[test]
+fn a_leader_waiting_for_a_lagging_follower_restarts_without_a_jump() {
+    // The arc phase shares one clock: the follower lags 2 mm (friction 40 /s), the leader has
+    // reached each waypoint and waits; both brake through and restart together. The references
+    // stay continuous (no step beyond the travel their speed explains), no segment runs for
+    // ever from a crawl, and the scan finishes.
+    let mc = MainController::new(config(line_and_arc(MotionLimits::THESIS)), 0.0).unwrap();
+    let mut tools = start_tools(&mc, 0.0);
+    tools[1].friction_per_s = 40.0;
+    let r = run(mc, tools, 10.0, 0.3);
+    assert!(r.done_at_s.is_some(), "{r:?}");
+    assert!(r.position_jump_m < 1e-6, "{r:?}");
+    assert!(r.longest_segment_s < 0.5, "{r:?}");
+    assert!(r.peak_accel_m_s2 <= 10.0 * (1.0 + 1e-9), "{r:?}");
+    assert!(r.frozen_pose_speed_m_s < 1e-9, "{r:?}");
 }
