@@ -885,6 +885,21 @@ fn start_segment(
         };
         let mut start = bumped_start(&run.reference_at_hit, &turn_only, t0_s - run.t_hit_s);
         start.translation.vector += p_now - p_hit;
+        if restart {
+            // The braking reference turns about one axis along the same time law as it moves:
+            // its orientation now is the share of the turn its travel has covered (the bump of
+            // a hit made before the braking would turn at today's low rate over all of it).
+            let s = &run.segment;
+            let chord = s.end.translation.vector - s.start.translation.vector;
+            let covered = if chord.norm_squared() > 1e-18 {
+                ((p_now - s.start.translation.vector).dot(&chord) / chord.norm_squared())
+                    .clamp(0.0, 1.0)
+            } else {
+                let tau = ((t0_s - s.t0_s) / s.duration_s).clamp(0.0, 1.0);
+                1.0 - clock.profile.stopping_travel_remaining(tau)
+            };
+            start.rotation = s.start.rotation.slerp(&s.end.rotation, covered);
+        }
         (
             start,
             Twist {

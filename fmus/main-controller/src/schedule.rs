@@ -87,6 +87,19 @@ impl Profile {
         1.0 - step
     }
 
+    /// Share of a stop's travel still ahead at normalised time `tau` in [0, 1] (zero boundary
+    /// accelerations): the integral of [`Profile::stopping_speed_fraction`] from `tau` to 1 over
+    /// its integral from 0 to 1 (one half).
+    pub fn stopping_travel_remaining(self, tau: f64) -> f64 {
+        let t = tau.clamp(0.0, 1.0);
+        // Travel covered: ∫0^t (1 - S) = t - ∫0^t S, normalised by ∫0^1 (1 - S) = 1/2.
+        let integral_s = match self {
+            Self::Quintic => t * t * t - 0.5 * t * t * t * t,
+            Self::Septic => 2.5 * t.powi(4) - 3.0 * t.powi(5) + t.powi(6),
+        };
+        1.0 - 2.0 * (t - integral_s)
+    }
+
     /// Mean-velocity term of a start acceleration: the Hermite blend of (v0, a0) to (v1, 0)
     /// over T covers (v0 + v1) T / 2 + k a0 T² with this k.
     pub fn start_acceleration_travel_factor(self) -> f64 {
