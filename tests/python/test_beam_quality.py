@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from conftest import REPO_ROOT
+from conftest import REPO_ROOT, require_fmus
 from jcplant_reference import RobotReference
 from test_scenarios import S, read_results
 
@@ -173,10 +173,7 @@ def recompute(result, name):
 
 @pytest.fixture(scope="module")
 def runs(orchestrator_exe, fmu_dir, tmp_path_factory):
-    missing = [m for m in ["MainController", "TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant"]
-               if not (fmu_dir / f"{m}.fmu").is_file()]
-    if missing:
-        pytest.skip(f"FMUs not built in {fmu_dir}: {', '.join(missing)} (run cargo xtask fmus)")
+    require_fmus("MainController", "TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant")
     out = {}
     for name in XRAY:
         folder = tmp_path_factory.mktemp(name)

@@ -12,7 +12,6 @@ bound in rad or m is relative to that scale: 1e-9 is over 1e6 ulps of it (room f
 Pinocchio or numpy build) and far below the solver's 1 µm contract; the residual at an exactly
 reachable start pose to 1e-12 m (the Newton iteration converges to rounding, ~1e-16 m).
 """
-import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -24,8 +23,10 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
+from conftest import default_fmu_dir
+
 ROOT = Path(__file__).resolve().parents[2]
-FMU = Path(os.environ.get("FMU_DIR", ROOT / "target" / "fmus")) / "InverseKinematics.fmu"
+FMU = default_fmu_dir() / "InverseKinematics.fmu"
 REF_CSV = Path(__file__).resolve().parent / "reference" / "InverseKinematics_ref.csv"
 READY = np.array([0, -np.pi / 4, 0, -3 * np.pi / 4, 0, np.pi / 2, np.pi / 4])
 H = 1e-3

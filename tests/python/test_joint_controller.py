@@ -19,6 +19,7 @@ import pinocchio as pin
 import numpy as np
 import pytest
 
+from conftest import seed
 from tolerances import assert_close
 from fmpy import read_model_description
 
@@ -103,7 +104,7 @@ def test_model_structure_declares_full_feedthrough(jc_fmu):
 @pytest.mark.parametrize("mounting", list(MOUNTINGS))
 def test_at_the_setpoint_at_rest_it_returns_pinocchio_gravity(jc_fmu, mounting):
     reference = RobotReference("panda", **MOUNTINGS[mounting])
-    rng = np.random.default_rng(7)
+    rng = np.random.default_rng(seed("JC_GRAVITY_SEED", 7))
     poses = [READY] + [READY + rng.uniform(-0.5, 0.5, 7) for _ in range(4)]
     rows = [state_inputs(q, np.zeros(7), np.zeros(7), q, np.zeros(7)) for q in poses]
     result = simulate(jc_fmu, reference, rows)
@@ -305,7 +306,7 @@ def test_feedforward_torque_and_shares_against_pinocchio(jc_fmu, robot, mounting
     |torque| / limit."""
     reference = RobotReference(robot, **MOUNTINGS[mounting])
     n = reference.n
-    rng = np.random.default_rng(23)
+    rng = np.random.default_rng(seed("JC_FEEDFORWARD_SEED", 23))
     rows, on_reference = [], []
     for k in range(24):
         q_des = padded(rng.uniform(-np.pi, np.pi, n))
@@ -410,7 +411,7 @@ KINOVA_Q = np.array([0.3, 0.6, -0.2, 1.6, 0.1, -0.9, 0.4])
 @pytest.mark.parametrize("mounting", ["upright", "tilted_heavy"])
 def test_kinova_gen3_gravity_matches_pinocchio(jc_fmu, mounting):
     reference = RobotReference("kinova_gen3", **MOUNTINGS[mounting])
-    rng = np.random.default_rng(11)
+    rng = np.random.default_rng(seed("JC_KINOVA_SEED", 11))
     poses = [KINOVA_Q] + [KINOVA_Q + rng.uniform(-0.5, 0.5, 7) for _ in range(4)]
     rows = [state_inputs(q, np.zeros(7), np.zeros(7), q, np.zeros(7)) for q in poses]
     result = simulate(jc_fmu, reference, rows)

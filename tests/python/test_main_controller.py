@@ -9,6 +9,7 @@ import re
 import numpy as np
 import pytest
 
+from conftest import require_fmus
 from tolerances import EXACT_PATH, assert_close
 
 fmpy = pytest.importorskip("fmpy")
@@ -17,11 +18,8 @@ from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
 
 @pytest.fixture(scope="module")
-def mc_fmu(fmu_dir: pathlib.Path) -> pathlib.Path:
-    path = fmu_dir / "MainController.fmu"
-    if not path.is_file():
-        pytest.skip(f"{path} not built (run `cargo xtask fmus`)")
-    return path
+def mc_fmu() -> pathlib.Path:
+    return require_fmus("MainController") / "MainController.fmu"
 
 
 def test_validates(mc_fmu):

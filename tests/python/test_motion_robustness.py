@@ -9,18 +9,19 @@ The seed is printed (and can be set with MOTION_SEED) so that a failing draw can
 """
 
 import csv
-import os
 import random
 import subprocess
 
 import pytest
 
+from conftest import seed
+
 SAMPLES = 8
 STALLED = 3
 
 
-def draws(seed: int, n: int):
-    rng = random.Random(seed)
+def draws(base: int, n: int):
+    rng = random.Random(base)
     for _ in range(n):
         yield {
             "friction_Nms_per_rad": rng.uniform(0.0, 2.0),
@@ -42,9 +43,8 @@ def last_row(csv_path):
 
 @pytest.mark.parametrize("k", range(SAMPLES))
 def test_no_draw_stalls_and_every_run_ends_with_a_reason(k, orchestrator_exe, fmu_dir, repo_root, tmp_path):
-    seed = int(os.environ.get("MOTION_SEED", "19"))
-    draw = list(draws(seed, SAMPLES))[k]
-    print(f"MOTION_SEED={seed} sample {k}: {draw}")
+    draw = list(draws(seed("MOTION_SEED", 19), SAMPLES))[k]
+    print(f"sample {k}: {draw}")
     args = [
         str(orchestrator_exe), "run", str(repo_root / "examples" / "dual_panda_xray"),
         "--fmu-dir", str(fmu_dir), "--out", str(tmp_path / "out"), "--no-default-plots", "--quiet",

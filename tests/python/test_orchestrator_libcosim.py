@@ -12,8 +12,6 @@
 - Every example SSD, and the SSDs written here, validate against the SSP 1.0 XSD shipped in fmpy.
 """
 
-import json
-import os
 import shutil
 import subprocess
 import types
@@ -23,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import require_fmus
 from tolerances import EXACT_PATH, assert_close
 
 fmpy = pytest.importorskip("fmpy")
@@ -30,7 +29,6 @@ xmlschema = pytest.importorskip("xmlschema")
 lxml_etree = pytest.importorskip("lxml.etree")
 
 REPO = Path(__file__).resolve().parents[2]
-FMU_DIR = Path(os.environ.get("FMU_DIR", REPO / "target" / "fmus"))
 EXAMPLE = REPO / "examples" / "single_panda_move"
 EXAMPLE_FMUS = ["TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant"]
 BLOCK_C = REPO / "orchestrator" / "tests" / "fixtures" / "block.c"
@@ -43,19 +41,6 @@ NS = {
 
 # ---------------------------------------------------------------------------------------------
 # helpers
-
-
-@pytest.fixture(scope="module")
-def orchestrator_bin():
-    """The orchestrator binary, built here if needed (the debug profile `cargo test` already built;
-    ORCHESTRATOR_PROFILE=release for timing); the target dir comes from cargo metadata."""
-    profile = os.environ.get("ORCHESTRATOR_PROFILE", "debug")
-    meta = json.loads(
-        subprocess.check_output(["cargo", "metadata", "--format-version", "1", "--no-deps"], cwd=REPO)
-    )
-    flags = ["--release"] if profile == "release" else []
-    subprocess.check_call(["cargo", "build", "-q", "-p", "orchestrator", "--bin", "orchestrator", *flags], cwd=REPO)
-    return Path(meta["target_directory"]) / profile / "orchestrator"
 
 
 def run_orchestrator(binary, folder, out, *args):
@@ -267,7 +252,7 @@ def run_fmpy(folder, stop, step, initial_connector_values):
 # C blocks: always available with gcc
 
 
-def test_block_ssds_validate_and_jacobi_matches_libcosim(block_fmus, orchestrator_bin, tmp_path):
+def test_block_ssds_validate_and_jacobi_matches_libcosim(block_fmus, orchestrator_exe, tmp_path):
     components = [
         ("clock", "Clock", {"k": 0.5}),
         ("gain", "Gain", {"k": -2.0}),
@@ -283,7 +268,7 @@ def test_block_ssds_validate_and_jacobi_matches_libcosim(block_fmus, orchestrato
         'endElement="gain" endConnector="u"><ssc:LinearTransformation factor="4" offset="-0.25"/></ssd:Connection>',
     ))
     validate_ssd(ssd)
-    _, ours = run_orchestrator(orchestrator_bin, folder, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*.y")
+    _, ours = run_orchestrator(orchestrator_exe, folder, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*.y")
     # C blocks and a linear transformation: a few roundings, EXACT_PATH of the signal's scale
     assert_close(ours["gain.y"][1:], -2.0 * (4.0 * ours["clock.y"][:-1] - 0.25), EXACT_PATH, what="gain.y")
     outputs = component_outputs(folder / "SystemStructure.ssd", lambda s: folder / s)
@@ -295,7 +280,7 @@ def test_block_ssds_validate_and_jacobi_matches_libcosim(block_fmus, orchestrato
     assert_close(ours["ctrl.y"][1:], -3.0 * ours["plant.y"][:-1], EXACT_PATH, what="ctrl.y")
 
 
-def test_libcosim_ignores_the_unit_conversion_we_apply(block_fmus, orchestrator_bin, tmp_path):
+def test_libcosim_ignores_the_unit_conversion_we_apply(block_fmus, orchestrator_exe, tmp_path):
     """A finding, kept as a test: libcosimpy 0.0.6 leaves out SSP unit conversion between
     connector units (mm -> m here), which SSP 1.0 asks for and we apply. Our examples therefore use
     the FMUs' units on both ends of every connection, so both tools agree on them."""
@@ -312,18 +297,18 @@ def test_libcosim_ignores_the_unit_conversion_we_apply(block_fmus, orchestrator_
     )
     ssd.write_text(text)
     validate_ssd(ssd)
-    _, ours = run_orchestrator(orchestrator_bin, folder, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*.y")
+    _, ours = run_orchestrator(orchestrator_exe, folder, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*.y")
     theirs = run_libcosim(folder, 1e-2, 5, component_outputs(ssd, lambda s: folder / s))
     # one product each: EXACT_PATH of the signal's scale
     assert_close(ours["g.y"][1:], 1e-3 * ours["clock.y"][:-1], EXACT_PATH, what="we convert mm to m")
     assert_close(theirs["g.y"], ours["clock.y"][:-1], EXACT_PATH, what="libcosim passes the number on")
 
 
-def test_jacobi_matches_fmpy_after_its_one_step_labelling(block_fmus, orchestrator_bin, tmp_path):
+def test_jacobi_matches_fmpy_after_its_one_step_labelling(block_fmus, orchestrator_exe, tmp_path):
     components = [("clock", "Clock", {"k": 1.0}), ("gain", "Gain", {"k": 2.0}), ("integ", "Integrator", {"x0": 0.0})]
     connections = [("clock", "y", "gain", "u"), ("gain", "y", "integ", "u")]
     folder = make_block_system(tmp_path / "sys", block_fmus, components, connections, stop=0.5, step=1e-2)
-    _, ours = run_orchestrator(orchestrator_bin, folder, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*.y", "*.u")
+    _, ours = run_orchestrator(orchestrator_exe, folder, tmp_path / "out", "--algorithm", "jacobi", "--signals", "*.y", "*.u")
     initial = {name: ours[name][0] for name in ours.dtype.names if name.endswith(".u")}
     theirs = run_fmpy(folder, 0.5, 1e-2, initial)
     n = len(ours) - 1
@@ -333,13 +318,13 @@ def test_jacobi_matches_fmpy_after_its_one_step_labelling(block_fmus, orchestrat
         assert diff <= 1e-9, f"{name}: {diff}"
 
 
-def test_sorted_chain_sees_this_steps_values(block_fmus, orchestrator_bin, tmp_path):
+def test_sorted_chain_sees_this_steps_values(block_fmus, orchestrator_exe, tmp_path):
     components = [("clock", "Clock", {"k": 1.0}), ("g1", "Gain", {"k": 2.0}), ("g2", "Gain", {"k": 3.0})]
     connections = [("clock", "y", "g1", "u"), ("g1", "y", "g2", "u")]
     folder = make_block_system(tmp_path / "sys", block_fmus, components, connections, stop=0.1, step=1e-2)
-    _, ours = run_orchestrator(orchestrator_bin, folder, tmp_path / "out", "--signals", "*.y")
+    _, ours = run_orchestrator(orchestrator_exe, folder, tmp_path / "out", "--signals", "*.y")
     assert_close(ours["g2.y"], 6.0 * ours["time"], EXACT_PATH, what="g2.y")
-    _, jac = run_orchestrator(orchestrator_bin, folder, tmp_path / "outj", "--algorithm", "jacobi", "--signals", "*.y")
+    _, jac = run_orchestrator(orchestrator_exe, folder, tmp_path / "outj", "--algorithm", "jacobi", "--signals", "*.y")
     assert not np.allclose(jac["g2.y"], 6.0 * jac["time"], atol=1e-6), "Jacobi lags two steps behind"
 
 
@@ -356,28 +341,22 @@ def test_example_ssd_validates_against_the_ssp_xsd(ssd):
     validate_ssd(ssd)
 
 
-def require_example_fmus():
-    missing = [m for m in EXAMPLE_FMUS if not (FMU_DIR / f"{m}.fmu").is_file()]
-    if missing:
-        pytest.skip(f"FMUs not built in {FMU_DIR}: {', '.join(missing)} (run cargo xtask fmus)")
-
-
 @pytest.fixture
 def example_copy(tmp_path):
     """The example with its FMUs in resources/, as libcosim and fmpy need them."""
-    require_example_fmus()
+    fmu_dir = require_fmus(*EXAMPLE_FMUS)
     folder = tmp_path / "single_panda_move"
     shutil.copytree(EXAMPLE, folder)
     (folder / "resources").mkdir(exist_ok=True)
     for m in EXAMPLE_FMUS:
-        shutil.copy(FMU_DIR / f"{m}.fmu", folder / "resources")
+        shutil.copy(fmu_dir / f"{m}.fmu", folder / "resources")
     return folder
 
 
-def test_example_tracks_within_1mm_with_torques_within_limits(example_copy, orchestrator_bin, tmp_path):
+def test_example_tracks_within_1mm_with_torques_within_limits(example_copy, orchestrator_exe, tmp_path):
     out = tmp_path / "out"
     # the plots come from the SSD's dual-arm-xray.orchestrator annotation
-    stdout, r = run_orchestrator(orchestrator_bin, example_copy, out)
+    stdout, r = run_orchestrator(orchestrator_exe, example_copy, out)
     print(stdout.strip())
     err = np.sqrt(sum((r[f"plant.tool_p[{i}]"] - r[f"generator.ref_p[{i}]"]) ** 2 for i in (1, 2, 3)))
     print(f"single_panda_move: max position error {err.max() * 1e3:.4f} mm")

@@ -18,7 +18,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from test_scenarios import EXAMPLES, FMU_DIR, orchestrator, read_results  # noqa: F401 (fixture)
+from conftest import require_fmus
+from test_scenarios import EXAMPLES, read_results
 
 UM = 1e-6
 PLANTS = ("leader_plant", "follower_plant")
@@ -26,7 +27,7 @@ PLANTS = ("leader_plant", "follower_plant")
 
 def run_scan(orchestrator, tmp_path, label, settings):
     out = tmp_path / label
-    args = [str(orchestrator), "run", str(EXAMPLES / "dual_panda_xray"), "--fmu-dir", str(FMU_DIR),
+    args = [str(orchestrator), "run", str(EXAMPLES / "dual_panda_xray"), "--fmu-dir", str(require_fmus()),
             "--out", str(out), "--no-default-plots", "--quiet"]
     for plant in PLANTS:
         for name, value in settings.items():
@@ -42,18 +43,18 @@ def tool_positions(result):
 
 
 @pytest.fixture(scope="module")
-def reference(orchestrator, tmp_path_factory):
-    return run_scan(orchestrator, tmp_path_factory.mktemp("reference"), "rk4_1e-5",
+def reference(orchestrator_exe, tmp_path_factory):
+    return run_scan(orchestrator_exe, tmp_path_factory.mktemp("reference"), "rk4_1e-5",
                     {"integrator": "rk4", "integration_step": 1e-5})
 
 
 @pytest.mark.parametrize("integrator, tolerance", [(None, None), (None, 1e-2), ("dopri5", None), ("dopri5", 1e-2)])
-def test_dual_scan_tool_positions_within_1um_of_the_reference(orchestrator, reference, tmp_path, integrator, tolerance):
+def test_dual_scan_tool_positions_within_1um_of_the_reference(orchestrator_exe, reference, tmp_path, integrator, tolerance):
     """The default (rk43) and dopri5, at the default tolerance and the loosest one."""
     settings = {} if tolerance is None else {"integration_tolerance": tolerance}
     if integrator is not None:
         settings["integrator"] = integrator
-    result = run_scan(orchestrator, tmp_path, f"{integrator or 'rk43'}_{tolerance or 'default'}", settings)
+    result = run_scan(orchestrator_exe, tmp_path, f"{integrator or 'rk43'}_{tolerance or 'default'}", settings)
     assert np.array_equal(result["time"], reference["time"]), "both runs end at the scan's end"
     deviation = np.max(np.abs(tool_positions(result) - tool_positions(reference)))
     steps = np.concatenate([result[f"{p}.integrator_steps"][1:] for p in PLANTS])
@@ -68,10 +69,11 @@ def test_dual_scan_tool_positions_within_1um_of_the_reference(orchestrator, refe
     assert np.mean(steps == 1) > 0.99 and steps.max() <= 10
 
 
-def test_bad_integrator_parameters_are_refused_by_name(orchestrator, tmp_path):
+def test_bad_integrator_parameters_are_refused_by_name(orchestrator_exe, tmp_path):
+    fmu_dir = require_fmus()
     for name, value, expected in [("integrator", "euler", "integrator"),
                                   ("integration_tolerance", 0.5, "integration_tolerance")]:
-        args = [str(orchestrator), "run", str(EXAMPLES / "dual_panda_xray"), "--fmu-dir", str(FMU_DIR),
+        args = [str(orchestrator_exe), "run", str(EXAMPLES / "dual_panda_xray"), "--fmu-dir", str(fmu_dir),
                 "--out", str(tmp_path / name), "--no-default-plots", "--quiet", "--stop", "0.01",
                 "--set", f"leader_plant.{name}={value}"]
         proc = subprocess.run(args, capture_output=True, text=True, cwd=tmp_path, env=dict(os.environ))

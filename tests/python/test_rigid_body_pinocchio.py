@@ -8,14 +8,14 @@ and Jacobian 1e-12 absolute; RNEA, CRBA, gravity, nonlinear effects, ABA (and C,
 1e-9 relative to the largest entry. `pytest -s` prints the largest deviation per algorithm.
 """
 
-import json
-import os
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+
+from conftest import cargo_target_dir, seed
 
 REPO = Path(__file__).resolve().parents[2]
 ROBOTS = {
@@ -40,16 +40,6 @@ ABS_KINEMATICS = 1e-12
 # Dynamics relative to the largest entry of each result (torques from 1e-3 to 350 N m, so an
 # absolute bound would mean nothing); 1e-9 leaves room for the condition number of M(q) in ABA.
 REL_DYNAMICS = 1e-9
-
-
-def cargo_target_dir() -> Path:
-    if os.environ.get("CARGO_TARGET_DIR"):
-        return Path(os.environ["CARGO_TARGET_DIR"])
-    meta = subprocess.run(
-        ["cargo", "metadata", "--format-version", "1", "--no-deps"],
-        cwd=REPO, check=True, capture_output=True, text=True,
-    )
-    return Path(json.loads(meta.stdout)["target_directory"])
 
 
 @pytest.fixture(scope="module")
@@ -203,7 +193,7 @@ ALGORITHMS = ["fk", "jacobian", "jdot_qd", "rnea", "crba", "gravity", "nle", "co
 
 
 def compare_with_pinocchio(label, urdf: Path, base, tip, probe, states_per_option_set):
-    rng = np.random.default_rng(20261213)
+    rng = np.random.default_rng(seed("RIGID_BODY_SEED", 20261213))
     commands = [f"model {urdf} {base} {tip}"]
     expected = []
     for o in option_sets():

@@ -25,11 +25,10 @@ import pytest
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from conftest import default_fmu_dir  # noqa: E402
+from conftest import default_fmu_dir, require_fmus, seed  # noqa: E402
 
 FMUS = ["MainController", "TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant", "Safety"]
 SEQUENCES = int(os.environ.get("ROBUSTNESS_SEQUENCES", "12"))
-SEED = int(os.environ.get("ROBUSTNESS_SEED", "9"))
 FMI2_ERROR = 3
 
 
@@ -47,8 +46,7 @@ def run_case(kind, fmu, **args):
 
 
 def require(fmu):
-    if not (default_fmu_dir() / f"{fmu}.fmu").exists():
-        pytest.skip(f"{fmu}.fmu not built (cargo xtask fmus)")
+    require_fmus(fmu)
 
 
 @pytest.mark.parametrize("fmu", FMUS)
@@ -65,15 +63,16 @@ def test_every_truncation_and_byte_mutation_of_a_serialized_state(fmu):
 @pytest.mark.parametrize("fmu", FMUS)
 def test_random_call_sequences(fmu):
     require(fmu)
+    base = seed("ROBUSTNESS_SEED", 9)
     crashes, problems, calls = [], [], 0
     for k in range(SEQUENCES):
-        seed = SEED * 100_003 + k
-        code, result, err = run_case("sequence", fmu, seed=seed, length=30)
+        case_seed = base * 100_003 + k
+        code, result, err = run_case("sequence", fmu, seed=case_seed, length=30)
         if code != 0 or result is None:
-            crashes.append((seed, code, err[-1000:]))
+            crashes.append((case_seed, code, err[-1000:]))
             continue
         calls += result["calls"]
-        problems.extend((seed, p) for p in result["problems"])
+        problems.extend((case_seed, p) for p in result["problems"])
     assert not crashes, crashes[:3]
     assert not problems, problems[:10]
     assert calls >= 20 * SEQUENCES

@@ -21,7 +21,8 @@ import coal
 import numpy as np
 import pytest
 
-from test_scenarios import REPO, S, orchestrator, run, scenario  # noqa: F401 (orchestrator: a fixture)
+from conftest import require_fmus, seed
+from test_scenarios import REPO, S, run, scenario
 
 XRAY = ["dual_panda_xray", "panda_kinova_xray", "panda_ur10_xray"]
 CASES = 1500
@@ -98,7 +99,7 @@ def case(kind, rng):
 
 @pytest.mark.parametrize("kind", ["capsule_capsule", "capsule_sphere", "capsule_box", "capsule_floor"])
 def test_distances_agree_with_coal(kind):
-    rng = np.random.default_rng(13)
+    rng = np.random.default_rng(seed("SAFETY_DISTANCE_SEED", 13))
     lines, reference = zip(*(case(kind, rng) for _ in range(CASES)))
     cargo = os.environ.get("CARGO", "cargo")
     proc = subprocess.run(
@@ -131,8 +132,8 @@ def clearance_summary(r):
 
 
 @pytest.mark.parametrize("name", XRAY)
-def test_shipped_xray_scans_keep_their_margins(orchestrator, tmp_path, name):  # noqa: F811
-    r = run(orchestrator, tmp_path, name)
+def test_shipped_xray_scans_keep_their_margins(orchestrator_exe, tmp_path, name):
+    r = run(orchestrator_exe, tmp_path, name)
     assert r["main.done"][-1] == 1
     summary = clearance_summary(r)
     for kind, (d, pair, t) in summary.items():
@@ -158,8 +159,8 @@ def table_phases():
     return [towards]
 
 
-def test_follower_path_through_the_table_stops_before_contact(orchestrator, tmp_path):  # noqa: F811
-    r = run(orchestrator, tmp_path, "dual_panda_xray", phases=table_phases(), check=False)
+def test_follower_path_through_the_table_stops_before_contact(orchestrator_exe, tmp_path):
+    r = run(orchestrator_exe, tmp_path, "dual_panda_xray", phases=table_phases(), check=False)
     assert r.returncode == 5, r.stdout + r.stderr
     assert r["main.stopped"][-1] == 1 and r["main.stop_code"][-1] == 4
     assert r["safety.stop"][-1] == 1
@@ -176,7 +177,7 @@ def test_follower_path_through_the_table_stops_before_contact(orchestrator, tmp_
 
     # The same run kept going after the stop (terminate_at_end false): the hold brings both
     # robots to rest before the table.
-    held = run(orchestrator, tmp_path / "held", "dual_panda_xray", phases=table_phases(),
+    held = run(orchestrator_exe, tmp_path / "held", "dual_panda_xray", phases=table_phases(),
                params={"main.terminate_at_end": False}, stop=round(t_stop + 0.3, 3))
     assert held["main.stop_code"][-1] == 4
     after = held.t >= t_stop
@@ -186,12 +187,12 @@ def test_follower_path_through_the_table_stops_before_contact(orchestrator, tmp_
     assert speed[-1] < 1e-9, "the reference holds still"
 
 
-def test_slow_down_keeps_the_acceleration_bound(orchestrator, tmp_path):  # noqa: F811
+def test_slow_down_keeps_the_acceleration_bound(orchestrator_exe, tmp_path):
     """Margins wider than the shipped ones: the scan's closest approach (the devices over the
     patient, ~62 mm) falls inside the slow-down band but above the stop margin."""
-    base = run(orchestrator, tmp_path / "base", "dual_panda_xray")
+    base = run(orchestrator_exe, tmp_path / "base", "dual_panda_xray")
     params = {"safety.warn_margin": 0.12, "safety.slow_margin": 0.11, "safety.stop_margin": 0.02}
-    r = run(orchestrator, tmp_path / "slow", "dual_panda_xray", params=params)
+    r = run(orchestrator_exe, tmp_path / "slow", "dual_panda_xray", params=params)
     assert r["main.done"][-1] == 1 and r["main.stop_code"][-1] == 0
     scale = r["safety.speed_scale"]
     assert scale.min() < 0.6, scale.min()
@@ -274,12 +275,12 @@ def coal_capsule_to(volume, other):
 
 
 @pytest.mark.parametrize("name", XRAY)
-def test_fmu_clearances_agree_with_pinocchio_and_coal(orchestrator, tmp_path, name):  # noqa: F811
+def test_fmu_clearances_agree_with_pinocchio_and_coal(orchestrator_exe, tmp_path, name):
     """The whole check, independently: Pinocchio's kinematics places the same volumes at the
     recorded joint positions, coal measures every pair; the Safety's outputs agree within 1e-9 m."""
     pin = pytest.importorskip("pinocchio")
     s = scenario(name)
-    r = run(orchestrator, tmp_path, name)
+    r = run(orchestrator_exe, tmp_path, name)
     env = S.XRAY_ENVIRONMENT
     obstacles = [("box", b["center"], b["size"]) for b in env["box"]]
     obstacles += [("capsule", np.array(c["a"]), np.array(c["b"]), c["radius"]) for c in env["capsule"]]
@@ -313,11 +314,7 @@ def open_safety(tmp_path, params, messages=None):
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 
-    from conftest import default_fmu_dir
-
-    fmu = default_fmu_dir() / "Safety.fmu"
-    if not fmu.is_file():
-        pytest.skip("Safety.fmu not built (cargo xtask fmus)")
+    fmu = require_fmus("Safety") / "Safety.fmu"
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu), unzipdir=str(tmp_path / "safety")),

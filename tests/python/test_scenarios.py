@@ -16,8 +16,6 @@ readable copy), run with the working directory in another temporary folder. Need
 
 import csv
 import importlib.util
-import json
-import os
 import re
 import shutil
 import subprocess
@@ -27,28 +25,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import EXAMPLE_FMUS, default_fmu_dir, require_fmus
+
 REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = REPO / "examples"
-FMU_DIR = Path(os.environ.get("FMU_DIR", REPO / "target" / "fmus"))
-FMUS = ["MainController", "TrajectoryGenerator", "InverseKinematics", "JointController", "RobotPlant", "Safety"]
+FMU_DIR = default_fmu_dir()
+FMUS = list(EXAMPLE_FMUS)
 MM = 1e-3
 
 spec = importlib.util.spec_from_file_location("scenarios", EXAMPLES / "scenarios.py")
 S = importlib.util.module_from_spec(spec)
 sys.modules["scenarios"] = S  # dataclasses look their module up
 spec.loader.exec_module(S)
-
-
-@pytest.fixture(scope="module")
-def orchestrator():
-    missing = [m for m in FMUS if not (FMU_DIR / f"{m}.fmu").is_file()]
-    if missing:
-        pytest.skip(f"FMUs not built in {FMU_DIR}: {', '.join(missing)} (run cargo xtask fmus)")
-    profile = os.environ.get("ORCHESTRATOR_PROFILE", "debug")
-    meta = json.loads(subprocess.check_output(["cargo", "metadata", "--format-version", "1", "--no-deps"], cwd=REPO))
-    flags = ["--release"] if profile == "release" else []
-    subprocess.check_call(["cargo", "build", "-q", "-p", "orchestrator", "--bin", "orchestrator", *flags], cwd=REPO)
-    return Path(meta["target_directory"]) / profile / "orchestrator"
 
 
 def scenario(name):
@@ -96,6 +84,7 @@ class Run:
 def run(orchestrator, tmp_path, name, params=None, phases=None, edit_ssd=None, check=True, stop=None):
     """Runs scenario `name`, optionally with parameter overrides {Component.variable: value},
     replaced phases, or an SSD edit (a function of its text)."""
+    require_fmus(*FMUS)
     s = scenario(name)
     folder = tmp_path / name
     folder.mkdir(parents=True, exist_ok=True)
@@ -171,15 +160,16 @@ def test_committed_scenarios_match_their_generator():
 
 
 @pytest.mark.parametrize("name", sorted(p.parent.name for p in EXAMPLES.glob("*/SystemStructure.ssd")))
-def test_every_committed_example_runs_from_a_foreign_working_directory(orchestrator, tmp_path, name):
+def test_every_committed_example_runs_from_a_foreign_working_directory(orchestrator_exe, tmp_path, name):
     """The committed folder as it is, the working directory a temporary folder outside the
     repository, no --stop: a MainController example ends by itself (done) well before the SSD's
     stop time, an upper bound; single_panda_move (no MainController) runs to its stop time."""
+    require_fmus(*FMUS)
     cwd = tmp_path / "elsewhere"
     cwd.mkdir()
     out = tmp_path / "out"
     proc = subprocess.run(
-        [str(orchestrator), "run", str(EXAMPLES / name), "--fmu-dir", str(FMU_DIR), "--out", str(out),
+        [str(orchestrator_exe), "run", str(EXAMPLES / name), "--fmu-dir", str(FMU_DIR), "--out", str(out),
          "--no-default-plots", "--quiet"],
         capture_output=True, text=True, cwd=cwd,
     )
@@ -194,8 +184,8 @@ def test_every_committed_example_runs_from_a_foreign_working_directory(orchestra
     print(f"{name}: from {cwd}, last row at {r['time'][-1]:.3f} s")
 
 
-def test_dual_panda_xray_scan_within_1mm_torques_unsaturated(orchestrator, tmp_path):
-    r = run(orchestrator, tmp_path, "dual_panda_xray")
+def test_dual_panda_xray_scan_within_1mm_torques_unsaturated(orchestrator_exe, tmp_path):
+    r = run(orchestrator_exe, tmp_path, "dual_panda_xray")
     phase = r["main.phase"]
     scan = phase == 2
     assert scan.sum() > 100, "the scan phase ran"
@@ -220,18 +210,18 @@ def test_dual_panda_xray_scan_within_1mm_torques_unsaturated(orchestrator, tmp_p
     assert ang[scan].max() <= 1e-3, ang[scan].max()
 
 
-def test_robots_start_on_their_paths(orchestrator, tmp_path):
+def test_robots_start_on_their_paths(orchestrator_exe, tmp_path):
     """Thesis 4.1.4: ik.q_des -> plant.q_init (plain inputs; the plant takes them as its state
     until its first step) puts each plant at the IK's initial solution; without those connections
     the plant starts at its default pose and the torques saturate at once (thesis Fig. 4.5)."""
-    r = run(orchestrator, tmp_path, "dual_panda_xray", stop=0.05)
+    r = run(orchestrator_exe, tmp_path, "dual_panda_xray", stop=0.05)
     for robot in ("leader", "follower"):
         for i in range(1, 8):
             assert abs(r[f"{robot}_plant.q[{i}]"][0] - r[f"{robot}_ik.q_des[{i}]"][0]) < 1e-9
         assert r[f"main.{robot}_position_error"].max() < 0.05 * MM
         assert not r.saturated(robot)
     cut = run(
-        orchestrator,
+        orchestrator_exe,
         tmp_path / "cut",
         "dual_panda_xray",
         edit_ssd=lambda t: re.sub(r'\s*<ssd:Connection [^>]*endConnector="q_init\[\d\]"/>', "", t),
@@ -249,10 +239,10 @@ def all_phases(name, algorithm, **extra):
     return phases
 
 
-def test_conventional_follower_never_ahead_nor_faster(orchestrator, tmp_path):
+def test_conventional_follower_never_ahead_nor_faster(orchestrator_exe, tmp_path):
     # The follower may go faster than the leader: the conventional algorithm must hold it back.
     r = run(
-        orchestrator,
+        orchestrator_exe,
         tmp_path,
         "dual_panda_xray",
         params={"main.follower_speed": 0.8, "main.follower_acceleration": 15.0},
@@ -278,8 +268,8 @@ def test_conventional_follower_never_ahead_nor_faster(orchestrator, tmp_path):
     assert (phase == 3).any()
 
 
-def test_perfect_transformation_equal_progress_and_relation_within_1mm(orchestrator, tmp_path):
-    r = run(orchestrator, tmp_path, "dual_panda_xray", phases=all_phases("dual_panda_xray", "perfect_transformation"))
+def test_perfect_transformation_equal_progress_and_relation_within_1mm(orchestrator_exe, tmp_path):
+    r = run(orchestrator_exe, tmp_path, "dual_panda_xray", phases=all_phases("dual_panda_xray", "perfect_transformation"))
     lp, fp = r["main.leader_progress"], r["main.follower_progress"]
     print(f"perfect transformation: largest progress difference {np.abs(lp - fp).max():.2e}")
     assert np.abs(lp - fp).max() <= 1e-9
@@ -289,9 +279,9 @@ def test_perfect_transformation_equal_progress_and_relation_within_1mm(orchestra
     assert r["main.done"][-1] == 1
 
 
-def test_leaderless_each_robot_on_its_own_schedule(orchestrator, tmp_path):
+def test_leaderless_each_robot_on_its_own_schedule(orchestrator_exe, tmp_path):
     r = run(
-        orchestrator,
+        orchestrator_exe,
         tmp_path,
         "dual_panda_xray",
         params={"main.follower_speed": 0.25, "main.follower_acceleration": 5.0},
@@ -306,7 +296,7 @@ def test_leaderless_each_robot_on_its_own_schedule(orchestrator, tmp_path):
     assert r["main.leader_position_error"].max() <= 1 * MM and r["main.follower_position_error"].max() <= 1 * MM
 
 
-def test_leaving_the_workspace_stops_naming_robot_and_waypoint(orchestrator, tmp_path):
+def test_leaving_the_workspace_stops_naming_robot_and_waypoint(orchestrator_exe, tmp_path):
     s = scenario("single_panda")
     start = s.phases[0]["start_p"]
     phases = [
@@ -319,7 +309,7 @@ def test_leaving_the_workspace_stops_naming_robot_and_waypoint(orchestrator, tmp
             "end_p": [start[0], start[1], start[2] + 1.0],
         }
     ]
-    r = run(orchestrator, tmp_path, "single_panda", params={"main.deviation_policy": "stop"}, phases=phases, check=False)
+    r = run(orchestrator_exe, tmp_path, "single_panda", params={"main.deviation_policy": "stop"}, phases=phases, check=False)
     # The MainController asks to terminate (terminate_at_end): the run ends at the stop with the
     # orchestrator's exit code 5 (stopped short), every row up to it kept.
     assert r.returncode == 5, r.stdout + r.stderr
@@ -343,7 +333,7 @@ def test_leaving_the_workspace_stops_naming_robot_and_waypoint(orchestrator, tmp
     # With terminate_at_end = false (for masters that treat fmi2Discard as a failure) the run goes
     # on to the stop time, exit 0, and both robots hold still after the stop.
     held = run(
-        orchestrator,
+        orchestrator_exe,
         tmp_path / "hold",
         "single_panda",
         params={"main.deviation_policy": "stop", "main.terminate_at_end": False},
@@ -354,11 +344,11 @@ def test_leaving_the_workspace_stops_naming_robot_and_waypoint(orchestrator, tmp
     assert np.ptp(held["leader_tg.ref_p[3]"][k + 50 :]) < 1e-9
 
 
-def test_a_slower_scan_ends_by_itself(orchestrator, tmp_path):
+def test_a_slower_scan_ends_by_itself(orchestrator_exe, tmp_path):
     """0.3 m/s instead of 0.5: no --stop, the SSD's stop time (10 s) is only an upper bound; the
     run ends when the MainController is done (fmi2Discard + fmi2Terminated), exit code 0."""
     speeds = {f"main.{r}_speed": 0.3 for r in ("leader", "follower")}
-    r = run(orchestrator, tmp_path, "dual_panda_xray", params=speeds)
+    r = run(orchestrator_exe, tmp_path, "dual_panda_xray", params=speeds)
     assert "component 'main' asked to terminate" in r.stdout and "stopped = false" in r.stdout, r.stdout
     done = r["main.done"] > 0
     assert done[-1] and done.sum() == 1, "the run ends at the first row where the scan is done"
@@ -368,8 +358,8 @@ def test_a_slower_scan_ends_by_itself(orchestrator, tmp_path):
 
 
 @pytest.mark.parametrize("name", ["panda_kinova_xray", "panda_ur10_xray"])
-def test_heterogeneous_pair_within_1mm_and_limits(orchestrator, tmp_path, name):
-    r = run(orchestrator, tmp_path, name)
+def test_heterogeneous_pair_within_1mm_and_limits(orchestrator_exe, tmp_path, name):
+    r = run(orchestrator_exe, tmp_path, name)
     scan = r["main.phase"] == 2
     total = r["main.total_error"][scan].max()
     lead, foll = r["main.leader_position_error"].max(), r["main.follower_position_error"].max()
@@ -381,8 +371,8 @@ def test_heterogeneous_pair_within_1mm_and_limits(orchestrator, tmp_path, name):
     assert fl < 1 and ff < 1
 
 
-def test_single_panda_follows_its_3d_path(orchestrator, tmp_path):
-    r = run(orchestrator, tmp_path, "single_panda")
+def test_single_panda_follows_its_3d_path(orchestrator_exe, tmp_path):
+    r = run(orchestrator_exe, tmp_path, "single_panda")
     e = r["main.leader_position_error"]
     z = r["leader_plant.tool_p_world[3]"]
     y = r["leader_plant.tool_p_world[2]"]
@@ -394,7 +384,7 @@ def test_single_panda_follows_its_3d_path(orchestrator, tmp_path):
     assert min(np.ptp(x), np.ptp(y), np.ptp(z)) > 0.04, "a path in all three dimensions"
 
 
-def test_time_scaling_settles_within_10_percent_of_the_desired_error(orchestrator, tmp_path):
+def test_time_scaling_settles_within_10_percent_of_the_desired_error(orchestrator_exe, tmp_path):
     """Thesis 4.2.7 on a case where the error grows with speed: viscous joint friction in the plant
     that the JointController's model does not know (examples/time_scaling_panda: D = 3.5 N.m.s/rad
     per joint, omega_n = 40 rad/s), the Panda's tool on a gentle arc about its base's z axis.
@@ -407,7 +397,7 @@ def test_time_scaling_settles_within_10_percent_of_the_desired_error(orchestrato
     name = "time_scaling_panda"
     s = scenario(name)
     desired = S.DESIRED_ERROR
-    r = run(orchestrator, tmp_path, name)
+    r = run(orchestrator_exe, tmp_path, name)
     e = r["main.leader_position_error"]
     target = r["main.leader_speed_target"]
     speed = r.norm("leader_tg.ref_v[{}]")
@@ -445,7 +435,7 @@ def test_time_scaling_settles_within_10_percent_of_the_desired_error(orchestrato
 
     # the same case without time scaling: at 0.5 m/s the error settles at about half the desired
     # one, and the error grew linearly with the speed (eq. 4.11's premise)
-    fixed = run(orchestrator, tmp_path / "fixed", name, params={"main.time_scaling": False})
+    fixed = run(orchestrator_exe, tmp_path / "fixed", name, params={"main.time_scaling": False})
     fixed_cruise = np.abs(fixed.norm("leader_tg.ref_v[{}]") - v0) <= 5e-3 * v0
     t_fixed = fixed.t[fixed_cruise]
     settled_fixed = fixed_cruise & (fixed.t >= t_fixed[0] + 5.8 / s.overrides["leader_jc.omega_n"])
@@ -468,9 +458,7 @@ def test_plants_start_at_the_ik_solution_in_libcosim(tmp_path, name):
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
 
-    missing = [m for m in FMUS if not (FMU_DIR / f"{m}.fmu").is_file()]
-    if missing:
-        pytest.skip(f"FMUs not built in {FMU_DIR}: {', '.join(missing)}")
+    require_fmus(*FMUS)
     folder = tmp_path / name
     shutil.copytree(EXAMPLES / name, folder)
     (folder / "resources").mkdir()

@@ -22,15 +22,6 @@ EXIT_CASES_FAILED = 6
 sys.path.insert(0, str(REPO / "python"))
 
 
-@pytest.fixture(scope="module")
-def orchestrator(repo_root):
-    """The debug orchestrator binary (what `cargo test` built), built here if needed."""
-    subprocess.check_call(["cargo", "build", "-q", "-p", "orchestrator", "--bin", "orchestrator"], cwd=repo_root)
-    meta = json.loads(subprocess.check_output(["cargo", "metadata", "--format-version", "1", "--no-deps"],
-                                              cwd=repo_root))
-    return Path(meta["target_directory"]) / "debug" / "orchestrator"
-
-
 def sweep_file(folder: Path, fmu_dir: Path, workers: int = 2) -> Path:
     # Short runs (0.3 s of the 1.5 s segment: the acceleration phase, where torques peak).
     text = f"""
@@ -99,10 +90,10 @@ def run(orchestrator, *args, cwd=None):
     return subprocess.run([str(orchestrator), *map(str, args)], capture_output=True, text=True, cwd=cwd)
 
 
-def test_local_sweep_table_failures_resume_and_plot(orchestrator, fmu_dir, tmp_path):
+def test_local_sweep_table_failures_resume_and_plot(orchestrator_exe, fmu_dir, tmp_path):
     file = sweep_file(tmp_path, fmu_dir)
     # From a foreign working directory: nothing depends on it.
-    proc = run(orchestrator, "sweep", file, "--quiet", cwd=tmp_path)
+    proc = run(orchestrator_exe, "sweep", file, "--quiet", cwd=tmp_path)
     assert proc.returncode == EXIT_CASES_FAILED, proc.stderr
     assert "6 runs: 0 reused, 6 ran now (6 new): 4 ok, 0 stopped, 2 failed" in proc.stdout, proc.stdout
     assert "2 of 6 cases failed" in proc.stderr, proc.stderr
@@ -141,83 +132,83 @@ def test_local_sweep_table_failures_resume_and_plot(orchestrator, fmu_dir, tmp_p
     md = (tmp_path / "payload.results" / "sweep.md").read_text()
     assert md.count("\n") == 8 and "| failed |" in md
     # Re-running reuses the four good rows and runs the two failures again (always).
-    again = run(orchestrator, "sweep", file, "--quiet")
+    again = run(orchestrator_exe, "sweep", file, "--quiet")
     assert again.returncode == EXIT_CASES_FAILED, again.stderr
     assert "4 reused, 2 ran now (2 re-run: failed before)" in again.stdout, again.stdout
     assert read_table(tmp_path / "payload.results" / "sweep.csv")[:4] == rows[:4]
     # Another stop time is another run for every case.
     file.write_text(file.read_text().replace("stop = 0.3", "stop = 0.25"))
-    changed = run(orchestrator, "sweep", file, "--quiet")
+    changed = run(orchestrator_exe, "sweep", file, "--quiet")
     assert "0 reused, 6 ran now (6 re-run: run settings changed)" in changed.stdout, changed.stdout
 
 
-def test_sweep_file_errors_name_the_file_and_the_key(orchestrator, fmu_dir, tmp_path):
+def test_sweep_file_errors_name_the_file_and_the_key(orchestrator_exe, fmu_dir, tmp_path):
     file = sweep_file(tmp_path, fmu_dir)
     file.write_text(file.read_text().replace("reduce = \"mean\"", "reduce = \"average\""))
-    proc = run(orchestrator, "sweep", file)
+    proc = run(orchestrator_exe, "sweep", file)
     assert proc.returncode == 3
     assert "payload.toml" in proc.stderr and "reduce = \"average\" is none of" in proc.stderr, proc.stderr
     file = sweep_file(tmp_path, fmu_dir)
     file.write_text(file.read_text().replace("[[axis]]\nname = \"mass\"", "[[axis]]\nnmae = \"mass\""))
-    proc = run(orchestrator, "sweep", file)
+    proc = run(orchestrator_exe, "sweep", file)
     assert proc.returncode == 3 and "unknown field `nmae`" in proc.stderr, proc.stderr
     # a misspelled parameter is a failed row naming it, from the run's own check
     file = sweep_file(tmp_path, fmu_dir)
     file.write_text(file.read_text().replace('"plant.integration_step"', '"plant.integration_stpe"'))
-    proc = run(orchestrator, "sweep", file, "--quiet")
+    proc = run(orchestrator_exe, "sweep", file, "--quiet")
     assert proc.returncode == EXIT_CASES_FAILED and "0 ok" in proc.stdout, proc.stdout
     rows = read_table(tmp_path / "payload.results" / "sweep.csv")
     assert all("has no variable 'integration_stpe'" in r["message"] for r in rows), rows[0]["message"]
     # The typo fixed: every case runs again (other settings) and the table holds no trace of it.
     file = sweep_file(tmp_path, fmu_dir)
-    proc = run(orchestrator, "sweep", file, "--quiet")
+    proc = run(orchestrator_exe, "sweep", file, "--quiet")
     assert "0 reused, 6 ran now (6 re-run: run settings changed): 4 ok" in proc.stdout, proc.stdout
     rows = read_table(tmp_path / "payload.results" / "sweep.csv")
     assert not any("integration_stpe" in r["message"] for r in rows)
 
 
-def test_run_set_overrides_a_binding(orchestrator, fmu_dir, tmp_path):
+def test_run_set_overrides_a_binding(orchestrator_exe, fmu_dir, tmp_path):
     system = REPO / "examples" / "single_panda_move"
-    base = run(orchestrator, "--fmu-dir", fmu_dir, "run", system, "--out", tmp_path / "a", "--quiet",
+    base = run(orchestrator_exe, "--fmu-dir", fmu_dir, "run", system, "--out", tmp_path / "a", "--quiet",
                "--stop", "0.2", "--no-default-plots", "--signals", "plant.tau_applied[4]")
-    heavy = run(orchestrator, "--fmu-dir", fmu_dir, "run", system, "--out", tmp_path / "b", "--quiet",
+    heavy = run(orchestrator_exe, "--fmu-dir", fmu_dir, "run", system, "--out", tmp_path / "b", "--quiet",
                 "--stop", "0.2", "--no-default-plots", "--signals", "plant.tau_applied[4]",
                 "--set", "plant.payload_mass=7", "--set", "controller.payload_mass=7")
     assert base.returncode == 0 and heavy.returncode == 0, base.stderr + heavy.stderr
     last = lambda p: float((p / "results.csv").read_text().splitlines()[-1].split(",")[1])
     assert abs(last(tmp_path / "b")) > abs(last(tmp_path / "a")) * 1.5
-    bad = run(orchestrator, "--fmu-dir", fmu_dir, "run", system, "--out", tmp_path / "c", "--quiet",
+    bad = run(orchestrator_exe, "--fmu-dir", fmu_dir, "run", system, "--out", tmp_path / "c", "--quiet",
               "--set", "plant.payload_mass=heavy")
     assert bad.returncode == 3 and "--set plant.payload_mass: 'heavy' is not a Real" in bad.stderr, bad.stderr
-    bad = run(orchestrator, "--fmu-dir", fmu_dir, "run", system, "--out", tmp_path / "c", "--quiet",
+    bad = run(orchestrator_exe, "--fmu-dir", fmu_dir, "run", system, "--out", tmp_path / "c", "--quiet",
               "--set", "plnt.payload_mass=1")
     assert bad.returncode == 3 and "no component of that name" in bad.stderr, bad.stderr
 
 
-def test_dask_local_cluster_gives_the_local_table(orchestrator, fmu_dir, tmp_path):
+def test_dask_local_cluster_gives_the_local_table(orchestrator_exe, fmu_dir, tmp_path):
     distributed = pytest.importorskip("distributed")
     from dualarm_sweep import run_sweep
 
     local_dir, dask_dir = tmp_path / "local", tmp_path / "dask"
     local_dir.mkdir()
     dask_dir.mkdir()
-    local = run(orchestrator, "sweep", sweep_file(local_dir, fmu_dir), "--quiet")
+    local = run(orchestrator_exe, "sweep", sweep_file(local_dir, fmu_dir), "--quiet")
     assert local.returncode == EXIT_CASES_FAILED, local.stderr
     from dualarm_sweep.cli import main as cli_main
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         assert len(client.scheduler_info()["workers"]) == 2
-        table = run_sweep(sweep_file(dask_dir, fmu_dir), client=client, orchestrator=orchestrator)
+        table = run_sweep(sweep_file(dask_dir, fmu_dir), client=client, orchestrator=orchestrator_exe)
         # The command line takes --out as the local one does, and exits 6 for the failures.
         code = cli_main([str(sweep_file(dask_dir, fmu_dir)), "--scheduler", cluster.scheduler_address,
-                         "--orchestrator", str(orchestrator), "--out", str(tmp_path / "elsewhere")])
+                         "--orchestrator", str(orchestrator_exe), "--out", str(tmp_path / "elsewhere")])
     assert table == dask_dir / "payload.results" / "sweep.csv"
     strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
     assert strip(read_table(table)) == strip(read_table(local_dir / "payload.results" / "sweep.csv"))
     assert code == EXIT_CASES_FAILED
     assert strip(read_table(tmp_path / "elsewhere" / "sweep.csv")) == strip(read_table(table))
     # resuming through Dask: only the two failures are left to run, and the plan says why
-    plan = run(orchestrator, "sweep", sweep_file(dask_dir, fmu_dir), "--plan")
+    plan = run(orchestrator_exe, "sweep", sweep_file(dask_dir, fmu_dir), "--plan")
     pending = [json.loads(line) for line in plan.stdout.splitlines()]
     assert [(p["index"], p["reason"]) for p in pending] == [(4, "re-run: failed before"), (5, "re-run: failed before")]
     assert "6 runs: 4 reused, 2 to run (2 re-run: failed before)" in plan.stderr, plan.stderr

@@ -11,7 +11,6 @@ CSV still matches the model and that the FMU matches the CSV.
 
 import csv
 import math
-import os
 import pathlib
 import shutil
 import subprocess
@@ -305,27 +304,14 @@ def read_reference_csv():
 # FMU access
 # ----------------------------------------------------------------------------------------------
 
-def cargo_target_dir():
-    if os.environ.get("CARGO_TARGET_DIR"):
-        return pathlib.Path(os.environ["CARGO_TARGET_DIR"])
-    meta = subprocess.run(["cargo", "metadata", "--format-version", "1", "--no-deps"], cwd=REPO,
-                          check=True, capture_output=True, text=True).stdout
-    import json
-    return pathlib.Path(json.loads(meta)["target_directory"])
-
-
-def fmu_dir():
-    return pathlib.Path(os.environ.get("FMU_DIR", REPO / "target" / "fmus"))
-
-
 @pytest.fixture(scope="module")
-def tg_fmu():
-    """Path of TrajectoryGenerator.fmu; built with the xtask if it is missing."""
-    path = fmu_dir() / f"{MODEL_IDENTIFIER}.fmu"
+def tg_fmu(fmu_dir):
+    """Path of TrajectoryGenerator.fmu in the FMU dir conftest decides; built there with the
+    xtask if it is missing."""
+    path = fmu_dir / f"{MODEL_IDENTIFIER}.fmu"
     if not path.exists():
-        subprocess.run(["cargo", "xtask", "fmus", "--only", MODEL_IDENTIFIER], cwd=REPO, check=True)
-        built = cargo_target_dir() / "fmus" / f"{MODEL_IDENTIFIER}.fmu"
-        path = built if built.exists() else path
+        subprocess.run(["cargo", "xtask", "fmus", "--only", MODEL_IDENTIFIER, "--out", str(fmu_dir)],
+                       cwd=REPO, check=True)
     if not path.exists():
         pytest.fail(f"{path} missing after `cargo xtask fmus --only {MODEL_IDENTIFIER}`")
     return str(path)
