@@ -5,6 +5,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# Every test must run: with REQUIRE_ALL=1 a Rust test whose prerequisite (gcc, a tmpfs) is missing
+# fails naming it, and pytest turns every skip into a failure unless it is on the allow-list in
+# docs/testing.md. REQUIRE_ALL=0 ./scripts/test.sh lets them skip (each says so).
+export REQUIRE_ALL="${REQUIRE_ALL:-1}"
+
 venv=.venv
 req=tests/python/requirements.txt
 stamp="$venv/.requirements.sha256"
@@ -21,7 +26,8 @@ fi
 
 # Chromium (Debian package) for the headless test of the 3-D view (tests/python/test_view.py),
 # installed when missing and we may (root, apt-get present). Once it is there the test must run:
-# REQUIRE_CHROMIUM makes its absence a failure instead of a skip.
+# REQUIRE_CHROMIUM makes its absence a failure instead of a skip; when it cannot be installed
+# the skip is the one allowed by docs/testing.md's allow-list.
 if ! command -v chromium >/dev/null 2>&1 && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
     echo "== installing chromium (apt) for the 3-D view test"
     chromium_log=$(mktemp)
@@ -43,5 +49,5 @@ echo "== cargo test"
 cargo test --workspace
 echo "== building FMUs (cargo xtask fmus)"
 cargo xtask fmus
-echo "== pytest"
-PATH="$PWD/$venv/bin:$PATH" "$venv/bin/python" -m pytest -q tests/python "$@"
+echo "== pytest (REQUIRE_ALL=$REQUIRE_ALL; -rs lists every skip with its reason)"
+PATH="$PWD/$venv/bin:$PATH" "$venv/bin/python" -m pytest -q -rs tests/python "$@"
