@@ -20,8 +20,8 @@ use main_controller::schedule::{MotionLimits, Profile};
 use main_controller::segment::SegmentCommand;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
-use trajectory_generator::profile::Profile as TgProfile;
-use trajectory_generator::segment::{BoundaryPose, Reference, Segment};
+use trajectory_law::profile::Profile as TgProfile;
+use trajectory_law::segment::{BoundaryPose, Reference, Segment};
 
 const H_S: f64 = 1e-3;
 const SUBSTEPS: usize = 10;

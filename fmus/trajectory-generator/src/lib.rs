@@ -29,6 +29,4 @@
 //!   non-finite quaternion and any non-finite input are errors naming the variable.
 
 pub mod fmu;
-pub mod profile;
-pub mod segment;
-pub mod so3;
+pub use trajectory_law::{profile, segment, so3};
