@@ -24,9 +24,12 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 RESULTS = "results"
 
-# The cases shown: friction 0.36 N m s/rad (within 1 mm, the scan as planned) and 1.10 N m s/rad, the band where the scan finishes (or stops) with a
-# 30-43 mm total error: the leader's reference steps when a segment starts after it waited.
-CASES = {"122": "friction_0.36", "162": "friction_1.10"}
+# The cases shown: friction 0.36 N m s/rad (within 1 mm, the scan as planned), 2.18 N m s/rad (the
+# leader waits for the lagging follower at waypoints of the orbit and restarts without a step:
+# 2.36 mm, 42.3 mm before the fixes of 18fdc78/decc1ce) and 1.10 N m s/rad (a restart into the
+# orbit's last waypoint before the braking reference is at rest: a 9.3 s crawl that runs 579 mm off
+# the path until the follower's IK reports the reference unreachable; see the README).
+CASES = {"122": "friction_0.36", "0": "friction_2.18", "162": "friction_1.10"}
 
 # Signals recorded (enough for the plots).
 SIGNALS = ["main.*", "*_jc.*share"]
@@ -41,6 +44,10 @@ PLOTS = [
      "main.leader_position_error,main.follower_position_error,main.total_error,limit:0.001:tolerance 1 mm",
      "Tool position errors and the 1 mm tolerance",
      "position error"),
+    ("path_deviation",
+     "main.leader_path_deviation,main.follower_path_deviation",
+     "Distance of each tool from its planned path",
+     "path deviation"),
 ]
 
 
