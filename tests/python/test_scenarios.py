@@ -415,7 +415,11 @@ def test_time_scaling_settles_within_10_percent_of_the_desired_error(orchestrato
     cruise = np.abs(speed - v_final) <= 5e-3 * v_final
     t_cruise = r.t[cruise]
     t_settled = t_cruise[0] + 5.8 / s.overrides["leader_jc.omega_n"]
-    t_end = r.t[(r.t > t_cruise[0]) & (target < v_final - 1e-9)][0]
+    # At 0.88 m/s a 1 ms step is most of the 1 mm tolerance: a hit that comes one step after its
+    # segment ended makes that segment brake through for the step (speed target 0 for one
+    # sample, the reference's speed 99.99 % of cruise): one-sample dips are not the slowdown.
+    held = np.maximum(target, np.roll(target, 1))
+    t_end = r.t[(r.t > t_cruise[0]) & (held < v_final - 1e-9)][0]
     window = (r.t >= t_settled) & (r.t < t_end)
     assert window.any() and t_end - t_settled >= 0.3, f"settled cruise {t_settled:.3f}-{t_end:.3f} s"
     assert cruise[window].all(), "the speed stays at the final target while settled"

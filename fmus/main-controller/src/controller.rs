@@ -115,6 +115,22 @@ pub struct Outputs {
     pub stop_reason: String,
 }
 
+/// Times closer than this are the same instant (s): masters step time differently (a sum of
+/// steps, or integer nanoseconds), so a segment that ends on a communication point (the thesis
+/// settings' 0.075 s ramp is 75 steps of 1 ms) must not switch a step earlier in one than in
+/// another.
+const SAME_INSTANT_S: f64 = 1e-9;
+
+/// Whether `t_s` is at or after `event_s`, to within [`SAME_INSTANT_S`].
+fn at_or_after(t_s: f64, event_s: f64) -> bool {
+    t_s >= event_s - SAME_INSTANT_S
+}
+
+/// Whether `t_s` is at or before `event_s`, to within [`SAME_INSTANT_S`].
+fn at_or_before(t_s: f64, event_s: f64) -> bool {
+    t_s <= event_s + SAME_INSTANT_S
+}
+
 /// What a robot's running segment does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Mode {
@@ -188,19 +204,23 @@ impl RobotRun {
         match self.mode {
             // Restarts from the braking reference's state, at once.
             Mode::Stopping => true,
-            Mode::Approaching => t_next_s >= self.at_rest_from_s,
-            Mode::Normal => self.w_end > 0.0 || t_next_s >= self.at_rest_from_s,
+            Mode::Approaching => at_or_after(t_next_s, self.at_rest_from_s),
+            Mode::Normal => self.w_end > 0.0 || at_or_after(t_next_s, self.at_rest_from_s),
         }
     }
 
     /// Whether the running segment ends at speed before `t_next_s` with nothing after it.
     fn ends_moving_before(&self, t_next_s: f64) -> bool {
-        self.mode == Mode::Normal && self.w_end > 0.0 && t_next_s > self.segment.t_end_s()
+        self.mode == Mode::Normal
+            && self.w_end > 0.0
+            && !at_or_before(t_next_s, self.segment.t_end_s())
     }
 
     /// Whether the robot has braked to rest without passing its target.
     fn stopped_short(&self, t_next_s: f64) -> bool {
-        self.mode == Mode::Stopping && self.reached < self.target && t_next_s >= self.at_rest_from_s
+        self.mode == Mode::Stopping
+            && self.reached < self.target
+            && at_or_after(t_next_s, self.at_rest_from_s)
     }
 
     /// Progress rate (m/s) of the running segment at `t_s`.
@@ -409,7 +429,7 @@ impl MainController {
         self.update_time_scaling(t_s);
         let t_next = t_s + h_s;
         self.detect_hits(t_s, inputs);
-        self.pass_timed(t_next);
+        self.pass_timed(t_s, h_s, inputs);
         self.advance(t_next);
         self.end_unfollowed_segments(t_next);
         self.finish_phase_if_done(t_next);
@@ -623,19 +643,28 @@ impl MainController {
 
     /// A timed target (a split of the start-to-end profile) is passed when its segment ends:
     /// the next segment then starts at that instant from the segment's exact end state.
-    fn pass_timed(&mut self, t_next: f64) {
+    ///
+    /// Decided one communication step ahead: a master that runs the blocks in parallel (Jacobi:
+    /// libcosim, fmpy.ssp) hands the TrajectoryGenerator this step's command a step later, and a
+    /// segment whose end it sampled before the next one arrived would hold at rest for that
+    /// step (a twist dropout at every ramp end). So the switch happens at the last
+    /// communication point before the end, from the running segment's state there, as a hit.
+    fn pass_timed(&mut self, t_s: f64, h_s: f64, inputs: &Inputs) {
         let plan = &self.plans[self.phase_index];
-        for run in [&mut self.leader, &mut self.follower] {
+        let t_after_next = t_s + 2.0 * h_s;
+        for (run, input) in [
+            (&mut self.leader, &inputs.leader),
+            (&mut self.follower, &inputs.follower),
+        ] {
             let t_end = run.segment.t_end_s();
             if run.mode == Mode::Normal
                 && run.target > run.reached
                 && plan.timed[run.target]
-                && t_next >= t_end
+                && !at_or_before(t_after_next, t_end)
             {
                 run.reached = run.target;
-                run.switch_at_s = Some(t_end);
-                run.reference_at_hit = run.segment.end;
-                run.t_hit_s = t_end;
+                run.reference_at_hit = input.reference;
+                run.t_hit_s = t_s;
             }
         }
     }
@@ -718,11 +747,16 @@ impl MainController {
         // A restart while braking aims at a waypoint the robot must stop at (the phase's end):
         // its segment from a low speed to rest would last for ever and carry the braking
         // acceleration along; it waits for rest and starts from there.
+        // A restart while braking continues the braking reference only while it still moves
+        // at half its speed or more (a tool that lagged and passed soon after); later it waits
+        // for rest and starts from there: a segment from a crawl, to a stop in particular, would
+        // last for ever and carry the braking acceleration along.
+        let profile = self.config.profile;
         let ready = |r: &RobotRun| {
-            r.reached == r.target
-                && r.target < last
-                && r.can_start(t_next)
-                && !(r.mode == Mode::Stopping && r.target + 1 >= last && t_next < r.at_rest_from_s)
+            let braking_slowly = r.mode == Mode::Stopping
+                && !at_or_after(t_next, r.at_rest_from_s)
+                && (r.target + 1 >= last || r.rate_at(profile, t_next) < 0.5 * r.w_start);
+            r.reached == r.target && r.target < last && r.can_start(t_next) && !braking_slowly
         };
         match (&plan.clocks, plan.algorithm) {
             (Clocks::Shared(clock), _) => {
@@ -781,7 +815,7 @@ impl MainController {
 
     fn finish_phase_if_done(&mut self, t_next: f64) {
         let last = self.plan().last();
-        let done = |r: &RobotRun| r.reached == last && t_next >= r.at_rest_from_s;
+        let done = |r: &RobotRun| r.reached == last && at_or_after(t_next, r.at_rest_from_s);
         if !(done(&self.leader) && done(&self.follower)) {
             return;
         }

@@ -22,8 +22,10 @@ const H: f64 = 1e-3;
 const V_EE: f64 = 0.5;
 const A_MAX: f64 = 10.0;
 /// The switch carries the running segment's acceleration into the next one (C² reference), which
-/// lifts the speed just after a ramp by a0·T·4/27: under 1 % at the thesis settings.
-const SPEED_SLACK: f64 = 1.01;
+/// lifts the speed just after a ramp by a0·T·4/27: the ramp's split point is passed a
+/// communication step before the ramp ends (so that a Jacobi master's TG never samples past it),
+/// where its acceleration is still ~0.5 m/s²: up to 1.5 % at the thesis settings.
+const SPEED_SLACK: f64 = 1.015;
 
 fn relation() -> FollowerRelation {
     // Follower base 1.2 m from the leader's, facing it; follower tool 0.4 m along the leader

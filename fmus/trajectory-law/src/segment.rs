@@ -177,7 +177,8 @@ impl Motion {
     fn sample(&self, t_s: f64) -> Reference {
         let s = ((t_s - self.start_time_s) / self.duration_s).clamp(0.0, 1.0);
         let mut reference = self.sample_at(s);
-        if t_s > self.start_time_s + self.duration_s {
+        // (Within a nanosecond of the end is the end: masters count time differently.)
+        if t_s > self.start_time_s + self.duration_s + 1e-9 {
             // Ended with no successor: hold the end pose still. Holding the end twist instead
             // makes a tracking controller settle past the end (by 2 v / omega_n for a critically
             // damped PD fed that twist) while the pose stays put.
