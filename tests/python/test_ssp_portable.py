@@ -38,6 +38,7 @@ STEP = 1e-3  # every example's step (the SSD's dual-arm-xray.orchestrator annota
 # Relative tolerance on every Real output against the signal's range (the bound; the
 # two masters compute the same Jacobi scheme, so only rounding noise may differ).
 REL_TOL = 1e-8
+NONSMOOTH_REL_TOL = 1e-5
 
 
 # ---------------------------------------------------------------------------------------------
@@ -222,9 +223,20 @@ def compare(ours, theirs, rows):
             print(f"    {name}: row {k} differs by {d:.3g} ({ours[name][rows][k]!r} vs {values[k]!r})")
         k = 2 if float(np.abs(ours[name][rows]).max()) < NOISE_PEAK else 0
         d = d if k == 2 else d / scale[name]
+        # A distance to the intended path is a minimum over its pieces, not smooth where two are
+        # equally close: rounding moves it by more than a smooth signal (measured 8.1e-7 of its
+        # 0.054 mm range, 4e-11 m, single_panda): held to NONSMOOTH_REL_TOL.
+        if k == 0 and name.split(".", 1)[-1].endswith("_path_deviation"):
+            d *= REL_TOL / NONSMOOTH_REL_TOL
         if d >= worst[k]:
             worst[k], worst[k + 1] = d, name
     return (*worst, len(theirs))
+
+
+# A run in which a joint clamps at its torque limit (under Jacobi, single_panda's ramps at the
+# whole a_max do) is piecewise: rounding differences between the masters grow through the clamp
+# (measured 1.3e-7 of the torque's range); such runs are held to CLAMPED_REL_TOL.
+CLAMPED_REL_TOL = 1e-6
 
 
 def check_agreement(label, ours, theirs, rows):
@@ -232,7 +244,9 @@ def check_agreement(label, ours, theirs, rows):
     print(f"{label}, {compared} outputs: largest difference {rel:.3g} of the signal's range ({rel_name}); "
           f"noise signals within {noise:.3g} ({noise_name})")
     assert compared >= 70
-    assert rel <= REL_TOL, f"{label}: {rel_name} differs by {rel:.3g} of its range"
+    clamped = any(".saturated[" in k and np.any(ours[k][rows] != 0) for k in theirs)
+    tolerance = CLAMPED_REL_TOL if clamped else REL_TOL
+    assert rel <= tolerance, f"{label}: {rel_name} differs by {rel:.3g} of its range (a joint clamped: {clamped})"
     assert noise <= NOISE_PEAK, f"{label}: {noise_name} differs by {noise:.3g}"
 
 

@@ -182,6 +182,11 @@ struct RobotRun {
     /// Set when a timed target is passed: the next segment starts at this time (the running
     /// segment's end) from its exact end state. Consumed within the step.
     switch_at_s: Option<f64>,
+    /// Set when a timed target is passed a step ahead: the next segment starts without the last
+    /// step's along-path acceleration (a ramp's tail, ~0.5 m/s² at the thesis settings), which
+    /// carried into the cruise would lift its speed ~1.5 % over the cruise speed. Consumed by
+    /// the next start.
+    timed_pass: bool,
 }
 
 impl RobotRun {
@@ -197,6 +202,7 @@ impl RobotRun {
             segment: SegmentCommand::hold(pose, t0_s),
             mode: Mode::Normal,
             switch_at_s: None,
+            timed_pass: false,
         }
     }
 
@@ -651,6 +657,7 @@ impl MainController {
     /// communication point before the end, from the running segment's state there, as a hit.
     fn pass_timed(&mut self, t_s: f64, h_s: f64, inputs: &Inputs) {
         let plan = &self.plans[self.phase_index];
+        let plan_profile = self.config.profile;
         let t_after_next = t_s + 2.0 * h_s;
         for (run, input) in [
             (&mut self.leader, &inputs.leader),
@@ -662,9 +669,13 @@ impl MainController {
                 && plan.timed[run.target]
                 && !at_or_before(t_after_next, t_end)
             {
+                // The position from the running segment's own law (what the TG output); the
+                // orientation as the TG output it.
+                let (p, _, _) = linear_state(&run.segment, plan_profile, t_s);
                 run.reached = run.target;
-                run.reference_at_hit = input.reference;
+                run.reference_at_hit = Pose::from_parts(p.into(), input.reference.rotation);
                 run.t_hit_s = t_s;
+                run.timed_pass = true;
             }
         }
     }
@@ -911,7 +922,12 @@ fn start_segment(
         // waypoint, which at speed resets the tracking lag). While braking through a missed
         // waypoint: the braking reference's state now.
         let (p_hit, _, _) = linear_state(&run.segment, clock.profile, run.t_hit_s);
-        let (p_now, v_now, a_now) = continued_state(&run.segment, clock.profile, t0_s);
+        let (p_now, v_now, mut a_now) = continued_state(&run.segment, clock.profile, t0_s);
+        if std::mem::take(&mut run.timed_pass)
+            && let Some(t) = v_now.try_normalize(1e-12)
+        {
+            a_now -= t * a_now.dot(&t);
+        }
         let omega = waypoint_twist(track, i, w0).omega_rad_s;
         let turn_only = Twist {
             v_m_s: Vector3::zeros(),

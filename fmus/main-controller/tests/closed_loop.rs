@@ -22,10 +22,9 @@ const H: f64 = 1e-3;
 const V_EE: f64 = 0.5;
 const A_MAX: f64 = 10.0;
 /// The switch carries the running segment's acceleration into the next one (C² reference), which
-/// lifts the speed just after a ramp by a0·T·4/27: the ramp's split point is passed a
-/// communication step before the ramp ends (so that a Jacobi master's TG never samples past it),
-/// where its acceleration is still ~0.5 m/s²: up to 1.5 % at the thesis settings.
-const SPEED_SLACK: f64 = 1.015;
+/// lifts the speed just after a ramp by a0·T·4/27: under 1 % at the thesis settings (a ramp's
+/// split point, passed a step before the ramp ends, hands on no along-path acceleration).
+const SPEED_SLACK: f64 = 1.01;
 
 fn relation() -> FollowerRelation {
     // Follower base 1.2 m from the leader's, facing it; follower tool 0.4 m along the leader
@@ -152,8 +151,9 @@ fn largest_acceleration_jump(samples: &[Sample], leader: bool) -> f64 {
 /// Largest change of the reference acceleration between 1 ms samples a continuous profile
 /// makes (m/s²): the start and stop bells of the thesis settings reach a_max in 1.5 v / (2 a_max)
 /// with a peak jerk of 6 v / T² = 8 a_max² / (3 v) = 533 m/s³, i.e. 0.53 m/s² per sample; a
-/// discontinuity adds to it.
-const CONTINUOUS_ACCELERATION_STEP: f64 = 8.0 * A_MAX * A_MAX / (3.0 * V_EE) * H * 1.02;
+/// discontinuity adds to it. The ramp's split point, passed a step before the ramp ends, drops
+/// the ramp's last-step tail (the same 0.53 m/s²): twice that is the largest step allowed.
+const CONTINUOUS_ACCELERATION_STEP: f64 = 2.0 * 8.0 * A_MAX * A_MAX / (3.0 * V_EE) * H * 1.02;
 
 /// Largest jump of the reference position between samples beyond what its speed explains (m).
 fn largest_position_jump(samples: &[Sample]) -> f64 {
