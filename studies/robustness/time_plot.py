@@ -10,25 +10,20 @@ and writes results/time_<plot>.png. Needs only the standard library (no matplotl
 defaults: target/release/orchestrator (else target/debug), target/fmus.
 """
 
-import csv
-import re
-import shutil
-import subprocess
 import sys
-import tempfile
-import tomllib
 from pathlib import Path
-from xml.sax.saxutils import quoteattr
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import case_time_plot  # noqa: E402  (studies/case_time_plot.py: the shared runner)
 
 HERE = Path(__file__).resolve().parent
-REPO = HERE.parents[1]
 RESULTS = "results"
 
 # The cases shown: friction 0.36 N m s/rad (within 1 mm, the scan as planned), 2.18 N m s/rad (the
 # leader waits for the lagging follower at waypoints of the orbit and restarts without a step:
 # 2.36 mm, 42.3 mm before the fixes of 18fdc78/decc1ce) and 1.10 N m s/rad (a restart into the
-# orbit's last waypoint before the braking reference is at rest: a 9.3 s crawl that runs 579 mm off
-# the path until the follower's IK reports the reference unreachable; see the README).
+# orbit's last waypoint, which before 0df3b71 restarted from a crawl 579 mm off the path and now
+# waits for rest; see the README).
 CASES = {"122": "friction_0.36", "0": "friction_2.18", "162": "friction_1.10"}
 
 # Signals recorded (enough for the plots).
@@ -51,58 +46,5 @@ PLOTS = [
 ]
 
 
-def case_settings(case: str):
-    """The system folder and the --set arguments of one case of the sweep."""
-    sweep = tomllib.loads((HERE / "sweep.toml").read_text())
-    with open(HERE / RESULTS / "sweep.csv", newline="") as f:
-        row = next(r for r in csv.DictReader(f) if r["case"] == case)
-    system = (HERE / sweep["system"]).resolve()
-    sets = [f"{k}={v}" for k, v in sweep.get("set", {}).items()]
-    for axis in sweep.get("axis", []):
-        params = axis.get("parameter", [])
-        params = [params] if isinstance(params, str) else params
-        name = axis.get("name") or (params[0] if params else axis.get("scenario")) or "system"
-        value = row[name]
-        if axis.get("system"):
-            system = (HERE / value).resolve()
-        sets += [f"{p}={value}" for p in params]
-    return system, sets
-
-
-def plot_annotation(robot_plots):
-    lines = [f'          <o:Plot name={quoteattr("time_" + n)} signals={quoteattr(s)} '
-             f'title={quoteattr(t)} ylabel={quoteattr(y)}/>' for n, s, t, y in robot_plots]
-    return "\n".join(lines)
-
-
-def main(argv):
-    orchestrator = Path(argv[1]) if len(argv) > 1 else next(
-        p for p in (REPO / "target" / "release" / "orchestrator", REPO / "target" / "debug" / "orchestrator")
-        if p.exists())
-    fmu_dir = Path(argv[2]) if len(argv) > 2 else REPO / "target" / "fmus"
-    for case, label in CASES.items():
-        system, sets = case_settings(case)
-        with tempfile.TemporaryDirectory() as tmp:
-            copy = Path(tmp) / "system"
-            shutil.copytree(system, copy)
-            ssd = copy / "SystemStructure.ssd"
-            text = re.sub(r"[ \t]*<o:Plot [^>]*/>\n", "", ssd.read_text())
-            text = text.replace("</o:Orchestrator>", plot_annotation(PLOTS) + "\n        </o:Orchestrator>", 1)
-            ssd.write_text(text)
-            out = Path(tmp) / "out"
-            cmd = [str(orchestrator), "--fmu-dir", str(fmu_dir), "run", str(copy), "--out", str(out),
-                   "--quiet", "--no-view", "--signals", *SIGNALS]
-            for s in sets:
-                cmd += ["--set", s]
-            done = subprocess.run(cmd, capture_output=True, text=True)
-            print(done.stderr.strip().splitlines()[-1] if done.stderr.strip() else "", file=sys.stderr)
-            if done.returncode not in (0, 5):
-                sys.exit(f"case {case}: the run failed (exit {done.returncode})")
-            for name, *_ in PLOTS:
-                target = HERE / RESULTS / f"time_{name}_case{case}_{label}.png"
-                shutil.copy(out / f"time_{name}.png", target)
-                print(target.relative_to(REPO))
-
-
 if __name__ == "__main__":
-    main(sys.argv)
+    case_time_plot.main(sys.argv, HERE, RESULTS, CASES, SIGNALS, PLOTS)
