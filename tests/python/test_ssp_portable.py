@@ -239,13 +239,21 @@ def compare(ours, theirs, rows):
 CLAMPED_REL_TOL = 1e-6
 
 
-def check_agreement(label, ours, theirs, rows):
+# The MainController's switching decisions are thresholds (the 1 mm sphere, one step of travel
+# ahead near a segment's end, the normal plane): a value within rounding of one flips the hit a
+# step earlier in one master, and the two runs then part by micrometres (measured 2.4e-6 of the
+# beam distance error's and the robot-robot distance's ranges under Jacobi). The MainController
+# examples under Jacobi are held to SWITCHING_REL_TOL.
+SWITCHING_REL_TOL = 1e-5
+
+
+def check_agreement(label, ours, theirs, rows, base_tolerance=REL_TOL):
     rel, rel_name, noise, noise_name, compared = compare(ours, theirs, rows)
     print(f"{label}, {compared} outputs: largest difference {rel:.3g} of the signal's range ({rel_name}); "
           f"noise signals within {noise:.3g} ({noise_name})")
     assert compared >= 70
     clamped = any(".saturated[" in k and np.any(ours[k][rows] != 0) for k in theirs)
-    tolerance = CLAMPED_REL_TOL if clamped else REL_TOL
+    tolerance = max(CLAMPED_REL_TOL, base_tolerance) if clamped else base_tolerance
     assert rel <= tolerance, f"{label}: {rel_name} differs by {rel:.3g} of its range (a joint clamped: {clamped})"
     assert noise <= NOISE_PEAK, f"{label}: {noise_name} differs by {noise:.3g}"
 
@@ -360,7 +368,8 @@ def test_ssp_in_libcosim_matches_orchestrator_jacobi(packed_ssps, orchestrator_e
         print(f"  saturation flags part at row {first_split + 1} (t = {ours['time'][first_split + 1]:.3f} s)")
         compared = {k: v[:first_split] for k, v in theirs.items()}
         rows = slice(1, 1 + first_split)
-    check_agreement(f"{name}: libcosim vs orchestrator --algorithm jacobi over {ours['time'][-1]:.3f} s", ours, compared, rows)
+    tolerance = SWITCHING_REL_TOL if name in MAIN_CONTROLLER_EXAMPLES else REL_TOL
+    check_agreement(f"{name}: libcosim vs orchestrator --algorithm jacobi over {ours['time'][-1]:.3f} s", ours, compared, rows, tolerance)
     if name in MAIN_CONTROLLER_EXAMPLES:
         assert theirs["main.done"].max() == 1, "libcosim's run finished too"
         if first_split is None:

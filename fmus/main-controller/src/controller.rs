@@ -434,7 +434,7 @@ impl MainController {
         }
         self.update_time_scaling(t_s);
         let t_next = t_s + h_s;
-        self.detect_hits(t_s, inputs);
+        self.detect_hits(t_s, h_s, inputs);
         self.pass_timed(t_s, h_s, inputs);
         self.advance(t_next);
         self.end_unfollowed_segments(t_next);
@@ -623,8 +623,8 @@ impl MainController {
         (k * l, k * self.plan().algorithm.follower_scale(l, f))
     }
 
-    fn detect_hits(&mut self, t_s: f64, inputs: &Inputs) {
-        let tol = self.config.tolerance_m;
+    fn detect_hits(&mut self, t_s: f64, h_s: f64, inputs: &Inputs) {
+        let tolerance = self.config.tolerance_m;
         let plan = &self.plans[self.phase_index];
         for (run, track, input) in [
             (&mut self.leader, &plan.leader, &inputs.leader),
@@ -636,9 +636,27 @@ impl MainController {
             }
             let waypoint = &track.waypoints[run.target];
             let tangent = &track.velocity_per_progress[run.target];
+            // Decided a step ahead near the segment's end: a master running the blocks in
+            // parallel (Jacobi) hands the TG our next command a step later, and a segment it
+            // sampled past its end would hold at rest for that step (a twist dropout, a torque
+            // kick at every waypoint). Within the last two steps a tool within one step of
+            // travel of the sphere, or of the plane, counts (the step of eq. 4.3's bump).
+            let ends_soon =
+                run.mode == Mode::Normal && !at_or_before(t_s + 2.0 * h_s, run.segment.t_end_s());
+            let step_m = if ends_soon {
+                run.segment.end_v.norm() * h_s
+            } else {
+                0.0
+            };
+            let ahead = tangent.try_normalize(1e-12).unwrap_or_default() * step_m;
+            let tool_ahead = Pose::from_parts(
+                (input.tool.translation.vector + ahead).into(),
+                input.tool.rotation,
+            );
             // Going back to a missed waypoint, only its sphere counts (the tool is past its plane).
-            let hit = reached(&input.tool, waypoint, tol)
-                || (run.mode != Mode::Approaching && crossed(&input.tool, waypoint, tangent, tol));
+            let hit = reached(&input.tool, waypoint, tolerance + step_m)
+                || (run.mode != Mode::Approaching
+                    && crossed(&tool_ahead, waypoint, tangent, tolerance));
             if hit {
                 run.reached = run.target;
                 run.reference_at_hit = input.reference;

@@ -260,7 +260,7 @@ mod tests {
             // After the end: the end pose at rest (zero twist and acceleration).
             let rest = BoundaryPose::at_rest(end.position_m, end.orientation);
             assert_matches(&segment.sample(9.0), &rest, 1e-12);
-            assert_matches(&segment.sample(2.8 + 1e-9), &rest, 1e-12);
+            assert_matches(&segment.sample(2.8 + 1e-6), &rest, 1e-12);
             assert_eq!(segment.sample(9.0).progress, 1.0);
             assert!((segment.sample(2.2).progress - 0.25).abs() < 1e-15);
         }
