@@ -481,17 +481,9 @@ def safety_connections():
 
 
 def safety_parameters(s: Scenario) -> list[tuple[str, object]]:
-    p: list[tuple[str, object]] = [("safety.scenario", toml_text(s))]
-    p += [("safety.warn_margin", SAFETY_WARN_MARGIN), ("safety.slow_margin", SAFETY_SLOW_MARGIN)]
+    p: list[tuple[str, object]] = [("safety.warn_margin", SAFETY_WARN_MARGIN), ("safety.slow_margin", SAFETY_SLOW_MARGIN)]
     p += [("safety.stop_margin", SAFETY_STOP_MARGIN)]
-    for r, robot in (("leader", s.leader), ("follower", s.follower)):
-        p.append((f"safety.{r}_robot", robot.robot))
-        for i in range(3):
-            p.append((f"safety.{r}_base_p_world[{i + 1}]", robot.base_p_world[i]))
-        for i in range(3):
-            p.append((f"safety.{r}_base_rpy_world[{i + 1}]", robot.base_rpy_world[i]))
-        for i in range(3):
-            p.append((f"safety.{r}_tool_rpy_flange[{i + 1}]", robot.tool_rpy_flange[i]))
+    for r in ("leader", "follower"):
         p.append((f"safety.{r}_tool_radius", TOOL_BRACKET_RADIUS))
         p.append((f"safety.{r}_device_name", XRAY_DEVICES[r]))
         p.append((f"safety.{r}_device_radius", XRAY_DEVICE_RADIUS))
@@ -550,6 +542,64 @@ def plots(s: Scenario):
     return p
 
 
+# --- system parameters: each robot's description, base and tool, and the scene, given once -----
+ROBOT_STRINGS = ("robot", "urdf_path", "base_link", "tip_link")
+ROBOT_VECTORS = (("base_p_world", "m"), ("base_rpy_world", "rad"), ("tool_p_flange", "m"), ("tool_rpy_flange", "rad"))
+# Which components take each robot fact (`r` is the robot's prefix: leader, follower).
+FACT_USERS = {
+    "robot": ("{r}_ik", "{r}_jc", "{r}_plant", "safety.{r}_"),
+    "base_p_world": ("main.{r}_", "{r}_jc", "{r}_plant", "safety.{r}_"),
+    "tool_p_flange": ("{r}_ik", "{r}_plant", "safety.{r}_"),
+}
+FACT_USERS["urdf_path"] = FACT_USERS["base_link"] = FACT_USERS["tip_link"] = FACT_USERS["robot"]
+FACT_USERS["base_rpy_world"] = FACT_USERS["base_p_world"]
+FACT_USERS["tool_rpy_flange"] = FACT_USERS["tool_p_flange"]
+
+
+def targets(s: Scenario, r: str, fact: str, suffix: str = "") -> list[str]:
+    """Component.variable of every parameter the system parameter `{r}_{fact}{suffix}` reaches."""
+    out = []
+    for user in FACT_USERS[fact]:
+        user = user.format(r=r)
+        if user.startswith("safety.") and not has_safety(s):
+            continue
+        component, _, prefix = user.partition(".")
+        out.append(f"{component}.{prefix}{fact}{suffix}")
+    return out
+
+
+def system_parameters(s: Scenario) -> list[tuple[str, str, str | None, object, list[str]]]:
+    """(name, ssc type, unit, value, [Component.variable it is connected to]) of each system
+    parameter: the one place where a robot's description, base pose and tool offset and the
+    scene are written; every block that models the robot or reads the scene is connected to it."""
+    out: list[tuple[str, str, str | None, object, list[str]]] = []
+    readers = ["main.scenario"] + (["safety.scenario"] if has_safety(s) else [])
+    # The scenario text itself (scan.toml is its readable copy): nothing depends on the working
+    # directory or on a file beside the SSD.
+    out.append(("scenario", "String", None, toml_text(s), readers))
+    robots = [("leader", s.leader)] + ([("follower", s.follower)] if s.follower else [])
+    for r, robot in robots:
+        strings = {"robot": robot.robot, "urdf_path": "", "base_link": "", "tip_link": ""}
+        for fact in ROBOT_STRINGS:
+            out.append((f"{r}_{fact}", "String", None, strings[fact], targets(s, r, fact)))
+        vectors = {
+            "base_p_world": robot.base_p_world,
+            "base_rpy_world": robot.base_rpy_world,
+            "tool_p_flange": (0.0, 0.0, 0.0),
+            "tool_rpy_flange": robot.tool_rpy_flange,
+        }
+        for fact, unit in ROBOT_VECTORS:
+            for i in range(3):
+                suffix = f"[{i + 1}]"
+                out.append((f"{r}_{fact}{suffix}", "Real", unit, vectors[fact][i], targets(s, r, fact, suffix)))
+    return [(n, t, u, s.overrides.get(n, v), tg) for n, t, u, v, tg in out]
+
+
+def system_values(s: Scenario) -> list[tuple[str, object]]:
+    """(name, value) of every system parameter (system.ssv)."""
+    return [(n, v) for n, _, _, v, _ in system_parameters(s)]
+
+
 def connector_xml(name, kind, ty):
     return f'          <ssd:Connector name="{name}" kind="{kind}"><ssc:{ty}/></ssd:Connector>'
 
@@ -572,21 +622,41 @@ def ssd_text(s: Scenario) -> str:
         "     `python3 examples/scenarios.py generate`); geometry and phases in examples/README.md.",
         "     Per robot: TrajectoryGenerator -> InverseKinematics -> JointController -> RobotPlant, one",
         "     MainController for both. The connections ik.q_des -> plant.q_init give each plant the IK's",
-        "     initial solution as its initial state (q_init_from_input = true in <robot>_plant.ssv). Each",
-        "     component's parameters are in <component>.ssv, bound on the component (libcosim applies",
-        "     those; it ignores a system-level binding). -->",
+        "     initial solution as its initial state (q_init_from_input = true in <robot>_plant.ssv).",
+        "     Each robot's description, base pose and tool offset and the scene are system parameters,",
+        "     written once in system.ssv and connected to every component that models the robot or",
+        "     reads the scene; each component's own parameters are in <component>.ssv. For tools",
+        "     without system-level parameters (libcosim, fmpy.ssp) `cargo xtask ssp` also packs",
+        "     <name>-flat.ssp with the values resolved onto the components. -->",
         '<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"',
         '    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"',
         '    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"',
         f'    version="1.0" name="{s.name}">',
         f'  <ssd:System name="{s.name}">',
+        "    <ssd:Connectors>",
+    ]
+    system = system_parameters(s)
+    for name, ty, unit, _, _ in system:
+        u = f' unit="{unit}"' if unit else ""
+        lines.append(f'      <ssd:Connector name="{name}" kind="parameter"><ssc:{ty}{u}/></ssd:Connector>')
+    lines += [
+        "    </ssd:Connectors>",
+        "    <ssd:ParameterBindings>",
+        '      <ssd:ParameterBinding source="system.ssv"/>',
+        "    </ssd:ParameterBindings>",
         "    <ssd:Elements>",
     ]
+    connected: dict[str, list[tuple[str, str]]] = {}
+    for name, ty, _, _, tgts in system:
+        for t in tgts:
+            component, variable = t.split(".", 1)
+            connected.setdefault(component, []).append((variable, ty))
     bound = set(parameter_sets(parameters(s)))
     for name, fmu, connectors in comps:
         lines.append(f'      <ssd:Component name="{name}" type="application/x-fmu-sharedlibrary" source="resources/{fmu}.fmu">')
         lines.append("        <ssd:Connectors>")
         lines += [connector_xml(*c) for c in connectors]
+        lines += [connector_xml(v, "parameter", ty) for v, ty in connected.get(name, [])]
         lines.append("        </ssd:Connectors>")
         if name in bound:
             lines.append("        <ssd:ParameterBindings>")
@@ -597,6 +667,10 @@ def ssd_text(s: Scenario) -> str:
     lines.append("    <ssd:Connections>")
     for a, o, b, i in conns:
         lines.append(f'      <ssd:Connection startElement="{a}" startConnector="{o}" endElement="{b}" endConnector="{i}"/>')
+    for name, _, _, _, tgts in system:
+        for t in tgts:
+            component, variable = t.split(".", 1)
+            lines.append(f'      <ssd:Connection startConnector="{name}" endElement="{component}" endConnector="{variable}"/>')
     lines.append("    </ssd:Connections>")
     lines.append("  </ssd:System>")
     lines.append(f'  <ssd:DefaultExperiment startTime="0" stopTime="{fmt(s.stop_time)}">')
@@ -619,9 +693,6 @@ def parameters(s: Scenario) -> list[tuple[str, object]]:
     """(Component.variable, value) of every parameter the scenario sets."""
     p: list[tuple[str, object]] = []
     robots = [("leader", s.leader)] + ([("follower", s.follower)] if s.follower else [])
-    # The scenario text itself (scan.toml is its readable copy): nothing depends on the working
-    # directory or on a file beside the SSD.
-    p.append(("main.scenario", toml_text(s)))
     p.append(("main.waypoint_spacing", SPACING))
     p.append(("main.waypoint_tolerance", TOLERANCE))
     p.append(("main.desired_error", DESIRED_ERROR))
@@ -633,35 +704,22 @@ def parameters(s: Scenario) -> list[tuple[str, object]]:
     for r, robot in robots:
         p.append((f"main.{r}_speed", SPEED))
         p.append((f"main.{r}_acceleration", ACCELERATION))
-    # Bases of both robots in the world and the end-effector relation. One robot: the follower's
-    # are the leader's (robot_count = 1 ignores them).
-    bases = [("leader", s.leader), ("follower", s.follower or s.leader)]
-    for r, robot in bases:
-        for i in range(3):
-            p.append((f"main.{r}_base_p_world[{i + 1}]", robot.base_p_world[i]))
-        for i in range(3):
-            p.append((f"main.{r}_base_rpy_world[{i + 1}]", robot.base_rpy_world[i]))
+    # The robots' bases come from the system parameters (system_parameters); one robot: the
+    # MainController's follower base keeps its default (robot_count = 1 ignores it).
     relation = (EE_RELATION_P, EE_RELATION_RPY) if s.follower else ((0.0,) * 3, (0.0,) * 3)
     for i in range(3):
         p.append((f"main.ee_relation_p[{i + 1}]", relation[0][i]))
     for i in range(3):
         p.append((f"main.ee_relation_rpy[{i + 1}]", relation[1][i]))
     for r, robot in robots:
-        p.append((f"{r}_ik.robot", robot.robot))
         p.append((f"{r}_ik.initial_q_mode", "solve"))
         for i, q in enumerate(robot.q_seed):
             p.append((f"{r}_ik.q_seed[{i + 1}]", q))
-        for comp in ("ik", "plant"):
-            for i in range(3):
-                p.append((f"{r}_{comp}.tool_rpy_flange[{i + 1}]", robot.tool_rpy_flange[i]))
+        # The controller's believed payload and the plant's true one may differ on purpose (the
+        # thesis's model-error studies): each bound on its component.
         for comp, mass in (("jc", robot.payload_mass_controller), ("plant", robot.payload_mass_plant)):
-            p.append((f"{r}_{comp}.robot", robot.robot))
             p.append((f"{r}_{comp}.payload_mass", mass))
             p.append((f"{r}_{comp}.effort_limits", "thesis"))
-            for i in range(3):
-                p.append((f"{r}_{comp}.base_p_world[{i + 1}]", robot.base_p_world[i]))
-            for i in range(3):
-                p.append((f"{r}_{comp}.base_rpy_world[{i + 1}]", robot.base_rpy_world[i]))
         p.append((f"{r}_jc.omega_n", OMEGA_N))
         p.append((f"{r}_plant.q_init_from_input", True))
     if has_safety(s):
@@ -711,10 +769,16 @@ def ssv_text(s: Scenario, component: str, params) -> str:
     return "\n".join(lines) + "\n"
 
 
-def ssv_files(s: Scenario, params=None) -> dict[str, str]:
-    """{file name: text} of every component's .ssv."""
+def ssv_files(s: Scenario, params=None, system=None) -> dict[str, str]:
+    """{file name: text} of every component's .ssv and of system.ssv (the system parameters)."""
     params = parameters(s) if params is None else params
-    return {f"{c}.ssv": ssv_text(s, c, p) for c, p in parameter_sets(params).items()}
+    system = system_values(s) if system is None else system
+    files = {f"{c}.ssv": ssv_text(s, c, p) for c, p in parameter_sets(params).items()}
+    files["system.ssv"] = ssv_text(s, "system", system).replace(
+        f"the parameters of component system",
+        "the system parameters: each robot's description, base pose and tool offset, and the scene, each written once",
+    )
+    return files
 
 
 def toml_value(v) -> str:

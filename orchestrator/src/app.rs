@@ -1,5 +1,6 @@
 //! The three commands (`run`, `check`, `info`) as library functions the binary and tests call.
 
+use crate::consistency::Allowance;
 use crate::error::{Error, Location, Problem, Result};
 use crate::fmu::{self, Causality, LoadedFmu};
 use crate::log;
@@ -33,6 +34,9 @@ pub struct RunOptions {
     pub default_plots: bool,
     /// Parameter values over the SSD's bindings (`--set component.variable=value`).
     pub overrides: Vec<crate::overrides::Override>,
+    /// Deliberate differences between components that model one robot or read one scene
+    /// (`--allow-difference component.fact`, see [`crate::consistency`]).
+    pub allow_differences: Vec<String>,
     /// Run each component's FMU in its own process (`orchestrator proxy-fmu`), so a crashing
     /// FMU cannot take the master down.
     pub process_per_fmu: bool,
@@ -64,6 +68,7 @@ impl RunOptions {
             show_progress: false,
             default_plots: true,
             overrides: Vec::new(),
+            allow_differences: Vec::new(),
             process_per_fmu: false,
             timings: None,
             step_timings: true,
@@ -216,8 +221,15 @@ fn loop_problem(system: &ResolvedSystem, l: &master::AlgebraicLoop) -> Problem {
 /// `orchestrator check`: every problem of the SSD and its FMUs that `run` would refuse before
 /// its first step (archives, modelDescriptions, binaries and their FMI functions, connections,
 /// bindings, algebraic loops, the SSD's run settings), or a short summary.
-pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
-    let (system, loaded) = load_system(input, fmu_dirs)?;
+pub fn check(
+    input: &Path,
+    fmu_dirs: &[PathBuf],
+    overrides: &[crate::overrides::Override],
+    allowance: &Allowance,
+) -> Result<String> {
+    let (mut system, loaded) = load_system(input, fmu_dirs)?;
+    crate::overrides::apply(&mut system, overrides)?;
+    refuse_disagreements(&system, allowance)?;
     if let Err(l) = master::build(&system, Algorithm::Sorted, &[]) {
         return Err(Error::Input(vec![loop_problem(&system, &l)]));
     }
@@ -242,12 +254,23 @@ pub fn check(input: &Path, fmu_dirs: &[PathBuf]) -> Result<String> {
         settings(&system, &RunOptions::for_input(input))?;
     }
     Ok(format!(
-        "ok: {} components, {} FMUs, {} connections, {} parameter bindings",
+        "ok: {} components, {} FMUs, {} connections, {} parameter bindings, {} system parameters",
         system.components.len(),
         system.fmus.len(),
         system.connections.len(),
-        system.bindings.len()
+        system.bindings.len(),
+        system.parameters.len()
     ))
+}
+
+/// Exit 3 when components that model one robot, or blocks that read the scene, disagree.
+fn refuse_disagreements(system: &ResolvedSystem, allowance: &Allowance) -> Result<()> {
+    let problems = crate::consistency::check(system, allowance);
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Input(problems))
+    }
 }
 
 /// Reads the SSD and its FMUs' modelDescriptions (no library loaded).
@@ -463,6 +486,10 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         (system, loaded, None)
     };
     crate::overrides::apply(&mut system, &options.overrides)?;
+    refuse_disagreements(
+        &system,
+        &Allowance::new(options.allow_differences.iter().cloned()),
+    )?;
     let settings = settings(&system, options)?;
     let mut recorded: Vec<Port> = select_signals(&system, &options.signals)?;
     // Plots from the SSD's annotation, unless the command line names a plot the same.

@@ -9,6 +9,7 @@
 
 pub mod app;
 pub mod archive;
+pub mod consistency;
 pub mod error;
 pub mod fmu;
 pub mod interrupt;

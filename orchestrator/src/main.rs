@@ -87,9 +87,16 @@ enum Command {
         /// Skip the plots the SSD's annotation asks for (only --plot ones are drawn).
         #[arg(long)]
         no_default_plots: bool,
-        /// A parameter value COMPONENT.VARIABLE=VALUE over the SSD's bindings; repeatable.
+        /// A parameter value COMPONENT.VARIABLE=VALUE over the SSD's bindings, or
+        /// SYSTEM_PARAMETER=VALUE (a system parameter connector: every component parameter
+        /// connected to it gets the value); repeatable.
         #[arg(long = "set", value_name = "COMPONENT.VARIABLE=VALUE")]
         set: Vec<orchestrator::overrides::Override>,
+        /// Allow a deliberate difference between components that model the same robot or read
+        /// the same scene, as COMPONENT.FACT (follower_jc.base_pose, safety.follower_tool_offset,
+        /// safety.scene; the refusal names it); repeatable.
+        #[arg(long = "allow-difference", value_name = "COMPONENT.FACT")]
+        allow_difference: Vec<String>,
         /// Run each component's FMU in its own process, so an FMU that crashes or exits ends
         /// only its process and the run fails cleanly (exit 4) with its rows kept.
         #[arg(long)]
@@ -130,7 +137,15 @@ enum Command {
         logging: bool,
     },
     /// Validate the SSD and its FMUs; print every problem found.
-    Check { input: PathBuf },
+    Check {
+        input: PathBuf,
+        /// As `run --set`: check the system with these values.
+        #[arg(long = "set", value_name = "COMPONENT.VARIABLE=VALUE")]
+        set: Vec<orchestrator::overrides::Override>,
+        /// As `run --allow-difference`.
+        #[arg(long = "allow-difference", value_name = "COMPONENT.FACT")]
+        allow_difference: Vec<String>,
+    },
     /// Show components, ports, connections and the evaluation order.
     Info {
         input: PathBuf,
@@ -179,6 +194,7 @@ fn main() {
             quiet,
             no_default_plots,
             set,
+            allow_difference,
             process_per_fmu,
             no_view,
             timings,
@@ -198,6 +214,7 @@ fn main() {
                 show_progress: !quiet,
                 default_plots: !no_default_plots,
                 overrides: set,
+                allow_differences: allow_difference,
                 process_per_fmu,
                 view: !no_view,
                 timings,
@@ -231,7 +248,17 @@ fn main() {
         Command::View { results } => {
             app::view(&results).map(|path| println!("view: {}", path.display()))
         }
-        Command::Check { input } => app::check(&input, &fmu_dirs).map(|s| println!("{s}")),
+        Command::Check {
+            input,
+            set,
+            allow_difference,
+        } => app::check(
+            &input,
+            &fmu_dirs,
+            &set,
+            &orchestrator::consistency::Allowance::new(allow_difference),
+        )
+        .map(|s| println!("{s}")),
         Command::Info { input, algorithm } => {
             app::info(&input, &fmu_dirs, algorithm.into()).map(|s| print!("{s}"))
         }

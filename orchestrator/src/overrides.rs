@@ -25,9 +25,9 @@ impl FromStr for Override {
             ));
         };
         let name = name.trim();
-        if !name.contains('.') {
+        if name.is_empty() {
             return Err(format!(
-                "'{text}': '{name}' names no component: expected component.variable=value"
+                "'{text}': no name before '=': expected component.variable=value or system_parameter=value"
             ));
         }
         Ok(Override {
@@ -55,12 +55,22 @@ fn typed(text: &str, ty: ScalarType) -> std::result::Result<Value, String> {
     }
 }
 
-/// Replaces (or adds) the binding of every override's variable. Every problem is reported,
-/// each naming the override; none is skipped.
+/// Replaces (or adds) the binding of every override's variable; an override naming a system
+/// parameter replaces its value in every component parameter connected to it. Every problem is
+/// reported, each naming the override; none is skipped.
 pub fn apply(system: &mut ResolvedSystem, overrides: &[Override]) -> Result<()> {
     let origin = Location::file(Path::new("--set"));
     let mut problems = Vec::new();
     for o in overrides {
+        if let Some(pi) = system.parameters.iter().position(|p| p.name == o.name) {
+            if let Err(why) = set_system_parameter(system, pi, &o.value, &origin) {
+                problems.push(Problem::at(
+                    origin.clone(),
+                    format!("--set {}: {why}", o.name),
+                ));
+            }
+            continue;
+        }
         let found = system.components.iter().enumerate().find(|(ci, _)| {
             let name = &system.structure.components[*ci].name;
             o.name.len() > name.len() + 1
@@ -77,9 +87,22 @@ pub fn apply(system: &mut ResolvedSystem, overrides: &[Override]) -> Result<()> 
             problems.push(Problem::at(
                 origin.clone(),
                 format!(
-                    "--set {}: no component of that name (components: {})",
+                    "--set {}: no component of that name (components: {}) and no system parameter of that name{}",
                     o.name,
-                    names.join(", ")
+                    names.join(", "),
+                    if system.parameters.is_empty() {
+                        String::new()
+                    } else {
+                        format!(
+                            " (system parameters: {})",
+                            system
+                                .parameters
+                                .iter()
+                                .map(|p| p.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        )
+                    }
                 ),
             ));
             continue;
@@ -136,6 +159,34 @@ pub fn apply(system: &mut ResolvedSystem, overrides: &[Override]) -> Result<()> 
     }
 }
 
+/// System parameter `pi` set to `text` (typed by the parameter), in every connected component.
+fn set_system_parameter(
+    system: &mut ResolvedSystem,
+    pi: usize,
+    text: &str,
+    origin: &Location,
+) -> std::result::Result<(), String> {
+    let p = &system.parameters[pi];
+    let Some(ty) = p.ty else {
+        return Err(format!(
+            "system parameter {} declares no type and is connected to nothing",
+            p.name
+        ));
+    };
+    let value = typed(text, ty).map_err(|why| format!("{why} (the system parameter is {ty})"))?;
+    let targets = p.targets.clone();
+    system.bindings.retain(|b| !targets.contains(&b.port));
+    for port in targets {
+        system.bindings.push(ResolvedBinding {
+            port,
+            value: value.clone(),
+            location: origin.clone(),
+        });
+    }
+    system.parameters[pi].value = Some((value, origin.clone()));
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -145,11 +196,18 @@ mod tests {
         let o: Override = "main.scenario=a = 1".parse().unwrap();
         assert_eq!(o.name, "main.scenario");
         assert_eq!(o.value, "a = 1");
-        assert!(
-            "nodot=1"
+        // No dot: a system parameter's name (resolved against the system when applied).
+        assert_eq!(
+            "follower_base_p_world[2]=0.9"
                 .parse::<Override>()
+                .unwrap()
+                .name,
+            "follower_base_p_world[2]"
+        );
+        assert!(
+            "=1".parse::<Override>()
                 .unwrap_err()
-                .contains("names no component")
+                .contains("no name before '='")
         );
         assert!(
             "a.b"

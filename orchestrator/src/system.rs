@@ -4,10 +4,10 @@
 
 use crate::error::{Location, Problem};
 use crate::fmu::{Causality, ModelDescription, ScalarVariable, Variability};
-use crate::ssp::{Component, ConnectorKind, SystemStructure};
+use crate::ssp::{Component, Connection, ConnectorKind, SystemStructure};
 use crate::units::{Affine, Unit, conversion};
 use crate::value::{ScalarType, Value};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 
 /// A variable of a component: indices into [`ResolvedSystem::components`] and the FMU's
@@ -59,6 +59,22 @@ pub struct ResolvedSystem {
     pub components: Vec<ResolvedComponent>,
     pub connections: Vec<ResolvedConnection>,
     pub bindings: Vec<ResolvedBinding>,
+    /// The system's parameter connectors, each with the component parameters it reaches.
+    pub parameters: Vec<ResolvedParameter>,
+}
+
+/// A system parameter connector: one value given to every component parameter connected to it.
+#[derive(Debug, Clone)]
+pub struct ResolvedParameter {
+    pub name: String,
+    /// The connector's type, or the connected variables' when it declares none.
+    pub ty: Option<ScalarType>,
+    /// The connected component parameters.
+    pub targets: Vec<Port>,
+    /// The bound value and where it is bound (`None`: unbound, each target keeps its own).
+    pub value: Option<(Value, Location)>,
+    /// The connector's declaration.
+    pub location: Location,
 }
 
 impl ResolvedSystem {
@@ -108,14 +124,21 @@ pub fn fmu_paths(structure: &SystemStructure) -> Vec<PathBuf> {
 }
 
 /// Resolves `structure` against the modelDescriptions of [`fmu_paths`] (same order; `None` for an
-/// FMU that could not be read, whose problems the caller has already reported).
+/// FMU that could not be read, whose problems the caller has already reported). The steps, each
+/// adding what it finds wrong to one list of problems:
+/// 1. [`Resolver::check_single_instance`]: no FMU that allows one instance serves two components;
+/// 2. [`Resolver::check_connectors`]: each connector is a variable of its FMU, of its kind and type;
+/// 3. [`Resolver::connections`]: each connection joins an output to an input (or a parameter,
+///    set in initialization mode) of a compatible type, with its unit conversion;
+/// 4. [`Resolver::component_bindings`]: each binding names a settable variable of its type;
+/// 5. [`Resolver::system_parameters`]: each system parameter's value reaches every component
+///    parameter connected to it (one value, set once, for every block that uses it).
 pub fn resolve(
     structure: SystemStructure,
     models: Vec<Option<ModelDescription>>,
 ) -> Result<ResolvedSystem, Vec<Problem>> {
     let paths = fmu_paths(&structure);
     assert_eq!(paths.len(), models.len(), "one model per FMU path");
-    let mut problems = Vec::new();
     let unreadable: Vec<bool> = models.iter().map(Option::is_none).collect();
     let fmus: Vec<FmuModel> = paths
         .iter()
@@ -136,156 +159,232 @@ pub fn resolve(
                 .expect("path listed"),
         })
         .collect();
-    let usable = |ci: usize| !unreadable[components[ci].fmu];
+    let mut r = Resolver::new(&structure, &fmus, &components, unreadable);
+    r.check_single_instance();
+    r.check_connectors();
+    let connections = r.connections();
+    let mut bindings = r.component_bindings();
+    let parameters = r.system_parameters(&mut bindings);
+    let problems = r.problems;
+    if problems.is_empty() {
+        Ok(ResolvedSystem {
+            structure,
+            fmus,
+            components,
+            connections,
+            bindings,
+            parameters,
+        })
+    } else {
+        Err(problems)
+    }
+}
 
-    for (fi, fmu) in fmus.iter().enumerate() {
-        let users: Vec<&str> = components
-            .iter()
-            .filter(|c| c.fmu == fi)
-            .map(|c| c.name.as_str())
-            .collect();
-        let once = fmu
-            .model_description
-            .co_simulation
-            .as_ref()
-            .is_some_and(|cs| cs.only_one_instance);
-        if once && users.len() > 1 {
-            problems.push(Problem::new(
-                Some(Location::file(&structure.ssd_file)),
-                format!(
-                    "components {} share FMU {}, which declares canBeInstantiatedOnlyOncePerProcess=\"true\"",
-                    users.join(", "),
-                    fmu.path.display()
-                ),
+/// What [`resolve`]'s steps share: the structure, its FMUs, name lookups (by hash, so a system
+/// with many connectors and connections stays linear) and the problems found so far.
+struct Resolver<'s> {
+    structure: &'s SystemStructure,
+    fmus: &'s [FmuModel],
+    components: &'s [ResolvedComponent],
+    /// Per FMU: its modelDescription could not be read (its problems are reported already, so
+    /// nothing about its components is reported again).
+    unreadable: Vec<bool>,
+    component_of: HashMap<&'s str, usize>,
+    connector_names: Vec<HashSet<&'s str>>,
+    problems: Vec<Problem>,
+}
+
+impl<'s> Resolver<'s> {
+    fn new(
+        structure: &'s SystemStructure,
+        fmus: &'s [FmuModel],
+        components: &'s [ResolvedComponent],
+        unreadable: Vec<bool>,
+    ) -> Self {
+        Resolver {
+            structure,
+            fmus,
+            components,
+            unreadable,
+            component_of: structure
+                .components
+                .iter()
+                .enumerate()
+                .rev()
+                .map(|(i, c)| (c.name.as_str(), i))
+                .collect(),
+            connector_names: structure
+                .components
+                .iter()
+                .map(|c| c.connectors.iter().map(|k| k.name.as_str()).collect())
+                .collect(),
+            problems: Vec::new(),
+        }
+    }
+
+    fn usable(&self, ci: usize) -> bool {
+        !self.unreadable[self.components[ci].fmu]
+    }
+
+    fn md(&self, ci: usize) -> &'s ModelDescription {
+        &self.fmus[self.components[ci].fmu].model_description
+    }
+
+    fn check_single_instance(&mut self) {
+        for (fi, fmu) in self.fmus.iter().enumerate() {
+            let users: Vec<&str> = self
+                .components
+                .iter()
+                .filter(|c| c.fmu == fi)
+                .map(|c| c.name.as_str())
+                .collect();
+            let once = fmu
+                .model_description
+                .co_simulation
+                .as_ref()
+                .is_some_and(|cs| cs.only_one_instance);
+            if once && users.len() > 1 {
+                self.problems.push(Problem::new(
+                    Some(Location::file(&self.structure.ssd_file)),
+                    format!(
+                        "components {} share FMU {}, which declares canBeInstantiatedOnlyOncePerProcess=\"true\"",
+                        users.join(", "),
+                        fmu.path.display()
+                    ),
+                ));
+            }
+        }
+    }
+
+    fn check_connectors(&mut self) {
+        for (ci, c) in self.structure.components.iter().enumerate() {
+            if self.usable(ci) {
+                check_connectors(c, self.md(ci), &mut self.problems);
+            }
+        }
+    }
+
+    /// `element.connector` as a (component, variable) pair, or why not (`None` once reported,
+    /// or for a component whose FMU is unreadable).
+    fn connector_port(
+        &mut self,
+        element: &str,
+        connector: &str,
+        role: &str,
+        label: &str,
+        location: &Location,
+    ) -> Option<Port> {
+        let Some(&ci) = self.component_of.get(element) else {
+            self.problems.push(Problem::at(
+                location.clone(),
+                format!("{label}: unknown component '{element}'"),
             ));
+            return None;
+        };
+        if !self.usable(ci) {
+            return None;
         }
-    }
-    for (ci, c) in structure.components.iter().enumerate() {
-        if usable(ci) {
-            check_connectors(
-                c,
-                &fmus[components[ci].fmu].model_description,
-                &mut problems,
-            );
+        if !self.connector_names[ci].contains(connector) {
+            self.problems.push(Problem::at(
+                location.clone(),
+                format!("{label}: component '{element}' has no connector '{connector}' ({role}); declare it in its <ssd:Connectors>"),
+            ));
+            return None;
         }
+        // A missing variable is reported by check_connectors.
+        let (vi, _) = self.md(ci).variable(connector)?;
+        Some(Port {
+            component: ci,
+            variable: vi,
+        })
     }
 
-    // Name lookups by hash: a system with many connectors and connections stays linear.
-    let component_of: HashMap<&str, usize> = structure
-        .components
-        .iter()
-        .enumerate()
-        .rev()
-        .map(|(i, c)| (c.name.as_str(), i))
-        .collect();
-    let connector_names: Vec<std::collections::HashSet<&str>> = structure
-        .components
-        .iter()
-        .map(|c| c.connectors.iter().map(|k| k.name.as_str()).collect())
-        .collect();
-    let mut connections = Vec::new();
-    let mut driven: HashMap<Port, Location> = HashMap::new();
-    for conn in &structure.connections {
+    fn connections(&mut self) -> Vec<ResolvedConnection> {
+        let mut connections = Vec::new();
+        let mut driven: HashMap<Port, Location> = HashMap::new();
+        for conn in &self.structure.connections {
+            if let Some(c) = self.connection(conn, &driven) {
+                driven.insert(c.to, conn.location.clone());
+                connections.push(c);
+            }
+        }
+        connections
+    }
+
+    /// One component-to-component connection, checked; `driven` holds the inputs connected so far.
+    fn connection(
+        &mut self,
+        conn: &Connection,
+        driven: &HashMap<Port, Location>,
+    ) -> Option<ResolvedConnection> {
+        let structure = self.structure;
         let label = format!(
             "connection {}.{} -> {}.{}",
             conn.start_element, conn.start_connector, conn.end_element, conn.end_connector
         );
-        let mut end = |element: &str, connector: &str, role: &str| -> Option<(usize, usize)> {
-            let Some(&ci) = component_of.get(element) else {
-                problems.push(Problem::at(
-                    conn.location.clone(),
-                    format!("{label}: unknown component '{element}'"),
-                ));
-                return None;
-            };
-            if !usable(ci) {
-                return None;
-            }
-            if !connector_names[ci].contains(connector) {
-                problems.push(Problem::at(
-                    conn.location.clone(),
-                    format!("{label}: component '{element}' has no connector '{connector}' ({role}); declare it in its <ssd:Connectors>"),
-                ));
-                return None;
-            }
-            let md = &fmus[components[ci].fmu].model_description;
-            let (vi, _) = md.variable(connector)?; // a missing variable is reported by check_connectors
-            Some((ci, vi))
-        };
-        let from = end(&conn.start_element, &conn.start_connector, "start");
-        let to = end(&conn.end_element, &conn.end_connector, "end");
-        let (Some((fc, fv)), Some((tc, tv))) = (from, to) else {
-            continue;
-        };
-        let from = Port {
-            component: fc,
-            variable: fv,
-        };
-        let to = Port {
-            component: tc,
-            variable: tv,
-        };
-        let fmd = &fmus[components[fc].fmu].model_description;
-        let tmd = &fmus[components[tc].fmu].model_description;
-        let (fvar, tvar) = (&fmd.variables[fv], &tmd.variables[tv]);
-        let mut ok = true;
-        if fvar.causality != Causality::Output {
+        let from = self.connector_port(
+            &conn.start_element,
+            &conn.start_connector,
+            "start",
+            &label,
+            &conn.location,
+        );
+        let to = self.connector_port(
+            &conn.end_element,
+            &conn.end_connector,
+            "end",
+            &label,
+            &conn.location,
+        );
+        let (from, to) = (from?, to?);
+        let (fmd, tmd) = (self.md(from.component), self.md(to.component));
+        let (fvar, tvar) = (&fmd.variables[from.variable], &tmd.variables[to.variable]);
+        let before = self.problems.len();
+        let problems = &mut self.problems;
+        let mut complain = |message: String| {
             problems.push(Problem::at(
                 conn.location.clone(),
-                format!(
-                    "{label}: start '{}.{}' has causality {}, expected output",
-                    conn.start_element,
-                    fvar.name,
-                    fvar.causality.as_str()
-                ),
+                format!("{label}: {message}"),
+            ))
+        };
+        if fvar.causality != Causality::Output {
+            complain(format!(
+                "start '{}.{}' has causality {}, expected output",
+                conn.start_element,
+                fvar.name,
+                fvar.causality.as_str()
             ));
-            ok = false;
         }
         let init_only = tvar.causality == Causality::Parameter;
         if init_only && tvar.variability == Variability::Constant {
-            problems.push(Problem::at(
-                conn.location.clone(),
-                format!(
-                    "{label}: end '{}.{}' is a constant parameter and cannot be set",
-                    conn.end_element, tvar.name
-                ),
+            complain(format!(
+                "end '{}.{}' is a constant parameter and cannot be set",
+                conn.end_element, tvar.name
             ));
-            ok = false;
         } else if tvar.causality != Causality::Input && !init_only {
-            problems.push(Problem::at(
-                conn.location.clone(),
-                format!(
-                    "{label}: end '{}.{}' has causality {}, expected input (or parameter, set in initialization mode)",
-                    conn.end_element,
-                    tvar.name,
-                    tvar.causality.as_str()
-                ),
+            complain(format!(
+                "end '{}.{}' has causality {}, expected input (or parameter, set in initialization mode)",
+                conn.end_element,
+                tvar.name,
+                tvar.causality.as_str()
             ));
-            ok = false;
         }
         let ty = fvar.ty;
-        if normalize(fvar.ty) != normalize(tvar.ty) {
-            problems.push(Problem::at(
-                conn.location.clone(),
-                format!(
-                    "{label}: type mismatch: {} is {} but {} is {}",
-                    fvar.name, fvar.ty, tvar.name, tvar.ty
-                ),
+        let types_agree = normalize(fvar.ty) == normalize(tvar.ty);
+        if !types_agree {
+            complain(format!(
+                "type mismatch: {} is {} but {} is {}",
+                fvar.name, fvar.ty, tvar.name, tvar.ty
             ));
-            ok = false;
         } else if ty == ScalarType::String {
-            problems.push(Problem::at(
-                conn.location.clone(),
-                format!("{label}: String connections are not supported"),
-            ));
-            ok = false;
+            complain("String connections are not supported".to_string());
         }
         let mut map = Affine::IDENTITY;
-        if ok && ty == ScalarType::Real {
-            let from_unit =
-                connector_unit(&structure.components[fc], &fvar.name).or(fvar.unit.clone());
-            let to_unit =
-                connector_unit(&structure.components[tc], &tvar.name).or(tvar.unit.clone());
+        if types_agree && ty == ScalarType::Real {
+            let from_unit = connector_unit(&structure.components[from.component], &fvar.name)
+                .or(fvar.unit.clone());
+            let to_unit = connector_unit(&structure.components[to.component], &tvar.name)
+                .or(tvar.unit.clone());
             if let (Some(fu), Some(tu)) = (from_unit, to_unit)
                 && fu != tu
                 && !conn.suppress_unit_conversion
@@ -302,30 +401,23 @@ pub fn resolve(
                     (Some(a), Some(b)) => match conversion(a, b) {
                         Some(c) => map = c,
                         None => {
-                            problems.push(Problem::at(
-                                conn.location.clone(),
-                                format!(
-                                    "{label}: units '{fu}' and '{tu}' have different dimensions"
-                                ),
-                            ));
-                            ok = false;
+                            complain(format!("units '{fu}' and '{tu}' have different dimensions"))
                         }
                     },
                     (a, _) => {
                         let missing = if a.is_none() { fu } else { tu };
-                        problems.push(Problem::at(conn.location.clone(), format!("{label}: unit '{missing}' is not defined in <ssd:Units> or the FMUs' UnitDefinitions")));
-                        ok = false;
+                        complain(format!(
+                            "unit '{missing}' is not defined in <ssd:Units> or the FMUs' UnitDefinitions"
+                        ));
                     }
                 }
             }
         }
         if let Some(t) = conn.transformation {
             if ty != ScalarType::Real {
-                problems.push(Problem::at(
-                    conn.location.clone(),
-                    format!("{label}: LinearTransformation on a {ty} connection is not supported"),
+                complain(format!(
+                    "LinearTransformation on a {ty} connection is not supported"
                 ));
-                ok = false;
             } else {
                 map = map.then(Affine {
                     factor: t.factor,
@@ -334,108 +426,212 @@ pub fn resolve(
             }
         }
         if let Some(first) = driven.get(&to) {
-            problems.push(Problem::at(
-                conn.location.clone(),
-                format!(
-                    "{label}: input '{}.{}' is already connected at {first}",
-                    conn.end_element, tvar.name
-                ),
+            complain(format!(
+                "input '{}.{}' is already connected at {first}",
+                conn.end_element, tvar.name
             ));
-            ok = false;
         }
-        if ok {
-            driven.insert(to, conn.location.clone());
-            connections.push(ResolvedConnection {
-                from,
-                to,
-                ty,
-                map,
-                init_only,
-                location: conn.location.clone(),
-            });
-        }
+        (self.problems.len() == before).then(|| ResolvedConnection {
+            from,
+            to,
+            ty,
+            map,
+            init_only,
+            location: conn.location.clone(),
+        })
     }
 
-    let mut bindings = Vec::new();
-    let mut bind = |ci: usize,
-                    name: &str,
-                    value: &Value,
-                    location: &Location,
-                    problems: &mut Vec<Problem>| {
-        if !usable(ci) {
-            return;
+    /// The binding of `component.name` to `value`, checked (`None` once reported).
+    fn binding(
+        &mut self,
+        ci: usize,
+        name: &str,
+        value: &Value,
+        location: &Location,
+    ) -> Option<ResolvedBinding> {
+        if !self.usable(ci) {
+            return None;
         }
-        let cname = &structure.components[ci].name;
-        let md = &fmus[components[ci].fmu].model_description;
+        let cname = &self.structure.components[ci].name;
+        let md = self.md(ci);
         let Some((vi, var)) = md.variable(name) else {
-            problems.push(Problem::at(
+            self.problems.push(Problem::at(
                 location.clone(),
                 format!(
                     "parameter binding: component '{cname}' (FMU {}) has no variable '{name}'",
                     md.model_name
                 ),
             ));
-            return;
+            return None;
         };
         if !value.fits(var.ty) {
-            problems.push(Problem::at(location.clone(), format!("parameter binding {cname}.{name}: type mismatch: the value {value} is {} but the variable is {}", value.scalar_type(), var.ty)));
-            return;
+            self.problems.push(Problem::at(location.clone(), format!("parameter binding {cname}.{name}: type mismatch: the value {value} is {} but the variable is {}", value.scalar_type(), var.ty)));
+            return None;
         }
         if !var.is_settable() {
-            problems.push(Problem::at(
+            self.problems.push(Problem::at(
                 location.clone(),
                 format!(
                     "parameter binding {cname}.{name}: a variable with causality {} cannot be set",
                     var.causality.as_str()
                 ),
             ));
-            return;
+            return None;
         }
-        bindings.push(ResolvedBinding {
+        Some(ResolvedBinding {
             port: Port {
                 component: ci,
                 variable: vi,
             },
             value: value.clone(),
             location: location.clone(),
-        });
-    };
-    for (ci, c) in structure.components.iter().enumerate() {
-        for b in &c.bindings {
-            bind(ci, &b.name, &b.value, &b.location, &mut problems);
-        }
-    }
-    for b in &structure.system_bindings {
-        let found = structure.components.iter().enumerate().find(|(_, c)| {
-            b.name.len() > c.name.len() + 1
-                && b.name.starts_with(&c.name)
-                && b.name.as_bytes()[c.name.len()] == b'.'
-        });
-        match found {
-            Some((ci, c)) => {
-                let var = b.name[c.name.len() + 1..].to_string();
-                bind(ci, &var, &b.value, &b.location, &mut problems)
-            }
-            None => problems.push(Problem::at(
-                b.location.clone(),
-                format!(
-                    "system-level parameter '{}': no component of that name prefix",
-                    b.name
-                ),
-            )),
-        }
+        })
     }
 
-    if problems.is_empty() {
-        Ok(ResolvedSystem {
-            structure,
-            fmus,
-            components,
-            connections,
-            bindings,
-        })
-    } else {
-        Err(problems)
+    /// The bindings on components and the system-level ones named `Component.variable`.
+    fn component_bindings(&mut self) -> Vec<ResolvedBinding> {
+        let structure = self.structure;
+        let mut bindings = Vec::new();
+        for (ci, c) in structure.components.iter().enumerate() {
+            for b in &c.bindings {
+                bindings.extend(self.binding(ci, &b.name, &b.value, &b.location));
+            }
+        }
+        for b in &structure.system_bindings {
+            let found = structure.components.iter().enumerate().find(|(_, c)| {
+                b.name.len() > c.name.len() + 1
+                    && b.name.starts_with(&c.name)
+                    && b.name.as_bytes()[c.name.len()] == b'.'
+            });
+            match found {
+                Some((ci, c)) => {
+                    let var = &b.name[c.name.len() + 1..];
+                    bindings.extend(self.binding(ci, var, &b.value, &b.location));
+                }
+                None => self.problems.push(Problem::at(
+                    b.location.clone(),
+                    format!(
+                        "system-level parameter '{}': no component of that name prefix",
+                        b.name
+                    ),
+                )),
+            }
+        }
+        bindings
+    }
+
+    /// Each system parameter with the component parameters connected to it; its bound value
+    /// becomes their binding. A component parameter bound on the component as well is refused:
+    /// one value, in one place.
+    fn system_parameters(&mut self, bindings: &mut Vec<ResolvedBinding>) -> Vec<ResolvedParameter> {
+        let structure = self.structure;
+        let mut parameters: Vec<ResolvedParameter> = structure
+            .parameters
+            .iter()
+            .map(|p| ResolvedParameter {
+                name: p.name.clone(),
+                ty: p.ty,
+                targets: Vec::new(),
+                value: None,
+                location: p.location.clone(),
+            })
+            .collect();
+        let index: HashMap<&str, usize> = structure
+            .parameters
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (p.name.as_str(), i))
+            .collect();
+        let mut driven: HashMap<Port, Location> = HashMap::new();
+        for conn in &structure.parameter_connections {
+            let label = format!(
+                "connection {} -> {}.{}",
+                conn.parameter, conn.end_element, conn.end_connector
+            );
+            let Some(port) = self.connector_port(
+                &conn.end_element,
+                &conn.end_connector,
+                "end",
+                &label,
+                &conn.location,
+            ) else {
+                continue;
+            };
+            let var = &self.md(port.component).variables[port.variable];
+            let p = &mut parameters[index[conn.parameter.as_str()]];
+            let mut complain = |message: String| {
+                self.problems.push(Problem::at(
+                    conn.location.clone(),
+                    format!("{label}: {message}"),
+                ))
+            };
+            if var.causality != Causality::Parameter || !var.is_settable() {
+                complain(format!(
+                    "end '{}.{}' has causality {} and variability {}, expected a parameter that can be set (a system parameter gives a value once, before initialization)",
+                    conn.end_element,
+                    var.name,
+                    var.causality.as_str(),
+                    var.variability.as_str()
+                ));
+                continue;
+            }
+            match p.ty {
+                Some(ty) if normalize(ty) != normalize(var.ty) => {
+                    complain(format!(
+                        "type mismatch: system parameter {} is {ty} but {}.{} is {}",
+                        p.name, conn.end_element, var.name, var.ty
+                    ));
+                    continue;
+                }
+                Some(_) => {}
+                None => p.ty = Some(var.ty),
+            }
+            if let Some(first) = driven.insert(port, conn.location.clone()) {
+                complain(format!(
+                    "'{}.{}' is already connected to a system parameter at {first}",
+                    conn.end_element, var.name
+                ));
+                continue;
+            }
+            if let Some(b) = bindings.iter().find(|b| b.port == port) {
+                complain(format!(
+                    "'{}.{}' is bound on the component at {} and connected to system parameter {}: give the value in one place",
+                    conn.end_element, var.name, b.location, p.name
+                ));
+                continue;
+            }
+            p.targets.push(port);
+        }
+        for v in &structure.parameter_values {
+            let p = &mut parameters[index[v.name.as_str()]];
+            if let Some(ty) = p.ty
+                && !v.value.fits(ty)
+            {
+                self.problems.push(Problem::at(
+                    v.location.clone(),
+                    format!(
+                        "system parameter {}: type mismatch: the value {} is {} but the parameter is {ty}",
+                        p.name,
+                        v.value,
+                        v.value.scalar_type()
+                    ),
+                ));
+                continue;
+            }
+            p.value = Some((v.value.clone(), v.location.clone()));
+        }
+        for p in &parameters {
+            if let Some((value, location)) = &p.value {
+                for &port in &p.targets {
+                    bindings.push(ResolvedBinding {
+                        port,
+                        value: value.clone(),
+                        location: location.clone(),
+                    });
+                }
+            }
+        }
+        parameters
     }
 }
 
@@ -632,5 +828,73 @@ mod tests {
         let all = messages(resolve_text(&with_units("furlong", "m"), &models).unwrap_err());
         assert!(all.contains("unit 'furlong' is not defined"), "{all}");
         assert!(resolve_text(&with_units("m", "m"), &models).is_ok());
+    }
+
+    /// Two Gains whose `k` is connected to one system parameter, bound once.
+    fn shared_gain(extra_binding: &str) -> String {
+        ssd(
+            &[
+                ("a", "Gain.fmu", &[("k", "parameter")]),
+                ("b", "Gain.fmu", &[("k", "parameter")]),
+            ],
+            &[],
+        )
+        .replace(
+            "<ssd:System name=\"sys\">\n",
+            "<ssd:System name=\"sys\">\n<ssd:Connectors><ssd:Connector name=\"gain\" kind=\"parameter\"><ssc:Real/></ssd:Connector></ssd:Connectors>\n<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version=\"1.0\" name=\"p\"><ssv:Parameters><ssv:Parameter name=\"gain\"><ssv:Real value=\"2.5\"/></ssv:Parameter>EXTRA</ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>\n",
+        )
+        .replace("EXTRA", extra_binding)
+        .replace(
+            "</ssd:Connections>",
+            "<ssd:Connection startConnector=\"gain\" endElement=\"a\" endConnector=\"k\"/>\n<ssd:Connection startConnector=\"gain\" endElement=\"b\" endConnector=\"k\"/>\n</ssd:Connections>",
+        )
+    }
+
+    #[test]
+    fn a_system_parameter_reaches_every_connected_parameter_and_set_changes_all() {
+        let mut system = resolve_text(&shared_gain(""), &[("Gain.fmu", gain_md())]).unwrap();
+        let k = |system: &ResolvedSystem, c: &str| {
+            let ci = system.component_index(c).unwrap();
+            system
+                .bindings
+                .iter()
+                .filter(|b| b.port.component == ci)
+                .map(|b| b.value.clone())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(k(&system, "a"), vec![Value::Real(2.5)]);
+        assert_eq!(k(&system, "b"), vec![Value::Real(2.5)]);
+        assert_eq!(system.parameters[0].targets.len(), 2);
+        let set: crate::overrides::Override = "gain=4".parse().unwrap();
+        crate::overrides::apply(&mut system, &[set]).unwrap();
+        assert_eq!(k(&system, "a"), vec![Value::Real(4.0)]);
+        assert_eq!(k(&system, "b"), vec![Value::Real(4.0)]);
+        // One component's own value over the shared one: a deliberate difference.
+        let set: crate::overrides::Override = "b.k=5".parse().unwrap();
+        crate::overrides::apply(&mut system, &[set]).unwrap();
+        assert_eq!(k(&system, "a"), vec![Value::Real(4.0)]);
+        assert_eq!(k(&system, "b"), vec![Value::Real(5.0)]);
+        let unknown: crate::overrides::Override = "gian=4".parse().unwrap();
+        let e = crate::overrides::apply(&mut system, &[unknown])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("no system parameter of that name (system parameters: gain)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_parameter_bound_on_its_component_and_connected_is_refused() {
+        let text =
+            shared_gain("<ssv:Parameter name=\"b.k\"><ssv:Real value=\"3\"/></ssv:Parameter>");
+        let all = messages(resolve_text(&text, &[("Gain.fmu", gain_md())]).unwrap_err());
+        assert!(
+            all.contains("connection gain -> b.k: 'b.k' is bound on the component at")
+                && all.contains(
+                    "and connected to system parameter gain: give the value in one place"
+                ),
+            "{all}"
+        );
     }
 }

@@ -9,9 +9,10 @@ orchestrator, each claim measured on its CSV output:
 - time scaling (4.2.7) with unmodelled joint friction: the error settles within 10 % of 0.8 mm,
   the speed rises from 0.5 m/s, the acceleration bound holds.
 
-Variants are written to temporary folders: the committed SSD with regenerated <component>.ssv files
-(examples/scenarios.py builds them, the scenario as TOML text in main.ssv's `scenario`) and scan.toml (its
-readable copy), run with the working directory in another temporary folder. Needs the FMUs in FMU_DIR (`cargo xtask fmus`).
+Variants are written to temporary folders: the committed SSD with regenerated .ssv files
+(examples/scenarios.py builds them: system.ssv holds the system parameters, each robot's
+description, base and tool and the scenario as TOML text, once; <component>.ssv the rest) and
+scan.toml (its readable copy), run with the working directory in another temporary folder. Needs the FMUs in FMU_DIR (`cargo xtask fmus`).
 """
 
 import csv
@@ -82,8 +83,8 @@ class Run:
 
 
 def run(orchestrator, tmp_path, name, params=None, phases=None, edit_ssd=None, check=True, stop=None):
-    """Runs scenario `name`, optionally with parameter overrides {Component.variable: value},
-    replaced phases, or an SSD edit (a function of its text)."""
+    """Runs scenario `name`, optionally with parameter overrides {Component.variable: value} or
+    {system_parameter: value}, replaced phases, or an SSD edit (a function of its text)."""
     require_fmus(*FMUS)
     s = scenario(name)
     folder = tmp_path / name
@@ -93,9 +94,13 @@ def run(orchestrator, tmp_path, name, params=None, phases=None, edit_ssd=None, c
         ssd = edit_ssd(ssd)
     (folder / "SystemStructure.ssd").write_text(ssd)
     values = dict(S.parameters(s))
-    values["main.scenario"] = S.toml_text(s, phases)
-    values.update(params or {})
-    for file_name, text in S.ssv_files(s, list(values.items())).items():
+    # System parameters (no component prefix: a robot's base, tool, description, the scene)
+    # reach every component connected to them.
+    system = dict(S.system_values(s))
+    system["scenario"] = S.toml_text(s, phases)
+    for k, v in (params or {}).items():
+        (values if "." in k else system)[k] = v
+    for file_name, text in S.ssv_files(s, list(values.items()), list(system.items())).items():
         (folder / file_name).write_text(text)
     (folder / "scan.toml").write_text(S.toml_text(s, phases))
     out = tmp_path / f"{name}-out"

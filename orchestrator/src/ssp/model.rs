@@ -16,8 +16,15 @@ pub struct SystemStructure {
     pub connections: Vec<Connection>,
     /// `ssd:Units` of the SSD.
     pub units: Vec<Unit>,
-    /// System-level bindings; names are `Component.variable`.
+    /// System-level bindings of components' variables; names are `Component.variable`.
     pub system_bindings: Vec<ParameterValue>,
+    /// The system's own parameter connectors (`<ssd:System><ssd:Connectors>`, kind
+    /// `parameter`): a value set once, reaching every component parameter connected to it.
+    pub parameters: Vec<SystemParameter>,
+    /// The system-level bindings that name a system parameter (no component prefix).
+    pub parameter_values: Vec<ParameterValue>,
+    /// Connections from a system parameter to a component's parameter.
+    pub parameter_connections: Vec<ParameterConnection>,
     pub default_experiment: DefaultExperiment,
 }
 
@@ -103,6 +110,27 @@ pub struct Connector {
     pub ty: Option<ScalarType>,
     /// `unit` attribute of an `ssc:Real` type child.
     pub unit: Option<String>,
+    pub location: Location,
+}
+
+/// A parameter connector of the system itself: one value (bound at system level) given to every
+/// component parameter a connection joins to it.
+#[derive(Debug, Clone)]
+pub struct SystemParameter {
+    pub name: String,
+    /// The type child (`ssc:Real` …); optional in SSP 1.0 (then the connected variables decide).
+    pub ty: Option<ScalarType>,
+    pub unit: Option<String>,
+    pub location: Location,
+}
+
+/// `<ssd:Connection startConnector="p" endElement="c" endConnector="v"/>` with no
+/// `startElement`: system parameter `p` gives its value to parameter `v` of component `c`.
+#[derive(Debug, Clone)]
+pub struct ParameterConnection {
+    pub parameter: String,
+    pub end_element: String,
+    pub end_connector: String,
     pub location: Location,
 }
 

@@ -93,6 +93,12 @@ pub fn parse_ssd(
     }
 }
 
+/// A connection read from the SSD: between two components, or from a system parameter.
+enum ReadConnection {
+    Components(Connection),
+    Parameter(ParameterConnection),
+}
+
 struct Reader<'p> {
     file: &'p Path,
     base_dir: &'p Path,
@@ -198,15 +204,23 @@ impl Reader<'_> {
         };
         let system_name = system.attribute("name").unwrap_or("").to_string();
         self.only(system, SYSTEM_CHILDREN);
-        if let Some(connectors) = child(system, SSD_NS, "Connectors")
-            && connectors.children().any(|c| c.is_element())
-        {
-            self.problem(
-                connectors,
-                format!("system '{system_name}' has system-level connectors: only flat systems (component-to-component connections) are supported"),
-            );
+        let parameters = self.read_system_connectors(system, &system_name);
+        let parameter_names: HashSet<&str> = parameters.iter().map(|p| p.name.as_str()).collect();
+        let (parameter_values, system_bindings): (Vec<_>, Vec<_>) = self
+            .read_bindings(system)
+            .into_iter()
+            .partition(|b| parameter_names.contains(b.name.as_str()));
+        for b in &system_bindings {
+            if !b.name.contains('.') {
+                self.problems.push(Problem::at(
+                    b.location.clone(),
+                    format!(
+                        "system-level parameter '{}' is neither a parameter connector of system '{system_name}' nor named Component.variable",
+                        b.name
+                    ),
+                ));
+            }
         }
-        let system_bindings = self.read_bindings(system, true);
         let mut components = Vec::new();
         let mut component_names: HashSet<String> = HashSet::new();
         if let Some(elements) = child(system, SSD_NS, "Elements") {
@@ -238,6 +252,7 @@ impl Reader<'_> {
             }
         }
         let mut connections = Vec::new();
+        let mut parameter_connections = Vec::new();
         if let Some(conns) = child(system, SSD_NS, "Connections") {
             unexpected_children(
                 conns,
@@ -246,8 +261,10 @@ impl Reader<'_> {
                 &mut self.problems,
             );
             for c in children(conns, SSD_NS, "Connection") {
-                if let Some(conn) = self.read_connection(c) {
-                    connections.push(conn);
+                match self.read_connection(c, &parameter_names) {
+                    Some(ReadConnection::Components(conn)) => connections.push(conn),
+                    Some(ReadConnection::Parameter(conn)) => parameter_connections.push(conn),
+                    None => {}
                 }
             }
         }
@@ -259,8 +276,61 @@ impl Reader<'_> {
             connections,
             units,
             system_bindings,
+            parameters,
+            parameter_values,
+            parameter_connections,
             default_experiment,
         })
+    }
+
+    /// The system's `ssd:Connectors`: parameter connectors only (a value bound once at system
+    /// level and connected to components' parameters); signal connectors at the system boundary
+    /// would make the system a sub-system, which a flat run does not have.
+    fn read_system_connectors(&mut self, system: Node, system_name: &str) -> Vec<SystemParameter> {
+        let mut out: Vec<SystemParameter> = Vec::new();
+        let Some(connectors) = child(system, SSD_NS, "Connectors") else {
+            return out;
+        };
+        unexpected_children(
+            connectors,
+            &[(SSD_NS, "Connector")],
+            self.file,
+            &mut self.problems,
+        );
+        let owner = format!("system '{system_name}'");
+        for c in children(connectors, SSD_NS, "Connector") {
+            let Some(conn) = self.read_connector(c, &owner) else {
+                continue;
+            };
+            if conn.kind != ConnectorKind::Parameter {
+                self.problem(
+                    c,
+                    format!(
+                        "system '{system_name}', connector '{}': kind \"{}\" at the system boundary is not supported (only parameter: a value bound once and connected to components' parameters; signals connect component to component)",
+                        conn.name,
+                        conn.kind.as_str()
+                    ),
+                );
+                continue;
+            }
+            if out.iter().any(|p| p.name == conn.name) {
+                self.problem(
+                    c,
+                    format!(
+                        "system '{system_name}': connector '{}' is declared twice",
+                        conn.name
+                    ),
+                );
+                continue;
+            }
+            out.push(SystemParameter {
+                name: conn.name,
+                ty: conn.ty,
+                unit: conn.unit,
+                location: conn.location,
+            });
+        }
+        out
     }
 
     /// Reads our vendor annotation under `parent`'s `ssd:Annotations`: the step size and the
@@ -362,7 +432,7 @@ impl Reader<'_> {
         if let Some(cs) = child(node, SSD_NS, "Connectors") {
             unexpected_children(cs, &[(SSD_NS, "Connector")], self.file, &mut self.problems);
             for c in children(cs, SSD_NS, "Connector") {
-                if let Some(conn) = self.read_connector(c, &name) {
+                if let Some(conn) = self.read_connector(c, &format!("component '{name}'")) {
                     if !connector_names.insert(conn.name.clone()) {
                         self.problem(
                             c,
@@ -376,7 +446,7 @@ impl Reader<'_> {
                 }
             }
         }
-        let bindings = self.read_bindings(node, false);
+        let bindings = self.read_bindings(node);
         Some(Component {
             name,
             source,
@@ -387,13 +457,14 @@ impl Reader<'_> {
         })
     }
 
-    fn read_connector(&mut self, node: Node, component: &str) -> Option<Connector> {
+    /// `owner` names the connector's element in messages (`component 'main'`, `system 's'`).
+    fn read_connector(&mut self, node: Node, owner: &str) -> Option<Connector> {
         let name = self
             .keep(required_attr(node, "name", self.file))?
             .to_string();
         let kind_text = self.keep(required_attr(node, "kind", self.file))?;
         let Some(kind) = ConnectorKind::parse(kind_text) else {
-            self.problem(node, format!("component '{component}', connector '{name}': kind \"{kind_text}\" is not one of input, output, inout, parameter, calculatedParameter"));
+            self.problem(node, format!("{owner}, connector '{name}': kind \"{kind_text}\" is not one of input, output, inout, parameter, calculatedParameter"));
             return None;
         };
         self.only(node, CONNECTOR_CHILDREN);
@@ -409,7 +480,10 @@ impl Reader<'_> {
                 ty = Some(t);
                 unit = c.attribute("unit").map(str::to_string);
             } else if c.tag_name().name() == "Binary" {
-                self.problem(c, format!("component '{component}', connector '{name}': Binary connectors are not supported"));
+                self.problem(
+                    c,
+                    format!("{owner}, connector '{name}': Binary connectors are not supported"),
+                );
             }
         }
         Some(Connector {
@@ -421,18 +495,28 @@ impl Reader<'_> {
         })
     }
 
-    fn read_connection(&mut self, node: Node) -> Option<Connection> {
+    fn read_connection(
+        &mut self,
+        node: Node,
+        parameters: &HashSet<&str>,
+    ) -> Option<ReadConnection> {
         let start_connector = self
             .keep(required_attr(node, "startConnector", self.file))?
             .to_string();
         let end_connector = self
             .keep(required_attr(node, "endConnector", self.file))?
             .to_string();
-        let (Some(start_element), Some(end_element)) =
-            (node.attribute("startElement"), node.attribute("endElement"))
-        else {
-            self.problem(node, format!("connection {start_connector} -> {end_connector} without startElement/endElement connects to the system boundary: only component-to-component connections are supported"));
-            return None;
+        let (start_element, end_element) =
+            (node.attribute("startElement"), node.attribute("endElement"));
+        let (Some(start_element), Some(end_element)) = (start_element, end_element) else {
+            return self.read_parameter_connection(
+                node,
+                start_element,
+                &start_connector,
+                end_element,
+                &end_connector,
+                parameters,
+            );
         };
         let suppress_unit_conversion = match node.attribute("suppressUnitConversion") {
             None => false,
@@ -475,7 +559,7 @@ impl Reader<'_> {
                 other => self.problem(t, format!("connection {start_element}.{start_connector} -> {end_element}.{end_connector}: transformation <{other}> is not supported (only LinearTransformation)")),
             }
         }
-        Some(Connection {
+        Some(ReadConnection::Components(Connection {
             start_element: start_element.to_string(),
             start_connector,
             end_element: end_element.to_string(),
@@ -483,12 +567,51 @@ impl Reader<'_> {
             transformation,
             suppress_unit_conversion,
             location: location_of(node, self.file),
-        })
+        }))
+    }
+
+    /// A connection with the system at one end: only from a system parameter connector (no
+    /// `startElement`) to a component's connector, with no transformation.
+    fn read_parameter_connection(
+        &mut self,
+        node: Node,
+        start_element: Option<&str>,
+        start_connector: &str,
+        end_element: Option<&str>,
+        end_connector: &str,
+        parameters: &HashSet<&str>,
+    ) -> Option<ReadConnection> {
+        let from = start_element.map_or(start_connector.to_string(), |e| {
+            format!("{e}.{start_connector}")
+        });
+        let to = end_element.map_or(end_connector.to_string(), |e| {
+            format!("{e}.{end_connector}")
+        });
+        let label = format!("connection {from} -> {to}");
+        let (None, Some(end_element)) = (start_element, end_element) else {
+            self.problem(node, format!("{label} ends at the system boundary: only connections from a system parameter connector to a component are supported (flat systems)"));
+            return None;
+        };
+        if !parameters.contains(start_connector) {
+            self.problem(node, format!("{label} starts at the system boundary, but the system has no parameter connector '{start_connector}': declare it in the system's <ssd:Connectors> with kind=\"parameter\""));
+            return None;
+        }
+        self.attrs(node, &["startConnector", "endElement", "endConnector"]);
+        self.only(
+            node,
+            &[(SSD_NS, "ConnectionGeometry"), (SSD_NS, "Annotations")],
+        );
+        Some(ReadConnection::Parameter(ParameterConnection {
+            parameter: start_connector.to_string(),
+            end_element: end_element.to_string(),
+            end_connector: end_connector.to_string(),
+            location: location_of(node, self.file),
+        }))
     }
 
     /// Reads `ssd:ParameterBindings` of a component or system: inline `ssv:ParameterSet`s and
     /// referenced `.ssv` files, with the binding's `prefix` prepended to every name.
-    fn read_bindings(&mut self, owner: Node, system_level: bool) -> Vec<ParameterValue> {
+    fn read_bindings(&mut self, owner: Node) -> Vec<ParameterValue> {
         let mut out = Vec::new();
         let Some(bindings) = child(owner, SSD_NS, "ParameterBindings") else {
             return out;
@@ -557,16 +680,6 @@ impl Reader<'_> {
             }
             for mut v in values {
                 v.name = format!("{prefix}{}", v.name);
-                if system_level && !v.name.contains('.') {
-                    self.problems.push(Problem::at(
-                        v.location.clone(),
-                        format!(
-                            "system-level parameter '{}' must be named Component.variable",
-                            v.name
-                        ),
-                    ));
-                    continue;
-                }
                 match seen.get(&v.name) {
                     Some((value, first)) if *value != v.value => {
                         self.problems.push(Problem::at(
@@ -738,9 +851,76 @@ mod tests {
             "{all}"
         );
         assert!(
-            all.contains("t.ssd:11: connection y -> u without startElement"),
+            all.contains("t.ssd:11: connection y -> a.u starts at the system boundary, but the system has no parameter connector 'y'"),
             "{all}"
         );
+    }
+
+    #[test]
+    fn system_parameter_connectors_are_read_with_their_values_and_connections() {
+        let s = parse(
+            r#"<ssd:System name="s">
+<ssd:Connectors>
+  <ssd:Connector name="base_x" kind="parameter"><ssc:Real unit="m"/></ssd:Connector>
+</ssd:Connectors>
+<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p"><ssv:Parameters>
+  <ssv:Parameter name="base_x"><ssv:Real value="0.25"/></ssv:Parameter>
+  <ssv:Parameter name="a.k"><ssv:Real value="2"/></ssv:Parameter>
+</ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+<ssd:Elements><ssd:Component name="a" source="a.fmu"/></ssd:Elements>
+<ssd:Connections><ssd:Connection startConnector="base_x" endElement="a" endConnector="x"/></ssd:Connections>
+</ssd:System>
+"#,
+        )
+        .unwrap();
+        assert_eq!(s.parameters.len(), 1);
+        assert_eq!(s.parameters[0].name, "base_x");
+        assert_eq!(s.parameters[0].unit.as_deref(), Some("m"));
+        assert_eq!(s.parameter_values.len(), 1);
+        assert_eq!(s.parameter_values[0].value, crate::value::Value::Real(0.25));
+        assert_eq!(
+            s.system_bindings.len(),
+            1,
+            "a.k stays a component's binding"
+        );
+        assert_eq!(s.parameter_connections.len(), 1);
+        let c = &s.parameter_connections[0];
+        assert_eq!(
+            (
+                c.parameter.as_str(),
+                c.end_element.as_str(),
+                c.end_connector.as_str()
+            ),
+            ("base_x", "a", "x")
+        );
+        assert!(s.connections.is_empty());
+    }
+
+    #[test]
+    fn system_boundary_signals_and_unknown_system_names_are_refused() {
+        let err = parse(
+            r#"<ssd:System name="s">
+<ssd:Connectors>
+  <ssd:Connector name="u" kind="input"><ssc:Real/></ssd:Connector>
+</ssd:Connectors>
+<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p"><ssv:Parameters>
+  <ssv:Parameter name="nodot"><ssv:Real value="1"/></ssv:Parameter>
+</ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+<ssd:Elements><ssd:Component name="a" source="a.fmu"/></ssd:Elements>
+<ssd:Connections><ssd:Connection startElement="a" startConnector="y" endConnector="u"/></ssd:Connections>
+</ssd:System>
+"#,
+        )
+        .unwrap_err();
+        let all: Vec<String> = err.iter().map(|p| p.to_string()).collect();
+        let all = all.join("\n");
+        for needle in [
+            "t.ssd:7: system 's', connector 'u': kind \"input\" at the system boundary is not supported",
+            "t.ssd:10: system-level parameter 'nodot' is neither a parameter connector of system 's' nor named Component.variable",
+            "t.ssd:13: connection a.y -> u ends at the system boundary",
+        ] {
+            assert!(all.contains(needle), "'{needle}' missing in:\n{all}");
+        }
     }
 
     #[test]

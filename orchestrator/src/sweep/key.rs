@@ -186,6 +186,7 @@ pub fn system_fingerprint(system: &Path, fmu_dirs: &[PathBuf]) -> Result<String,
     let bindings = s
         .system_bindings
         .iter()
+        .chain(&s.parameter_values)
         .chain(s.components.iter().flat_map(|c| &c.bindings));
     if !is_ssp {
         h.file("ssd", &s.ssd_file)?;
