@@ -9,6 +9,10 @@
   values of every output (Real within 1e-8 of the signal's range, Integer and Boolean equal)
   agree with `orchestrator run --algorithm jacobi`, libcosim's own fixed-step scheme.
 - fmpy.ssp (0.3.32) runs the archives it can read: see test_fmpy_ssp_* for which and why.
+- An example with system parameters (each robot's description, base and tool and the scene,
+  written once) is packed twice: <name>.ssp as written (our orchestrator, OMSimulator) and
+  <name>-flat.ssp with the values bound on the components (libcosim refuses system-level
+  connectors, fmpy.ssp reads component bindings only); ours records the same in both.
 """
 
 import csv
@@ -43,6 +47,13 @@ NONSMOOTH_REL_TOL = 1e-5
 
 # ---------------------------------------------------------------------------------------------
 # helpers
+
+
+def for_other_tools(packed_ssps, name):
+    """The archive tools without system-level parameters read: <name>-flat.ssp where the
+    example has system parameters, else <name>.ssp."""
+    flat = packed_ssps / f"{name}-flat.ssp"
+    return flat if flat.is_file() else packed_ssps / f"{name}.ssp"
 
 
 def outside_repo(path):
@@ -263,7 +274,10 @@ def check_agreement(label, ours, theirs, rows, base_tolerance=REL_TOL):
 
 
 def test_every_example_is_packed_with_its_sources(packed_ssps, fmu_dir):
-    assert sorted(p.stem for p in packed_ssps.glob("*.ssp")) == EXAMPLES
+    assert sorted(p.stem for p in packed_ssps.glob("*.ssp") if not p.stem.endswith("-flat")) == EXAMPLES
+    for name in EXAMPLES:
+        has_system_parameters = lxml_etree.parse(str(REPO / "examples" / name / "SystemStructure.ssd")).find("ssd:System/ssd:Connectors", NS) is not None
+        assert (packed_ssps / f"{name}-flat.ssp").is_file() == has_system_parameters, name
     for name in EXAMPLES:
         folder = REPO / "examples" / name
         with zipfile.ZipFile(packed_ssps / f"{name}.ssp") as z:
@@ -284,9 +298,16 @@ def test_every_example_is_packed_with_its_sources(packed_ssps, fmu_dir):
                 assert z.read(rel) == (fmu_dir / Path(rel).name).read_bytes(), f"{name}.ssp: {rel} is not the built FMU"
 
 
+@pytest.mark.parametrize("flat", [False, True], ids=["as-written", "flat"])
 @pytest.mark.parametrize("name", EXAMPLES)
-def test_packed_ssd_and_ssv_validate_against_the_ssp_xsd(packed_ssps, name, tmp_path):
-    folder = extract(packed_ssps / f"{name}.ssp", tmp_path / name)
+def test_packed_ssd_and_ssv_validate_against_the_ssp_xsd(packed_ssps, name, flat, tmp_path):
+    ssp = for_other_tools(packed_ssps, name) if flat else packed_ssps / f"{name}.ssp"
+    folder = extract(ssp, tmp_path / name)
+    if flat:
+        tree = lxml_etree.parse(str(folder / "SystemStructure.ssd"))
+        assert tree.find("ssd:System/ssd:Connectors", NS) is None, "no system-level connectors"
+        assert tree.find("ssd:System/ssd:ParameterBindings", NS) is None, "no system-level bindings"
+        assert all(c.get("startElement") for c in tree.iterfind(".//ssd:Connection", NS))
     ssd_schema = xmlschema.XMLSchema(str(SCHEMA_DIR / "SystemStructureDescription.xsd"))
     ssv_schema = xmlschema.XMLSchema(str(SCHEMA_DIR / "SystemStructureParameterValues.xsd"))
     checked = 0
@@ -312,6 +333,11 @@ def test_ssp_from_a_foreign_cwd_records_what_the_folder_records(packed_ssps, orc
     a = (elsewhere / "out_ssp" / "results.csv").read_text()
     b = (elsewhere / "out_folder" / "results.csv").read_text()
     assert a == b, f"{name}: the .ssp and the folder record different values"
+    flat = for_other_tools(packed_ssps, name)
+    if flat.name != f"{name}.ssp":
+        from_flat = run_ours(orchestrator_exe, flat, "out_flat", elsewhere)
+        assert from_flat.returncode == 0, f"{flat.name}: exit {from_flat.returncode}\n{from_flat.stderr}"
+        assert (elsewhere / "out_flat" / "results.csv").read_text() == a, f"{name}: the flat form records different values"
     r = read_csv(elsewhere / "out_ssp" / "results.csv")
     if name in MAIN_CONTROLLER_EXAMPLES:
         # ends where the scan is done, well before the SSD's upper bound
@@ -334,13 +360,13 @@ def main_controller_vr(folder, variable):
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_ssp_in_libcosim_matches_orchestrator_jacobi(packed_ssps, orchestrator_exe, name, tmp_path, monkeypatch):
     pytest.importorskip("libcosimpy")
-    ssp = packed_ssps / f"{name}.ssp"
+    ssp = for_other_tools(packed_ssps, name)
     proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi")
     assert proc.returncode == 0, proc.stderr
     ours = read_csv(tmp_path / "ours" / "results.csv")
     steps = len(ours["time"]) - 1
 
-    # libcosim needs a folder holding SystemStructure.ssd: the extracted archive, unchanged, run
+    # libcosim needs a folder holding SystemStructure.ssd: the extracted flat archive, unchanged, run
     # from a working directory outside the repository. It treats the MainController's end request
     # (fmi2Discard) as a failure, so the MainController runs there with terminate_at_end = false
     # (test_libcosim_fails_the_step_that_ends_the_scenario) and libcosim takes the steps ours took.
@@ -382,7 +408,7 @@ def test_libcosim_fails_the_step_that_ends_the_scenario(packed_ssps, orchestrato
     libcosimpy 0.0.6 reports the step that ends the scenario (fmi2Discard, fmi2Terminated) as a
     failed step; every step before it succeeds."""
     pytest.importorskip("libcosimpy")
-    ssp = packed_ssps / f"{name}.ssp"
+    ssp = for_other_tools(packed_ssps, name)
     proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi", "--signals", "main.done")
     assert proc.returncode == 0, proc.stderr
     steps = len(read_csv(tmp_path / "ours" / "results.csv")["time"]) - 1
@@ -463,7 +489,7 @@ def run_fmpy(ssp, stop, parameters, initial_inputs=None):
 
 @pytest.mark.parametrize("name", FMPY_EXAMPLES)
 def test_fmpy_ssp_matches_orchestrator_jacobi_from_the_same_start(packed_ssps, orchestrator_exe, name, tmp_path, monkeypatch):
-    ssp = packed_ssps / f"{name}.ssp"
+    ssp = for_other_tools(packed_ssps, name)
     proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi", "--signals", "*")
     assert proc.returncode == 0, proc.stderr
     ours = read_csv(tmp_path / "ours" / "results.csv")
@@ -504,7 +530,7 @@ def test_fmpy_ssp_matches_orchestrator_jacobi_from_the_same_start(packed_ssps, o
 def test_fmpy_ssp_cannot_set_the_main_controller_strings(packed_ssps, name, tmp_path, monkeypatch, capfd):
     """A finding, kept as a test: the MainController examples need String parameters (the
     scenario first of all), which fmpy.ssp 0.3.32 cannot set."""
-    ssp = packed_ssps / f"{name}.ssp"
+    ssp = for_other_tools(packed_ssps, name)
     params = archive_parameters(extract(ssp, tmp_path / "extracted"))
     assert any(p.name == "main.scenario" and p.kind == "String" and p.value for p in params)
     monkeypatch.chdir(outside_repo(tmp_path))

@@ -19,6 +19,7 @@
 mod bench;
 mod build;
 mod docs;
+mod flatten;
 mod pack;
 mod ssp;
 
@@ -281,6 +282,30 @@ fn pack_ssps(root: &Path, args: &[String]) -> Result<()> {
             archive.display(),
             entries.len()
         );
+        // The same system for tools without system-level parameters (libcosim, fmpy.ssp).
+        let folder = examples_dir.join(name);
+        let ssd_path = folder.join(ssp::SSD_FILE_NAME);
+        let ssd_text = std::fs::read_to_string(&ssd_path)
+            .with_context(|| format!("reading {}", ssd_path.display()))?;
+        if let Some(flat) =
+            flatten::flatten(&folder, &ssd_text).with_context(|| format!("example {name}"))?
+        {
+            let mut flat_entries = entries.clone();
+            for source in &flat.dropped_sources {
+                flat_entries.remove(source.trim_start_matches("./"));
+            }
+            let texts = std::collections::BTreeMap::from([(
+                ssp::SSD_FILE_NAME.to_string(),
+                flat.ssd.into_bytes(),
+            )]);
+            let flat_archive = out.join(format!("{name}-flat.ssp"));
+            ssp::write_ssp_with(&flat_entries, &texts, &flat_archive)
+                .with_context(|| format!("example {name}"))?;
+            eprintln!(
+                "xtask: wrote {} (system parameters bound on the components)",
+                flat_archive.display()
+            );
+        }
     }
     Ok(())
 }

@@ -188,10 +188,20 @@ fn collect_folder(
 /// deflated; entries are in sorted order with the zip format's fixed default time, so the same
 /// inputs give the same bytes.
 pub fn write_ssp(entries: &BTreeMap<String, PathBuf>, ssp: &Path) -> Result<()> {
+    write_ssp_with(entries, &BTreeMap::new(), ssp)
+}
+
+/// [`write_ssp`] with some entries given as bytes instead of files (`texts` wins over `entries`
+/// for the same name): the flat SSD of an example.
+pub fn write_ssp_with(
+    entries: &BTreeMap<String, PathBuf>,
+    texts: &BTreeMap<String, Vec<u8>>,
+    ssp: &Path,
+) -> Result<()> {
     let out_dir = ssp.parent().context("SSP path has no parent directory")?;
     std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
     let partial = ssp.with_extension("ssp.partial");
-    let written = write_entries(entries, &partial);
+    let written = write_entries(entries, texts, &partial);
     if let Err(e) = written {
         let _ = std::fs::remove_file(&partial);
         return Err(e);
@@ -200,15 +210,26 @@ pub fn write_ssp(entries: &BTreeMap<String, PathBuf>, ssp: &Path) -> Result<()> 
         .with_context(|| format!("renaming {} to {}", partial.display(), ssp.display()))
 }
 
-fn write_entries(entries: &BTreeMap<String, PathBuf>, partial: &Path) -> Result<()> {
+fn write_entries(
+    entries: &BTreeMap<String, PathBuf>,
+    texts: &BTreeMap<String, Vec<u8>>,
+    partial: &Path,
+) -> Result<()> {
     let file = File::create(partial).with_context(|| format!("creating {}", partial.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let text = SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
     let stored = text.compression_method(zip::CompressionMethod::Stored);
-    for (name, path) in entries {
-        let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let names: std::collections::BTreeSet<&String> = entries.keys().chain(texts.keys()).collect();
+    for name in names {
+        let bytes = match (texts.get(name), entries.get(name)) {
+            (Some(text), _) => text.clone(),
+            (None, Some(path)) => {
+                std::fs::read(path).with_context(|| format!("reading {}", path.display()))?
+            }
+            (None, None) => unreachable!("a name of one of the maps"),
+        };
         let options = if name.ends_with(".fmu") || name.ends_with(".ssp") {
             stored
         } else {
