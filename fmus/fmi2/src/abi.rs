@@ -375,7 +375,7 @@ unsafe fn with_slices_in<B: Block, T>(
     body: impl FnOnce(&mut Instance<B>, &[u32], &[T]) -> fmi2Status,
 ) -> fmi2Status {
     unsafe {
-        with_instance::<B>(c, func, mask::SET, |inst| {
+        with_instance::<B>(c, func, mask::SET_TOLERATED, |inst| {
             match (slice(vr, nvr), slice(value, nvr)) {
                 (Some(vrs), Some(values)) => body(inst, vrs, values),
                 _ => inst.fail(func, format_args!("null array with nvr = {nvr}")),

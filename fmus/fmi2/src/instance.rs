@@ -46,7 +46,17 @@ impl ModelState {
     }
 }
 
-/// Allowed-state masks per function (FMI 2.0 CS state table).
+/// Allowed-state masks per function (FMI 2.0 CS state table, §4.2.4, as the Modelica
+/// Association's FMI 2.0 SDK (FMUSDK) encodes it; checked row by row by the test
+/// `masks_match_the_fmi2_co_simulation_state_table`). The layer has no StepInProgress (every
+/// step completes synchronously) and never enters StepCanceled; it leaves the Fatal state
+/// unreachable from block errors (only fmi2Error is returned). fmi2FreeInstance, a void
+/// function, frees in every state (the table allows all but StepInProgress and Fatal; a
+/// master that frees there still gets its memory back). fmi2Terminate is legal in
+/// StepComplete, StepFailed (after the fmi2Discard of a termination request) and StepCanceled;
+/// not in Instantiated, InitializationMode, Terminated or Error, where it is refused as an
+/// illegal call sequence (FMUSDK and the standard agree; the FMI Compliance Checker calls it
+/// after an fmi2Error anyway, and gets fmi2Error).
 pub mod mask {
     use super::ModelState::*;
     const I: u32 = Instantiated as u32;
@@ -64,6 +74,10 @@ pub mod mask {
     pub const RESET: u32 = I | IM | SC | SF | SX | T | E;
     pub const GET: u32 = IM | SC | SF | SX | T | E;
     pub const SET: u32 = I | IM | SC;
+    /// fmi2Set* as the layer accepts it: [`SET`], and also StepFailed after the block asked to
+    /// terminate, where the values are ignored (a deliberate tolerance, see
+    /// [`super::Instance::set_values`]); StepFailed for any other reason stays illegal.
+    pub const SET_TOLERATED: u32 = SET | SF;
     pub const FMU_STATE: u32 = I | IM | SC | SF | SX | T | E;
     pub const GET_DIRECTIONAL_DERIVATIVE: u32 = IM | SC | SF | SX | T | E;
     pub const SET_REAL_INPUT_DERIVATIVES: u32 = I | IM | SC;
@@ -115,6 +129,9 @@ pub struct Instance<B> {
     pub log: Logger,
     pub start_vars: Variables,
     pub core: Core<B>,
+    /// An fmi2Set* after the termination request was ignored and warned about (once per
+    /// instance until fmi2Reset).
+    pub warned_set_after_terminate: bool,
 }
 
 /// Communication points closer than this (relative to |t|, at least 1 s) are the same time.
@@ -142,6 +159,7 @@ impl<B: Block> Instance<B> {
             log,
             core: Core::new(start_vars.clone(), block),
             start_vars,
+            warned_set_after_terminate: false,
         })
     }
 
@@ -222,6 +240,7 @@ impl<B: Block> Instance<B> {
             Err(e) => return self.fail("fmi2Reset", format_args!("re-instantiation failed: {e}")),
         };
         self.core = Core::new(self.start_vars.clone(), block);
+        self.warned_set_after_terminate = false;
         self.log.event(format_args!("reset to start values"));
         fmi2Status::fmi2OK
     }
@@ -297,6 +316,8 @@ impl<B: Block> Instance<B> {
         let allowed = match self.core.state {
             ModelState::Instantiated | ModelState::InitializationMode => def.settable_before_init(),
             ModelState::StepComplete => def.settable_after_init(),
+            // After a termination request: what step mode allows (the values are ignored).
+            ModelState::StepFailed => self.core.terminate_requested && def.settable_after_init(),
             _ => false,
         };
         if allowed {
@@ -352,6 +373,18 @@ impl<B: Block> Instance<B> {
 
     /// fmi2Set* after the pointers are slices: every reference is checked first (nothing is
     /// written on error), then each value is stored (`write`) and its change noted.
+    ///
+    /// **Tolerance after a termination request.** Once the block has asked to end the run
+    /// (fmi2DoStep returned fmi2Discard with fmi2Terminated true, state StepFailed), FMI 2.0
+    /// allows no fmi2Set*; some masters (OMSimulator) end the run on the fmi2Discard and still
+    /// transfer the connections once more, setting this FMU's inputs. Refusing moves the
+    /// instance to the Error state, where fmi2Terminate is illegal too, and such a master then
+    /// fails its teardown. So a set of variables that would be settable in step mode (inputs,
+    /// tunable parameters) is accepted there and ignored: the values are not stored, the
+    /// outputs stay those at the last successful time, the call returns fmi2OK (OMSimulator
+    /// treats any other status as a failure), and the first such call of the instance logs one
+    /// warning. A set the step mode would refuse (an output, a fixed parameter, an unknown
+    /// reference) is still an error.
     pub fn set_values<T: Copy>(
         &mut self,
         func: &str,
@@ -361,11 +394,18 @@ impl<B: Block> Instance<B> {
         write: impl Fn(&mut Self, u32, T) -> Result<(), &'static str>,
     ) -> fmi2Status {
         use crate::variables::access;
+        let ignored = self.core.state == ModelState::StepFailed;
+        if ignored && !self.core.terminate_requested {
+            return self.fail(
+                func,
+                format_args!("illegal call sequence in state {:?}", self.core.state),
+            );
+        }
         let allowed = match self.core.state {
             ModelState::Instantiated | ModelState::InitializationMode => {
                 access::SETTABLE_BEFORE_INIT
             }
-            ModelState::StepComplete => access::SETTABLE_AFTER_INIT,
+            ModelState::StepComplete | ModelState::StepFailed => access::SETTABLE_AFTER_INIT,
             _ => 0,
         };
         for &r in vrs {
@@ -375,6 +415,31 @@ impl<B: Block> Instance<B> {
                     return status;
                 }
             }
+        }
+        if ignored {
+            if !self.warned_set_after_terminate && !vrs.is_empty() {
+                self.warned_set_after_terminate = true;
+                let first = self
+                    .core
+                    .vars
+                    .definition(self.model, ty, vrs[0])
+                    .map_or("?", |d| d.name);
+                self.log.warning(format_args!(
+                    "{func} ('{first}'{}) after this FMU asked to end the simulation at t = {} s \
+                     (fmi2DoStep returned fmi2Discard, fmi2Terminated is true): the values are \
+                     ignored and the outputs stay those of t = {} s; a deliberate tolerance for \
+                     masters that still set inputs after the request (FMI 2.0 allows no \
+                     fmi2Set* then); later ones are ignored without a message",
+                    if vrs.len() > 1 {
+                        format!(" and {} more", vrs.len() - 1)
+                    } else {
+                        String::new()
+                    },
+                    self.core.time_s,
+                    self.core.time_s
+                ));
+            }
+            return fmi2Status::fmi2OK;
         }
         for (&r, &v) in vrs.iter().zip(values) {
             if let Err(why) = write(self, r, v) {
@@ -562,5 +627,128 @@ impl<B: Block> Instance<B> {
             )));
         }
         Ok(block)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ModelState::*;
+    use super::mask;
+
+    /// The FMI 2.0 Co-Simulation calling-sequence table (§4.2.4), one row per function: the
+    /// states where the call is allowed, among Instantiated, InitializationMode, StepComplete,
+    /// StepFailed, StepCanceled, Terminated, Error (StepInProgress does not exist here; in Fatal
+    /// nothing is allowed). Rows transcribed from the standard's table, as FMUSDK 2.0 encodes
+    /// it (its MASK_fmi2* for the Co-Simulation states).
+    #[test]
+    fn masks_match_the_fmi2_co_simulation_state_table() {
+        let bits = |states: &[super::ModelState]| states.iter().fold(0, |m, &s| m | s as u32);
+        let all_but_fatal = bits(&[
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            StepCanceled,
+            Terminated,
+            Error,
+        ]);
+        let rows: &[(&str, u32, u32)] = &[
+            (
+                "fmi2SetDebugLogging",
+                mask::SET_DEBUG_LOGGING,
+                all_but_fatal,
+            ),
+            (
+                "fmi2SetupExperiment",
+                mask::SETUP_EXPERIMENT,
+                bits(&[Instantiated]),
+            ),
+            (
+                "fmi2EnterInitializationMode",
+                mask::ENTER_INITIALIZATION_MODE,
+                bits(&[Instantiated]),
+            ),
+            (
+                "fmi2ExitInitializationMode",
+                mask::EXIT_INITIALIZATION_MODE,
+                bits(&[InitializationMode]),
+            ),
+            (
+                "fmi2Terminate",
+                mask::TERMINATE,
+                bits(&[StepComplete, StepFailed]),
+            ),
+            ("fmi2Reset", mask::RESET, all_but_fatal),
+            (
+                "fmi2Get{Real,Integer,Boolean,String}",
+                mask::GET,
+                bits(&[
+                    InitializationMode,
+                    StepComplete,
+                    StepFailed,
+                    StepCanceled,
+                    Terminated,
+                    Error,
+                ]),
+            ),
+            (
+                "fmi2Set{Real,Integer,Boolean,String}",
+                mask::SET,
+                bits(&[Instantiated, InitializationMode, StepComplete]),
+            ),
+            (
+                "fmi2{Get,Set,Free}FMUstate, (De)Serialize",
+                mask::FMU_STATE,
+                all_but_fatal,
+            ),
+            (
+                "fmi2GetDirectionalDerivative",
+                mask::GET_DIRECTIONAL_DERIVATIVE,
+                bits(&[
+                    InitializationMode,
+                    StepComplete,
+                    StepFailed,
+                    StepCanceled,
+                    Terminated,
+                    Error,
+                ]),
+            ),
+            (
+                "fmi2SetRealInputDerivatives",
+                mask::SET_REAL_INPUT_DERIVATIVES,
+                bits(&[Instantiated, InitializationMode, StepComplete]),
+            ),
+            (
+                "fmi2GetRealOutputDerivatives",
+                mask::GET_REAL_OUTPUT_DERIVATIVES,
+                bits(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]),
+            ),
+            ("fmi2DoStep", mask::DO_STEP, bits(&[StepComplete])),
+            // Only in StepInProgress, which the layer never enters.
+            ("fmi2CancelStep", mask::CANCEL_STEP, 0),
+            (
+                "fmi2Get*Status",
+                mask::GET_STATUS,
+                bits(&[StepComplete, StepFailed, StepCanceled, Terminated]),
+            ),
+        ];
+        // StepCanceled is left out of the comparison: the layer never enters it (no
+        // asynchronous steps), and where it accepts a call there (fmi2Terminate, fmi2Get*Status)
+        // nothing can reach it.
+        let reachable = !(StepCanceled as u32);
+        for &(name, ours, standard) in rows {
+            assert_eq!(
+                ours & reachable,
+                standard & reachable,
+                "{name}: allowed states differ from the table"
+            );
+        }
+        // The one deliberate extension: fmi2Set* reaches the instance in StepFailed too, which
+        // ignores the values after a termination request and refuses them otherwise.
+        assert_eq!(mask::SET_TOLERATED, mask::SET | StepFailed as u32);
+        // Nothing is allowed in Fatal.
+        for &(name, ours, _) in rows {
+            assert_eq!(ours & Fatal as u32, 0, "{name} allowed in Fatal");
+        }
     }
 }

@@ -26,6 +26,25 @@ pub const REQUIRED_CATEGORIES: &[&str] = &[
     CATEGORY_ALL,
 ];
 
+/// The text of a message as `fmi2CallbackLogger` receives it (FMI 2.0 §2.1.5): the logger is
+/// printf-like, the message being the format, so a literal '%' is written "%%"; and '#' is
+/// reserved for variable references (`#r12#` is the name of Real variable 12), so a literal '#'
+/// is written "##". A NUL (which would end the C string early) becomes a space. The layer writes
+/// no variable references: every '#' of every message of every block is literal.
+pub fn escape_message(text: &str) -> String {
+    let extra = text.bytes().filter(|&b| b == b'%' || b == b'#').count();
+    let mut out = String::with_capacity(text.len() + extra);
+    for c in text.chars() {
+        match c {
+            '%' => out.push_str("%%"),
+            '#' => out.push_str("##"),
+            '\0' => out.push(' '),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
 /// The logger handle of one instance (block code gets it as `ctx.log`).
 pub struct Logger {
     callback: Option<fmi2CallbackLogger>,
@@ -117,9 +136,7 @@ impl Logger {
         let Some(callback) = self.callback else {
             return;
         };
-        // The logger is printf-like: the message is the format, so '%' must be doubled.
-        let text = fmt::format(message).replace('%', "%%").replace('\0', " ");
-        let text = CString::new(text).unwrap_or_default();
+        let text = CString::new(escape_message(&fmt::format(message))).unwrap_or_default();
         let category = CString::new(category.replace('\0', " ")).unwrap_or_default();
         // SAFETY: the importer gave this callback and environment in fmi2Instantiate and keeps
         // them valid for the instance's lifetime (FMI 2.0 §2.1.5); all strings are NUL-ended.
@@ -152,5 +169,27 @@ impl Logger {
     /// Whether event messages would be sent (to skip building expensive ones).
     pub fn events_enabled(&self) -> bool {
         self.wants(fmi2Status::fmi2OK, CATEGORY_EVENTS)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::escape_message;
+
+    #[test]
+    fn percent_and_hash_are_doubled_and_nul_is_a_space() {
+        assert_eq!(escape_message("plain text"), "plain text");
+        assert_eq!(
+            escape_message("line breaks as &#10; in 100% of .ssv files"),
+            "line breaks as &##10; in 100%% of .ssv files"
+        );
+        assert_eq!(escape_message("link#2\0end"), "link##2 end");
+        assert_eq!(escape_message("##"), "####");
+        // Undoing the standard's escapes gives the text back.
+        let text = "a # b % c #r12# d";
+        let escaped = escape_message(text);
+        assert_eq!(escaped.replace("##", "#").replace("%%", "%"), text);
+        // No single '#' is left: every one is half of a "##" pair.
+        assert!(!escaped.replace("##", "").contains('#'));
     }
 }

@@ -46,7 +46,8 @@ pub enum fmi2Status {
     fmi2Pending = 5,
 }
 
-/// `fmi2CallbackLogger`: printf-style, so messages are passed as the format with `%` escaped.
+/// `fmi2CallbackLogger`: printf-style, so messages are passed as the format with `%` escaped
+/// (and `#`, reserved for variable references: `logger::escape_message`).
 pub type fmi2CallbackLogger = unsafe extern "C" fn(
     fmi2ComponentEnvironment,
     fmi2String,

@@ -308,8 +308,15 @@ fn a_terminate_request_is_discard_with_terminated_true_and_outputs_at_the_last_s
     assert_eq!((status, last), (fmi2Status::fmi2OK, 0.75));
     // The outputs are those after the step (x = 2·1·0.5 + 2·(-1)·0.25 = 0.5), readable.
     assert_eq!(inst.get(X.0), (fmi2Status::fmi2OK, 0.5));
-    // Inputs are frozen (FMI 2.0: no set in slaveStepFailed); fmi2Terminate is allowed.
-    assert_eq!(inst.set(U.0, 1.0), fmi2Status::fmi2Error);
+    // Inputs are frozen; a master that sets them anyway (OMSimulator) is answered fmi2OK and
+    // the values are ignored (the tolerance of Instance::set_values), fmi2Terminate is allowed.
+    assert_eq!(inst.set(U.0, 1.0), fmi2Status::fmi2OK);
+    assert_eq!(inst.get(X.0), (fmi2Status::fmi2OK, 0.5));
+    assert_eq!(terminated(&inst), (fmi2Status::fmi2OK, fmi2True));
+    assert_eq!(
+        unsafe { abi::terminate::<Integrator>(inst.0) },
+        fmi2Status::fmi2OK
+    );
     let inst = Handle::new("end2");
     inst.init();
     assert_eq!(inst.set(U.0, -1.0), fmi2Status::fmi2OK);
@@ -411,4 +418,158 @@ fn fmu_states_round_trip_and_foreign_states_are_refused() {
             fmi2Status::fmi2OK
         );
     }
+}
+
+/// A master that ends the run on the fmi2Discard of a termination request and then keeps
+/// transferring its connections (OMSimulator): every fmi2Set* of an input is accepted and
+/// ignored (the outputs stay those at the last successful time, the state stays StepFailed),
+/// so fmi2Terminate and fmi2FreeInstance still succeed. What step mode refuses (an output, a
+/// fixed parameter, an unknown reference) is still refused.
+#[test]
+fn sets_after_a_termination_request_are_ignored_and_the_run_still_ends_cleanly() {
+    let inst = Handle::new("omsimulator");
+    inst.init();
+    assert_eq!(inst.set(U.0, -1.0), fmi2Status::fmi2OK);
+    assert_eq!(inst.step(0.0, 0.5), fmi2Status::fmi2Discard);
+    let x_end = inst.get(X.0);
+    assert_eq!(x_end, (fmi2Status::fmi2OK, -1.0));
+    for k in 0..3 {
+        assert_eq!(
+            inst.set(U.0, 10.0 + k as f64),
+            fmi2Status::fmi2OK,
+            "set {k}"
+        );
+        assert_eq!(inst.get(X.0), x_end, "outputs unchanged after set {k}");
+    }
+    // Every type of fmi2Set* (the block has Real variables only: an empty Integer, Boolean and
+    // String set has nothing to refuse).
+    unsafe {
+        let none: [u32; 0] = [];
+        assert_eq!(
+            abi::set_integer::<Integrator>(inst.0, none.as_ptr(), 0, std::ptr::null()),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            abi::set_boolean::<Integrator>(inst.0, none.as_ptr(), 0, std::ptr::null()),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            abi::set_string::<Integrator>(inst.0, none.as_ptr(), 0, std::ptr::null()),
+            fmi2Status::fmi2OK
+        );
+        let c = &*(inst.0 as *const fmi2_export::instance::Instance<Integrator>);
+        assert_eq!(c.core.state, fmi2_export::instance::ModelState::StepFailed);
+        assert!(c.warned_set_after_terminate, "the first ignored set warned");
+    }
+    assert_eq!(
+        unsafe { abi::terminate::<Integrator>(inst.0) },
+        fmi2Status::fmi2OK
+    );
+    drop(inst); // fmi2FreeInstance in Terminated
+
+    // A set that step mode refuses is still an error after the request.
+    for (what, vr) in [
+        ("an output", X.0),
+        ("a fixed parameter", K.0),
+        ("unknown", 99),
+    ] {
+        let inst = Handle::new("refused");
+        inst.init();
+        assert_eq!(inst.set(U.0, -1.0), fmi2Status::fmi2OK);
+        assert_eq!(inst.step(0.0, 0.5), fmi2Status::fmi2Discard);
+        assert_eq!(inst.set(vr, 1.0), fmi2Status::fmi2Error, "{what}");
+    }
+
+    // A restored FMU state keeps the request: sets are still tolerated after fmi2SetFMUstate.
+    let inst = Handle::new("restored");
+    inst.init();
+    assert_eq!(inst.set(U.0, -1.0), fmi2Status::fmi2OK);
+    assert_eq!(inst.step(0.0, 0.5), fmi2Status::fmi2Discard);
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    unsafe {
+        assert_eq!(
+            abi::get_fmu_state::<Integrator>(inst.0, &mut state),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            abi::set_fmu_state::<Integrator>(inst.0, state),
+            fmi2Status::fmi2OK
+        );
+    }
+    assert_eq!(inst.set(U.0, 1.0), fmi2Status::fmi2OK);
+    unsafe {
+        assert_eq!(
+            abi::free_fmu_state::<Integrator>(inst.0, &mut state),
+            fmi2Status::fmi2OK
+        );
+    }
+}
+
+/// fmi2Terminate succeeds in every state FMI 2.0 allows it (StepComplete, StepFailed) and is
+/// refused elsewhere; fmi2FreeInstance frees in every state, also after a refused call.
+#[test]
+fn terminate_and_free_instance_in_every_state() {
+    let terminate = |inst: &Handle| unsafe { abi::terminate::<Integrator>(inst.0) };
+    // StepComplete, right after initialization and after a step.
+    let inst = Handle::new("sc0");
+    inst.init();
+    assert_eq!(terminate(&inst), fmi2Status::fmi2OK);
+    let inst = Handle::new("sc1");
+    inst.init();
+    assert_eq!(inst.step(0.0, 0.1), fmi2Status::fmi2OK);
+    assert_eq!(terminate(&inst), fmi2Status::fmi2OK);
+    // Terminated: freed; a second fmi2Terminate is illegal (then freed in Error).
+    assert_eq!(terminate(&inst), fmi2Status::fmi2Error);
+    // StepFailed after a termination request, with and without sets in between.
+    for sets in [0, 2] {
+        let inst = Handle::new("sf");
+        inst.init();
+        assert_eq!(inst.set(U.0, -1.0), fmi2Status::fmi2OK);
+        assert_eq!(inst.step(0.0, 0.1), fmi2Status::fmi2Discard);
+        for _ in 0..sets {
+            assert_eq!(inst.set(U.0, 1.0), fmi2Status::fmi2OK);
+        }
+        assert_eq!(terminate(&inst), fmi2Status::fmi2OK);
+    }
+    // Instantiated and InitializationMode: illegal (freed in Error); freed untouched too.
+    let inst = Handle::new("i");
+    assert_eq!(terminate(&inst), fmi2Status::fmi2Error);
+    drop(Handle::new("i-free"));
+    let inst = Handle::new("im");
+    unsafe {
+        assert_eq!(
+            abi::setup_experiment::<Integrator>(inst.0, 0, 0.0, 0.0, 0, 0.0),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            abi::enter_initialization_mode::<Integrator>(inst.0),
+            fmi2Status::fmi2OK
+        );
+    }
+    let im_free = Handle::new("im-free");
+    unsafe {
+        assert_eq!(
+            abi::setup_experiment::<Integrator>(im_free.0, 0, 0.0, 0.0, 0, 0.0),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            abi::enter_initialization_mode::<Integrator>(im_free.0),
+            fmi2Status::fmi2OK
+        );
+    }
+    drop(im_free);
+    assert_eq!(terminate(&inst), fmi2Status::fmi2Error);
+    // Error: illegal; reset recovers, then terminate works again.
+    assert_eq!(
+        unsafe { abi::reset::<Integrator>(inst.0) },
+        fmi2Status::fmi2OK
+    );
+    inst.init();
+    assert_eq!(terminate(&inst), fmi2Status::fmi2OK);
+    // A null component: no crash.
+    unsafe { abi::free_instance::<Integrator>(std::ptr::null_mut()) };
+    assert_eq!(
+        unsafe { abi::terminate::<Integrator>(std::ptr::null_mut()) },
+        fmi2Status::fmi2Error
+    );
 }
