@@ -4,6 +4,14 @@
 //! from the IK, set the same way by every FMI 2.0 master, in or after initialization mode);
 //! outputs q, q̇ and the poses depend on the state only, q̈ and tau_applied also on this step's
 //! torque input (see the ModelStructure).
+//!
+//! The quaternion outputs (q and -q are one rotation) follow a sign rule that depends on the
+//! state trajectory alone, never on when or how often an importer reads them ([`QuatSign`]):
+//! before the first doStep each is the canonical one (w >= 0) of the current pose, whatever
+//! was read before (outputs read before q_init is set, as our orchestrator does, or only after,
+//! as OMSimulator does, agree); the first doStep fixes that canonical value of its start pose
+//! as the reference, and each doStep moves the reference along continuously (the hemisphere of
+//! the previous step's value), so every importer gets the same signs on every row.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -19,7 +27,7 @@ use crate::integrator::{
     IntegratorKind, IntegratorMemory, IntegratorSettings, MAX_ADAPTIVE_STEP_S,
     MAX_SUBSTEPS_PER_STEP, MIN_ADAPTIVE_STEP_S, StepError,
 };
-use crate::plant::{JointState, PlantDynamics};
+use crate::plant::{FramePoses, JointState, PlantDynamics};
 
 mod generated {
     // The q0 start values (Panda ready pose) are multiples of π/4 written as decimals.
@@ -64,26 +72,66 @@ pub fn read_robot_spec(vars: &Variables) -> BlockResult<RobotSpec> {
     })
 }
 
-/// The sign of a quaternion output: q and -q are the same rotation, so the output keeps the
-/// hemisphere of the previous one (dot product ≥ 0; continuous in time even where w is
-/// rounding noise, as for a tool pointing down) and starts with w ≥ 0.
+/// The sign of a quaternion output: q and -q are the same rotation, so a sign is chosen, by a
+/// rule that depends on the poses at the communication points alone (not on the reads):
+/// - no reference yet (before the first doStep): the canonical sign, w >= 0;
+/// - the first doStep sets the reference to the canonical value at its start pose (the first
+///   value after initialization, q_init taken);
+/// - each doStep moves the reference to the value at its end pose, in the hemisphere of the
+///   reference before (dot product >= 0): continuous in time even where w is rounding noise,
+///   as for a tool pointing down.
+///
+/// Outputs are the current pose signed like the reference. So the same inputs give the same
+/// outputs in every importer, whether it reads outputs before setting q_init, after, every
+/// step or only some.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct QuatSign {
-    /// The last output (w, x, y, z), or None before the first.
+    /// The value (w, x, y, z) at the end of the last doStep (at the start of the first one
+    /// before it ends), or None before the first doStep.
     previous: Option<[f64; 4]>,
 }
 
 impl QuatSign {
-    /// `q` (w, x, y, z) with the sign that continues the previous output.
-    pub fn continue_from(&mut self, q: [f64; 4]) -> [f64; 4] {
-        let flip = match self.previous {
-            Some(p) => p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3] < 0.0,
-            None => q[0] < 0.0,
-        };
-        let out = if flip { q.map(|x| -x) } else { q };
-        self.previous = Some(out);
-        out
+    /// `q` (w, x, y, z) with the canonical sign: w >= 0.
+    pub fn canonical(q: [f64; 4]) -> [f64; 4] {
+        if q[0] < 0.0 { q.map(|x| -x) } else { q }
     }
+
+    /// `q` (w, x, y, z) with the sign of the reference (canonical without one); the reference
+    /// is not moved.
+    pub fn signed(&self, q: [f64; 4]) -> [f64; 4] {
+        match self.previous {
+            Some(p) if p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3] < 0.0 => q.map(|x| -x),
+            Some(_) => q,
+            None => Self::canonical(q),
+        }
+    }
+
+    /// Fixes the reference at the start of the first doStep (no-op afterwards).
+    pub fn anchor(&mut self, q: [f64; 4]) {
+        if self.previous.is_none() {
+            self.previous = Some(Self::canonical(q));
+        }
+    }
+
+    /// Moves the reference to `q` at the end of a doStep, continuing its hemisphere.
+    pub fn advance(&mut self, q: [f64; 4]) {
+        self.previous = Some(self.signed(q));
+    }
+}
+
+/// The four output quaternions (w, x, y, z) of `poses`: flange, flange_world, tool, tool_world.
+fn output_quaternions(poses: &FramePoses) -> [[f64; 4]; 4] {
+    let wxyz = |pose: &Isometry3<f64>| {
+        let q: &UnitQuaternion<f64> = &pose.rotation;
+        [q.w, q.i, q.j, q.k]
+    };
+    [
+        wxyz(&poses.flange_in_base),
+        wxyz(&poses.flange_in_world),
+        wxyz(&poses.tool_in_base),
+        wxyz(&poses.tool_in_world),
+    ]
 }
 
 /// Position and quaternion (w, x, y, z) of `pose`, the quaternion signed by `sign`.
@@ -92,12 +140,12 @@ fn write_pose(
     p: &[RealRef; 3],
     quat: &[RealRef; 4],
     pose: &Isometry3<f64>,
-    sign: &mut QuatSign,
+    sign: &QuatSign,
 ) {
     let t = pose.translation.vector;
     vars.set_reals(p, &[t.x, t.y, t.z]);
     let q: &UnitQuaternion<f64> = &pose.rotation;
-    vars.set_reals(quat, &sign.continue_from([q.w, q.i, q.j, q.k]));
+    vars.set_reals(quat, &sign.signed([q.w, q.i, q.j, q.k]));
 }
 
 impl RobotPlant {
@@ -267,7 +315,7 @@ impl Block for RobotPlant {
         // Counts are at most MAX_SUBSTEPS_PER_STEP = 10^6 (checked on restore), within i32.
         vars.set_integer(vr::INTEGRATOR_STEPS, memory.accepted_steps as i32);
         vars.set_integer(vr::INTEGRATOR_REJECTED_STEPS, memory.rejected_steps as i32);
-        let [flange, flange_world, tool, tool_world] = &mut self.quat_signs;
+        let [flange, flange_world, tool, tool_world] = &self.quat_signs;
         write_pose(
             vars,
             &vr::FLANGE_P,
@@ -304,6 +352,14 @@ impl Block for RobotPlant {
             self.take_q_init(vars)?;
             self.q_init_pending = false;
             self.check_position_limits(time_s, ctx);
+        }
+        if self.quat_signs[0].previous.is_none() {
+            // The first step: its start pose (q_init taken) fixes the quaternion signs.
+            let start = self.state;
+            let quats = output_quaternions(&self.dynamics()?.frame_poses(&start));
+            for (sign, q) in self.quat_signs.iter_mut().zip(quats) {
+                sign.anchor(q);
+            }
         }
         let tau_applied = self.applied_torque(vars)?;
         let mut state = self.state;
@@ -362,7 +418,12 @@ impl Block for RobotPlant {
             };
             return Err(BlockError::new(message));
         }
+        // The signs continue along the state trajectory, step by step, read or not.
+        let quats = output_quaternions(&dynamics.frame_poses(&state));
         self.state = state;
+        for (sign, q) in self.quat_signs.iter_mut().zip(quats) {
+            sign.advance(q);
+        }
         self.check_position_limits(time_s + step_s, ctx);
         Ok(StepOutcome::Continue)
     }
@@ -423,21 +484,34 @@ mod tests {
     use super::QuatSign;
 
     #[test]
-    fn quaternion_sign_continues_the_previous_output() {
+    fn quaternion_sign_is_canonical_until_the_first_step_then_continuous() {
         let mut sign = QuatSign::default();
-        // First output: w >= 0.
+        // Before the first step: w >= 0 of whatever pose, the reads leave no trace.
+        assert_eq!(sign.signed([-0.1, 0.9, 0.0, 0.0]), [0.1, -0.9, -0.0, -0.0]);
+        assert_eq!(sign.signed([0.2, 0.0, -0.9, 0.0]), [0.2, 0.0, -0.9, 0.0]);
+        assert_eq!(sign, QuatSign::default());
+        // The first step fixes the reference at its start pose: w crosses zero by rounding
+        // noise; the canonical value has w >= 0.
+        sign.anchor([-1e-16, -1.0, 0.0, 0.0]);
         assert_eq!(
-            sign.continue_from([-0.1, 0.9, 0.0, 0.0]),
-            [0.1, -0.9, -0.0, -0.0]
+            sign.signed([-1e-16, -1.0, 0.0, 0.0]),
+            [1e-16, 1.0, -0.0, -0.0]
         );
-        // w crosses zero by rounding noise: the hemisphere of the previous output is kept.
+        sign.anchor([0.5, 0.5, 0.5, 0.5]); // later anchors do nothing
+        // Each step continues the hemisphere, even where w changes sign by noise.
+        sign.advance([1e-16, -1.0, 0.0, 0.0]);
         assert_eq!(
-            sign.continue_from([-1e-16, -1.0, 0.0, 0.0]),
-            [-1e-16, -1.0, 0.0, 0.0]
+            sign.signed([1e-16, -1.0, 0.0, 0.0]),
+            [-1e-16, 1.0, -0.0, -0.0]
         );
+        sign.advance([-2e-16, 0.99, 0.1, 0.0]);
         assert_eq!(
-            sign.continue_from([1e-16, 1.0, 0.0, 0.0]),
-            [-1e-16, -1.0, -0.0, -0.0]
+            sign.signed([-2e-16, 0.99, 0.1, 0.0]),
+            [-2e-16, 0.99, 0.1, 0.0]
         );
+        // Reading (signed) never moves the reference.
+        let before = sign;
+        let _ = sign.signed([0.0, -1.0, 0.0, 0.0]);
+        assert_eq!(sign, before);
     }
 }
