@@ -119,7 +119,7 @@ pub struct Outputs {
 /// steps, or integer nanoseconds), so a segment that ends on a communication point (the thesis
 /// settings' 0.075 s ramp is 75 steps of 1 ms) must not switch a step earlier in one than in
 /// another.
-const SAME_INSTANT_S: f64 = 1e-9;
+pub(crate) const SAME_INSTANT_S: f64 = 1e-9;
 
 /// Whether `t_s` is at or after `event_s`, to within [`SAME_INSTANT_S`].
 fn at_or_after(t_s: f64, event_s: f64) -> bool {
@@ -553,7 +553,9 @@ impl MainController {
         .into_iter()
         .find_map(|(name, run, track, input)| {
             let segment_end = run.segment.t0_s + run.segment.duration_s;
-            (run.reached < run.target && t_s - segment_end > timeout).then(|| {
+            // Later than the timeout by more than rounding (the same step in every master).
+            let timed_out = !at_or_before(t_s, segment_end + timeout);
+            (run.reached < run.target && timed_out).then(|| {
                 let distance = (input.tool.translation.vector
                     - track.waypoints[run.target].translation.vector)
                     .norm();

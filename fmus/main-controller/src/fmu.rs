@@ -599,9 +599,11 @@ fn scenario_source<'a>(
     value: &'a str,
     resources: Option<&Path>,
 ) -> BlockResult<ScenarioSource<'a>> {
-    const FORMS: &str = "the TOML scenario text itself (line breaks written as &#10; in an \
-                         .ssv), a file: URI, an absolute path, or a file name in the FMU's \
-                         resources/";
+    // No '#' (FMI 2.0 log messages reserve it; the layer escapes it as "##", which importers
+    // that print messages raw show as such): the character reference is described in words.
+    const FORMS: &str = "the TOML scenario text itself (with its line breaks, which an .ssv \
+                         writes as XML character references of code 10), a file: URI, an \
+                         absolute path, or a file name in the FMU's resources/";
     let trimmed = value.trim();
     if trimmed.is_empty() {
         return Err(BlockError::new(format!(

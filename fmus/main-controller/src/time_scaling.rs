@@ -10,6 +10,21 @@
 //! for a soft joint controller) underestimates it after a rise and overestimates it after a fall,
 //! which made the speed oscillate. The new speed is a cruise target: the schedule reaches it
 //! within the acceleration budget, waypoint by waypoint (the step-wise approach of Fig. 4.23).
+//!
+//! Times are the master's communication points, which masters compute differently (t0 + n·h, or
+//! a sum t += h: 1.441999999999952 for 1.442 after 1442 steps of 1 ms). A difference of two of
+//! them that is 0.05 s on paper is then 0.05 s give or take a few ulps, and a plain
+//! `t - since >= 0.05` lands a window's end a step early or late depending on the master. Both
+//! time tests here ([`TimeScaler::update`]) hold within [`SAME_INSTANT_S`] (1 ns, a millionth of
+//! the 1 ms step; far above the rounding of either form, far below any step): the window's end
+//! and the hold time fall on the same communication point in every master.
+
+use crate::controller::SAME_INSTANT_S;
+
+/// Whether `elapsed_s` has reached `duration_s`, to within [`SAME_INSTANT_S`].
+fn reached(elapsed_s: f64, duration_s: f64) -> bool {
+    elapsed_s >= duration_s - SAME_INSTANT_S
+}
 
 /// Time-scaling settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,7 +89,7 @@ impl TimeScaler {
         let since = *self.cruising_since_s.get_or_insert(t_s);
         self.peak_error_m = self.peak_error_m.max(error_m);
         let c = self.config;
-        if t_s - since < c.hold_s {
+        if !reached(t_s - since, c.hold_s) {
             return None;
         }
         // A window is complete: compare it with the previous one, then start the next.
@@ -84,7 +99,7 @@ impl TimeScaler {
         self.cruising_since_s = Some(t_s);
         self.peak_error_m = 0.0;
         let settled = previous.is_finite() && (peak - previous).abs() <= 0.5 * c.band * previous;
-        let held_long_enough = t_s - self.last_change_s >= c.hold_s;
+        let held_long_enough = reached(t_s - self.last_change_s, c.hold_s);
         if !(settled && held_long_enough) || peak <= 0.0 {
             return None;
         }
@@ -191,6 +206,67 @@ mod tests {
             (scale - 2.0).abs() < 0.1,
             "scale {scale}: the settled error is half the desired one"
         );
+    }
+
+    /// The time scaling of one error history under two representations of the same
+    /// communication points: t0 + n·h (our orchestrator, libcosim) and a running sum t += h
+    /// (OMSimulator). The decisions (when, and to which scale) must be the same; the times fed
+    /// differ by rounding only.
+    fn decisions(times: &[f64], error_m: impl Fn(usize) -> f64) -> Vec<(usize, f64)> {
+        let mut ts = TimeScaler::new(TimeScalingConfig::thesis(100.0), times[0]);
+        let mut out = vec![];
+        for (k, &t) in times.iter().enumerate() {
+            if let Some(scale) = ts.update(t, error_m(k), true) {
+                out.push((k, scale));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn summed_and_multiplied_time_give_the_same_decisions() {
+        let h = 1e-3;
+        for t0 in [0.0, 0.293, 1.0] {
+            let n = 2000;
+            let multiplied: Vec<f64> = (0..n).map(|k| t0 + k as f64 * h).collect();
+            let mut summed = Vec::with_capacity(n);
+            let mut t = t0;
+            for _ in 0..n {
+                summed.push(t);
+                t += h;
+            }
+            let rounding = multiplied
+                .iter()
+                .zip(&summed)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                rounding > 0.0 && rounding < 1e-12,
+                "the two forms differ by rounding only ({rounding:e} s)"
+            );
+            // An error that steps down at each decision (the speed changed), so several
+            // windows and holds are counted from communication points of both forms.
+            for error in [0.4e-3, 1.3e-3] {
+                let a = decisions(&multiplied, |_| error);
+                let b = decisions(&summed, |_| error);
+                assert!(a.len() >= 2, "t0 {t0}, error {error}: {a:?}");
+                assert_eq!(a, b, "t0 {t0}, error {error}");
+                // Windows of exactly 50 steps: the first decision after two windows.
+                assert_eq!(a[0].0, 100, "t0 {t0}, error {error}: {a:?}");
+            }
+        }
+    }
+
+    /// Before the tolerance, a window whose end fell an ulp short of 0.05 s (here 53·h − 3·h,
+    /// 0.049999999999999996 in doubles; in either form of time about 40 % of the windows of
+    /// 50 steps of 1 ms do, at different points) was not complete and the decision came one
+    /// step later.
+    #[test]
+    fn a_window_that_is_one_ulp_short_is_complete() {
+        let h = 1e-3;
+        assert!(53.0 * h - 3.0 * h < 0.05, "the doubles land an ulp short");
+        assert!(reached(53.0 * h - 3.0 * h, 0.05));
+        assert!(!reached(0.05 - 2e-9, 0.05));
     }
 
     #[test]
