@@ -164,19 +164,15 @@ pub fn axes(specs: &[AxisSpec]) -> Result<Vec<Axis>, String> {
                 if names.is_empty() {
                     return Err(format!("axis {}: parameter list is empty", i + 1));
                 }
-                if let Some(bad) = names.iter().find(|n| !n.contains('.')) {
-                    return Err(format!(
-                        "axis {}: parameter '{bad}' is not component.variable",
-                        i + 1
-                    ));
-                }
+                // Each name is a system parameter or component.variable: checked against the
+                // base system when the sweep is planned (`sweep::check_names`).
                 Target::Parameters(names)
             }
             (None, Some(field)) => Target::Scenario(field.clone()),
             (None, None) if a.name.is_some() => Target::Label,
             (None, None) => {
                 return Err(format!(
-                    "axis {}: give a parameter (component.variable), a scenario field, or a name for a label-only axis",
+                    "axis {}: give a parameter (component.variable or a system parameter), a scenario field, or a name for a label-only axis",
                     i + 1
                 ));
             }

@@ -42,6 +42,8 @@ pub struct Plan {
     pub cases: Vec<Case>,
     /// The base scenario's TOML text, when an axis edits the scenario.
     base_scenario: Option<String>,
+    /// The parameter scenario axes set (see [`scenario_parameter`]).
+    scenario_parameter: String,
     /// Signal patterns the metrics read (what each run records).
     patterns: Vec<String>,
     /// `--fmu-dir` folders of the command line, after the sweep file's own.
@@ -52,12 +54,59 @@ pub struct Plan {
     metric_defs: String,
 }
 
-fn scenario_parameter(sweep: &spec::Sweep) -> String {
-    sweep
-        .spec
-        .scenario_parameter
-        .clone()
-        .unwrap_or_else(|| "main.scenario".into())
+/// The parameter `scenario` axes edit: the file's `scenario_parameter`, else the system
+/// parameter `scenario` of a system that has one (so the edit reaches every block that reads the
+/// scene), else `main.scenario`.
+fn scenario_parameter(sweep: &spec::Sweep, system: Option<&crate::system::ResolvedSystem>) -> String {
+    sweep.spec.scenario_parameter.clone().unwrap_or_else(|| {
+        match system.is_some_and(|s| s.parameters.iter().any(|p| p.name == "scenario")) {
+            true => "scenario".into(),
+            false => "main.scenario".into(),
+        }
+    })
+}
+
+/// Every name a case sets (`[set]` keys and parameter axes) is a system parameter or a settable
+/// `component.variable` of the base system: a misspelling fails before any case runs.
+fn check_names(
+    sweep: &spec::Sweep,
+    axes: &[cases::Axis],
+    system: &crate::system::ResolvedSystem,
+) -> Result<(), String> {
+    let names = sweep.spec.set.keys().map(|k| ("[set]".to_string(), k.clone())).chain(
+        axes.iter().flat_map(|a| match &a.target {
+            Target::Parameters(n) => n
+                .iter()
+                .map(|n| (format!("axis '{}'", a.name), n.clone()))
+                .collect(),
+            _ => Vec::new(),
+        }),
+    );
+    for (place, name) in names {
+        if system.parameters.iter().any(|p| p.name == name) {
+            continue;
+        }
+        let found = name.split_once('.').and_then(|(c, v)| {
+            let ci = system.component_index(c)?;
+            system.model_description(ci).variable(v).map(|(_, var)| var.is_settable())
+        });
+        match found {
+            Some(true) => {}
+            Some(false) => return Err(format!("{place}: '{name}' cannot be set (not a parameter or input)")),
+            None => {
+                let parameters: Vec<&str> = system.parameters.iter().map(|p| p.name.as_str()).collect();
+                return Err(format!(
+                    "{place}: '{name}' is neither a system parameter{} nor component.variable of a component of the base system",
+                    if parameters.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({})", parameters.join(", "))
+                    }
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Where a sweep comes from: its file, FMU folders added on the command line (after the file's
@@ -97,38 +146,52 @@ pub fn plan(source: &Source) -> Result<Plan, String> {
                 .into(),
         ));
     }
-    let base_scenario = if needs_scenario {
-        let name = scenario_parameter(&sweep);
+    // The base system, resolved once (no FMU loaded): the names the cases set are checked
+    // against it, and scenario axes edit its scenario. A sweep over systems has no one base.
+    let has_system_axis = axes.iter().any(|a| a.target == Target::System);
+    let base = if has_system_axis {
+        None
+    } else {
         let system = crate::app::resolve_without_loading(&sweep.system, &dirs)
             .map_err(|e| here(format!("the base system {}: {e}", sweep.system.display())))?;
-        let bound = system
-            .bindings
-            .iter()
-            .find(|b| system.port_name(b.port) == name)
-            .map(|b| b.value.clone());
-        let text = match bound {
-            Some(Value::String(s)) => s,
-            Some(other) => {
-                return Err(here(format!(
-                    "scenario axes edit '{name}', but the base system binds it to {other}, not a String"
-                )));
-            }
-            None => {
-                return Err(here(format!(
-                    "scenario axes edit '{name}' (scenario_parameter), but the base system {} binds no value to it",
-                    sweep.system.display()
-                )));
-            }
-        };
-        let ssd_dir = system
-            .structure
-            .ssd_file
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_default();
-        Some(scenario::scenario_text(&text, &ssd_dir).map_err(here)?)
-    } else {
-        None
+        check_names(&sweep, &axes, &system).map_err(here)?;
+        Some(system)
+    };
+    let scenario_parameter = scenario_parameter(&sweep, base.as_ref());
+    let base_scenario = match &base {
+        Some(system) if needs_scenario => {
+            let name = &scenario_parameter;
+            let bound = match system.parameters.iter().find(|p| p.name == *name) {
+                Some(p) => p.value.as_ref().map(|(v, _)| v.clone()),
+                None => system
+                    .bindings
+                    .iter()
+                    .find(|b| system.port_name(b.port) == *name)
+                    .map(|b| b.value.clone()),
+            };
+            let text = match bound {
+                Some(Value::String(s)) => s,
+                Some(other) => {
+                    return Err(here(format!(
+                        "scenario axes edit '{name}', but the base system binds it to {other}, not a String"
+                    )));
+                }
+                None => {
+                    return Err(here(format!(
+                        "scenario axes edit '{name}' (scenario_parameter), but the base system {} binds no value to it",
+                        sweep.system.display()
+                    )));
+                }
+            };
+            let ssd_dir = system
+                .structure
+                .ssd_file
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_default();
+            Some(scenario::scenario_text(&text, &ssd_dir).map_err(here)?)
+        }
+        _ => None,
     };
     let mut patterns = Vec::new();
     for (_, e, w) in &sweep.metrics {
@@ -148,6 +211,7 @@ pub fn plan(source: &Source) -> Result<Plan, String> {
         axes,
         cases,
         base_scenario,
+        scenario_parameter,
         patterns,
         fmu_dirs: dirs,
         by_key,
@@ -291,6 +355,9 @@ impl Plan {
         if let Some(a) = &s.algorithm {
             options.extend(["--algorithm".into(), a.clone()]);
         }
+        for a in &s.allow_difference {
+            options.push(format!("--allow-difference={a}"));
+        }
         let mut sets: Vec<(String, String)> = s
             .set
             .iter()
@@ -311,7 +378,7 @@ impl Plan {
         }
         if let Some(base) = &self.base_scenario {
             let text = scenario::edited(base, &edits)?;
-            sets.push((scenario_parameter(&self.sweep), text));
+            sets.push((self.scenario_parameter.clone(), text));
         }
         Ok((options, sets))
     }
@@ -973,12 +1040,19 @@ mod tests {
     use super::*;
     use std::io::Write;
 
-    /// A system whose fingerprint can be taken (an SSD and a file where its FMU would be); no
-    /// run happens here.
+    /// A system whose fingerprint can be taken and whose names are checked (an SSD and an FMU
+    /// holding only its modelDescription, a Gain); no run happens here.
     fn tiny_system(dir: &Path) -> PathBuf {
         let sys = dir.join("sys");
         std::fs::create_dir_all(&sys).unwrap();
-        std::fs::write(sys.join("a.fmu"), b"not an archive: only hashed").unwrap();
+        let mut zip = zip::ZipWriter::new(std::fs::File::create(sys.join("a.fmu")).unwrap());
+        zip.start_file("modelDescription.xml", zip::write::SimpleFileOptions::default())
+            .unwrap();
+        zip.write_all(crate::testing::gain_md().as_bytes()).unwrap();
+        // Never loaded: only the file is looked for.
+        zip.start_file("binaries/linux64/Gain.so", zip::write::SimpleFileOptions::default())
+            .unwrap();
+        zip.finish().unwrap();
         std::fs::write(
             sys.join("SystemStructure.ssd"),
             r#"<?xml version="1.0" encoding="UTF-8"?>
@@ -1016,6 +1090,32 @@ mod tests {
         row.exit_code = Some(0);
         row.metrics.insert("m".into(), Some(case.index as f64));
         row
+    }
+
+    #[test]
+    fn names_a_case_sets_are_checked_against_the_base_system_before_any_run() {
+        let dir = tempfile::tempdir().unwrap();
+        tiny_system(dir.path());
+        let file = sweep_file(dir.path(), 2);
+        let text = std::fs::read_to_string(&file).unwrap();
+        let source = |text: String| {
+            std::fs::write(&file, text).unwrap();
+            Source {
+                file: file.clone(),
+                fmu_dirs: Vec::new(),
+                out: None,
+            }
+        };
+        assert!(plan(&source(text.clone())).is_ok());
+        let e = plan(&source(text.replace("\"a.k\"", "\"a.kk\""))).err().unwrap();
+        assert!(
+            e.contains("axis 'a.kk': 'a.kk' is neither a system parameter nor component.variable"),
+            "{e}"
+        );
+        let e = plan(&source(text.replace("\"a.k\"", "\"gain\""))).err().unwrap();
+        assert!(e.contains("'gain' is neither a system parameter"), "{e}");
+        let e = plan(&source(format!("{text}[set]\n\"a.y\" = 1.0\n"))).err().unwrap();
+        assert!(e.contains("[set]: 'a.y' cannot be set"), "{e}");
     }
 
     #[test]

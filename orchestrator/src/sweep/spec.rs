@@ -26,8 +26,14 @@ pub struct SweepFile {
     #[serde(default)]
     pub fmu_dirs: Vec<PathBuf>,
     /// The String parameter holding the MainController's scenario (TOML text or a file), which
-    /// `scenario` axes edit. Default `main.scenario`.
+    /// `scenario` axes edit: a system parameter (every block that reads the scene gets the
+    /// edit) or `component.variable`. Default: the system parameter `scenario` when the system
+    /// has one, else `main.scenario`.
     pub scenario_parameter: Option<String>,
+    /// Deliberate differences between blocks that model one robot or read one scene, as
+    /// `run --allow-difference` (`component.fact`, e.g. `follower_jc.base_pose`).
+    #[serde(default)]
+    pub allow_difference: Vec<String>,
     /// Parameter values every case gets (`component.variable` = value), before the axes.
     #[serde(default)]
     pub set: toml::Table,
