@@ -473,12 +473,92 @@ fn load_system(input: &Path, fmu_dirs: &[PathBuf]) -> Result<(ResolvedSystem, Ve
     Ok((system, loaded))
 }
 
-/// `orchestrator run`.
+/// `orchestrator run`, as its steps:
+/// 1. [`prepare_system`]: read the SSD and the FMUs, apply `--set`, refuse blocks that disagree;
+/// 2. [`settings`]: stop time, step size and recording interval;
+/// 3. [`plan_outputs`]: the recorded signals and the plots drawn from them;
+/// 4. `master::build`: the evaluation order (an algebraic loop is refused);
+/// 5. [`instantiate`]: one slave per component (in process, or a process each);
+/// 6. [`open_results`]: results.csv and the series kept for the plots;
+/// 7. [`simulate`]: the fixed-step loop (optionally as a real-time loop);
+/// 8. [`draw_plots`] and [`write_view_after`]: plots and the 3-D view, also after a failure;
+/// 9. the outcome: an interruption, the simulation's error, or the report (with `--timings`).
 pub fn run(options: &RunOptions) -> Result<RunReport> {
     let run_called_monotonic_ns = master::monotonic_ns();
-    // With a process per FMU the master never loads a binary (the children do); the opened SSP
-    // is kept so an extracted .ssp stays on disk for them.
-    let (mut system, loaded, _opened) = if options.process_per_fmu {
+    let prepared = prepare_system(options)?;
+    let system = &prepared.system;
+    let settings = settings(system, options)?;
+    let outputs = plan_outputs(system, options)?;
+    let plan = master::build(system, options.algorithm, &outputs.recorded)
+        .map_err(|l| Error::Input(vec![loop_problem(system, &l)]))?;
+
+    // From here an FMU calling exit() makes the process fail (exit code 4), not succeed.
+    let _guard = crate::interrupt::RunGuard::new();
+    let mut slaves = instantiate(system, &prepared.loaded, options)?;
+    let csv = options.out_dir.join("results.csv");
+    let mut writer = open_results(options, &plan, &outputs, &settings, &csv)?;
+    let mut timer = match options.timings {
+        Some(_) if options.step_timings => {
+            master::StepTimer::new(slaves.len(), settings.step_count())
+        }
+        _ => master::StepTimer::disabled(),
+    };
+    let outcome = simulate(
+        options,
+        &plan,
+        &mut slaves,
+        settings,
+        &mut writer,
+        &mut timer,
+    );
+
+    // Plots and the view also after a failure: what was simulated is worth seeing. The
+    // simulation's error, if any, is the one reported.
+    let plots_started = Instant::now();
+    let (plots, plot_error) = draw_plots(options, &outputs, &writer);
+    let signal = crate::interrupt::received();
+    let view = if signal == 0 {
+        write_view_after(system, options, &mut writer)
+    } else {
+        None
+    };
+    if signal != 0 {
+        return Err(interrupted(signal, &writer, &csv));
+    }
+    let summary = outcome?;
+    if let Some(e) = plot_error {
+        return Err(e);
+    }
+    if let Some(path) = &options.timings {
+        write_timings(
+            path,
+            system,
+            &summary,
+            run_called_monotonic_ns,
+            plots_started,
+            &timer,
+        )?;
+    }
+    Ok(RunReport {
+        summary,
+        step_size: settings.step_size,
+        csv,
+        plots,
+        view,
+    })
+}
+
+/// The resolved system with `--set` applied and checked for blocks that disagree, with the
+/// loaded FMUs (none with a process per FMU: the children load them) and the opened SSP (an
+/// extracted `.ssp` stays on disk while the run uses it).
+struct Prepared {
+    system: ResolvedSystem,
+    loaded: Vec<LoadedFmu>,
+    _opened: Option<ssp::OpenedSsp>,
+}
+
+fn prepare_system(options: &RunOptions) -> Result<Prepared> {
+    let (mut system, loaded, opened) = if options.process_per_fmu {
         let (system, opened) = inspect_system(&options.input, &options.fmu_dirs)?;
         (system, Vec::new(), Some(opened))
     } else {
@@ -490,8 +570,33 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         &system,
         &Allowance::new(options.allow_differences.iter().cloned()),
     )?;
-    let settings = settings(&system, options)?;
-    let mut recorded: Vec<Port> = select_signals(&system, &options.signals)?;
+    Ok(Prepared {
+        system,
+        loaded,
+        _opened: opened,
+    })
+}
+
+/// What a run records and draws: the recorded ports (in column order), the plots with their
+/// resolved entries, and the recorded columns the plots need kept in memory.
+struct Outputs {
+    recorded: Vec<Port>,
+    plot_specs: Vec<PlotSpec>,
+    plot_entries: Vec<Vec<PlotEntry>>,
+    /// Indices into `recorded`, sorted.
+    kept: Vec<usize>,
+}
+
+fn entry_ports(e: &PlotEntry) -> Vec<Port> {
+    match *e {
+        PlotEntry::Signal(p) => vec![p],
+        PlotEntry::Difference(p, q) => vec![p, q],
+        PlotEntry::Limit(..) => vec![],
+    }
+}
+
+fn plan_outputs(system: &ResolvedSystem, options: &RunOptions) -> Result<Outputs> {
+    let mut recorded: Vec<Port> = select_signals(system, &options.signals)?;
     // Plots from the SSD's annotation, unless the command line names a plot the same.
     let mut plot_specs: Vec<PlotSpec> = system
         .structure
@@ -509,27 +614,35 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     plot_specs.extend(options.plots.iter().cloned());
     let mut plot_entries: Vec<Vec<PlotEntry>> = Vec::new();
     for spec in &plot_specs {
-        let entries = resolve_plot(&system, spec)?;
-        for e in &entries {
-            let ports = match *e {
-                PlotEntry::Signal(p) => vec![p],
-                PlotEntry::Difference(p, q) => vec![p, q],
-                PlotEntry::Limit(..) => vec![],
-            };
-            for p in ports {
-                if !recorded.contains(&p) {
-                    recorded.push(p);
-                }
+        let entries = resolve_plot(system, spec)?;
+        for p in entries.iter().flat_map(entry_ports) {
+            if !recorded.contains(&p) {
+                recorded.push(p);
             }
         }
         plot_entries.push(entries);
     }
-    let plan = master::build(&system, options.algorithm, &recorded)
-        .map_err(|l| Error::Input(vec![loop_problem(&system, &l)]))?;
+    let mut kept: Vec<usize> = plot_entries
+        .iter()
+        .flatten()
+        .flat_map(entry_ports)
+        .map(|p| recorded.iter().position(|r| *r == p).expect("recorded"))
+        .collect();
+    kept.sort();
+    kept.dedup();
+    Ok(Outputs {
+        recorded,
+        plot_specs,
+        plot_entries,
+        kept,
+    })
+}
 
-    // From here an FMU calling exit() makes the process fail (exit code 4), not succeed.
-    let _guard = crate::interrupt::RunGuard::new();
-    let mut slaves: Vec<Box<dyn Slave>> = Vec::new();
+fn instantiate(
+    system: &ResolvedSystem,
+    loaded: &[LoadedFmu],
+    options: &RunOptions,
+) -> Result<Vec<Box<dyn Slave>>> {
     let exe = if options.process_per_fmu {
         Some(std::env::current_exe().map_err(|e| {
             Error::Simulation(format!("cannot find the orchestrator executable: {e}"))
@@ -537,6 +650,7 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     } else {
         None
     };
+    let mut slaves: Vec<Box<dyn Slave>> = Vec::new();
     for c in &system.components {
         let logging = log::enabled(log::Level::Debug);
         let slave: Box<dyn Slave> = match &exe {
@@ -552,26 +666,20 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         };
         slaves.push(slave);
     }
+    Ok(slaves)
+}
 
+fn open_results(
+    options: &RunOptions,
+    plan: &master::Plan,
+    outputs: &Outputs,
+    settings: &Settings,
+    csv: &Path,
+) -> Result<ResultsWriter> {
     std::fs::create_dir_all(&options.out_dir).map_err(|e| {
         Error::Simulation(format!("cannot create {}: {e}", options.out_dir.display()))
     })?;
-    let csv = options.out_dir.join("results.csv");
-    let kept: Vec<usize> = {
-        let mut k: Vec<usize> = plot_entries
-            .iter()
-            .flatten()
-            .flat_map(|e| match *e {
-                PlotEntry::Signal(p) => vec![p],
-                PlotEntry::Difference(p, q) => vec![p, q],
-                PlotEntry::Limit(..) => vec![],
-            })
-            .map(|p| recorded.iter().position(|r| *r == p).expect("recorded"))
-            .collect();
-        k.sort();
-        k.dedup();
-        k
-    };
+    let kept = &outputs.kept;
     let rows = settings.step_count() / settings.record_every + 2;
     if !kept.is_empty() && rows > MAX_PLOT_ROWS {
         return Err(Error::Usage(format!(
@@ -580,8 +688,8 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         )));
     }
     // Sized as rows come (a first block only): never from the step count alone.
-    let mut writer = ResultsWriter::create(
-        &csv,
+    ResultsWriter::create(
+        csv,
         plan.columns.clone(),
         kept.clone(),
         if kept.is_empty() {
@@ -590,15 +698,18 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
             rows.min(1 << 12) as usize
         },
     )
-    .map_err(Error::Simulation)?;
+    .map_err(Error::Simulation)
+}
 
+fn simulate(
+    options: &RunOptions,
+    plan: &master::Plan,
+    slaves: &mut [Box<dyn Slave>],
+    settings: Settings,
+    writer: &mut ResultsWriter,
+    timer: &mut master::StepTimer,
+) -> Result<Summary> {
     let mut progress = Progress::new(options.show_progress);
-    let mut timer = match options.timings {
-        Some(_) if options.step_timings => {
-            master::StepTimer::new(slaves.len(), settings.step_count())
-        }
-        _ => master::StepTimer::disabled(),
-    };
     // After the results writer's thread started, so it keeps the other CPUs.
     let realtime = options.realtime.then(|| {
         let report = master::realtime::enter();
@@ -609,26 +720,36 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         report
     });
     let outcome = master::simulate_timed(
-        &plan,
-        &mut slaves,
+        plan,
+        slaves,
         settings,
-        &mut writer,
+        writer,
         &mut |n, total| progress.update(n, total),
-        &mut timer,
+        timer,
     );
     if let Some(report) = &realtime {
         master::realtime::leave(report);
     }
     progress.finish();
+    outcome
+}
 
-    // Plots also after a failure: what was simulated is worth seeing. The simulation's error, if
-    // any, is the one reported.
-    let plots_started = Instant::now();
+/// Each plot as PNG and SVG; the files written and the first error.
+fn draw_plots(
+    options: &RunOptions,
+    outputs: &Outputs,
+    writer: &ResultsWriter,
+) -> (Vec<PathBuf>, Option<Error>) {
+    let started = Instant::now();
     let mut figures = Vec::new();
-    for (spec, entries) in plot_specs.iter().zip(&plot_entries) {
+    for (spec, entries) in outputs.plot_specs.iter().zip(&outputs.plot_entries) {
         let column_of = |p: Port| {
-            let col = recorded.iter().position(|r| *r == p).expect("recorded");
-            let k = kept.iter().position(|&c| c == col).expect("kept");
+            let col = outputs
+                .recorded
+                .iter()
+                .position(|r| *r == p)
+                .expect("recorded");
+            let k = outputs.kept.iter().position(|&c| c == col).expect("kept");
             (&writer.columns()[col], &writer.series[k])
         };
         let mut series = Vec::new();
@@ -688,88 +809,91 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         log::info(&format!(
             "plots: {} files in {:.3} s",
             plots.len(),
-            plots_started.elapsed().as_secs_f64()
+            started.elapsed().as_secs_f64()
         ));
     }
-    drop(figures);
-    let signal = crate::interrupt::received();
-    // The view after the plots, also after a failure (what was simulated is worth seeing); a
-    // problem with it is a warning: the results themselves are complete.
-    let view = if options.view && signal == 0 && writer.rows > 0 {
-        // The rows on disk before the view reads them (flushing again is harmless).
-        let _ = crate::master::Observer::finish(&mut writer);
-        let view_started = Instant::now();
-        match write_view_of_run(&system, &options.out_dir) {
-            Ok(Some(path)) => {
-                log::info(&format!(
-                    "view: {} in {:.3} s",
-                    path.display(),
-                    view_started.elapsed().as_secs_f64()
-                ));
-                Some(path)
-            }
-            Ok(None) => None,
-            Err(m) => {
-                log::warn(&format!("no 3-D view: {m} (skip it with --no-view)"));
-                None
-            }
+    (plots, plot_error)
+}
+
+/// The 3-D view after the plots (also after a failure); a problem with it is a warning: the
+/// results themselves are complete.
+fn write_view_after(
+    system: &ResolvedSystem,
+    options: &RunOptions,
+    writer: &mut ResultsWriter,
+) -> Option<PathBuf> {
+    if !options.view || writer.rows == 0 {
+        return None;
+    }
+    // The rows on disk before the view reads them (flushing again is harmless).
+    let _ = crate::master::Observer::finish(writer);
+    let started = Instant::now();
+    match write_view_of_run(system, &options.out_dir) {
+        Ok(Some(path)) => {
+            log::info(&format!(
+                "view: {} in {:.3} s",
+                path.display(),
+                started.elapsed().as_secs_f64()
+            ));
+            Some(path)
         }
-    } else {
-        None
+        Ok(None) => None,
+        Err(m) => {
+            log::warn(&format!("no 3-D view: {m} (skip it with --no-view)"));
+            None
+        }
+    }
+}
+
+fn interrupted(signal: i32, writer: &ResultsWriter, csv: &Path) -> Error {
+    let last = writer.times.last().copied();
+    Error::Interrupted(
+        signal,
+        format!(
+            "interrupted by {}: the run stopped {}; {} complete rows kept in {}",
+            crate::interrupt::signal_name(signal),
+            match last {
+                Some(t) => format!("after the row at t = {} s", rounded(t)),
+                None => "before the first row".to_string(),
+            },
+            writer.rows,
+            csv.display()
+        ),
+    )
+}
+
+/// `--timings`: the run's phase times and every component's time per step.
+fn write_timings(
+    path: &Path,
+    system: &ResolvedSystem,
+    summary: &Summary,
+    run_called_monotonic_ns: u64,
+    plots_started: Instant,
+    timer: &master::StepTimer,
+) -> Result<()> {
+    let phases = master::timing::RunPhases {
+        first_step_monotonic_ns: summary.first_step_monotonic_ns,
+        setup_s: summary.first_step_monotonic_ns.map_or(0.0, |ns| {
+            ns.saturating_sub(run_called_monotonic_ns) as f64 * 1e-9
+        }),
+        loop_s: summary.loop_wall_time.as_secs_f64(),
+        plots_s: plots_started.elapsed().as_secs_f64(),
+        simulated_s: summary.simulated_time,
+        steps: summary.steps,
     };
-    if signal != 0 {
-        let last = writer.times.last().copied();
-        return Err(Error::Interrupted(
-            signal,
-            format!(
-                "interrupted by {}: the run stopped {}; {} complete rows kept in {}",
-                crate::interrupt::signal_name(signal),
-                match last {
-                    Some(t) => format!("after the row at t = {} s", rounded(t)),
-                    None => "before the first row".to_string(),
-                },
-                writer.rows,
-                csv.display()
-            ),
-        ));
-    }
-    let summary = outcome?;
-    if let Some(e) = plot_error {
-        return Err(e);
-    }
-    if let Some(path) = &options.timings {
-        let phases = master::timing::RunPhases {
-            first_step_monotonic_ns: summary.first_step_monotonic_ns,
-            setup_s: summary.first_step_monotonic_ns.map_or(0.0, |ns| {
-                ns.saturating_sub(run_called_monotonic_ns) as f64 * 1e-9
-            }),
-            loop_s: summary.loop_wall_time.as_secs_f64(),
-            plots_s: plots_started.elapsed().as_secs_f64(),
-            simulated_s: summary.simulated_time,
-            steps: summary.steps,
-        };
-        let components: Vec<(&str, &str)> = system
-            .components
-            .iter()
-            .map(|c| {
-                let md = &system.fmus[c.fmu].model_description;
-                let id = md
-                    .co_simulation
-                    .as_ref()
-                    .map_or("", |cs| &cs.model_identifier);
-                (id, c.name.as_str())
-            })
-            .collect();
-        master::timing::write_report(path, &components, &phases, &timer)
-            .map_err(Error::Simulation)?;
-    }
-    Ok(RunReport {
-        summary,
-        step_size: settings.step_size,
-        csv,
-        plots,
-        view,
-    })
+    let components: Vec<(&str, &str)> = system
+        .components
+        .iter()
+        .map(|c| {
+            let md = &system.fmus[c.fmu].model_description;
+            let id = md
+                .co_simulation
+                .as_ref()
+                .map_or("", |cs| &cs.model_identifier);
+            (id, c.name.as_str())
+        })
+        .collect();
+    master::timing::write_report(path, &components, &phases, timer).map_err(Error::Simulation)
 }
 
 /// `view-input.json` from the system, then `view.html`, in `out_dir`; nothing for a system

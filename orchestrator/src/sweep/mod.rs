@@ -57,7 +57,10 @@ pub struct Plan {
 /// The parameter `scenario` axes edit: the file's `scenario_parameter`, else the system
 /// parameter `scenario` of a system that has one (so the edit reaches every block that reads the
 /// scene), else `main.scenario`.
-fn scenario_parameter(sweep: &spec::Sweep, system: Option<&crate::system::ResolvedSystem>) -> String {
+fn scenario_parameter(
+    sweep: &spec::Sweep,
+    system: Option<&crate::system::ResolvedSystem>,
+) -> String {
     sweep.spec.scenario_parameter.clone().unwrap_or_else(|| {
         match system.is_some_and(|s| s.parameters.iter().any(|p| p.name == "scenario")) {
             true => "scenario".into(),
@@ -73,28 +76,41 @@ fn check_names(
     axes: &[cases::Axis],
     system: &crate::system::ResolvedSystem,
 ) -> Result<(), String> {
-    let names = sweep.spec.set.keys().map(|k| ("[set]".to_string(), k.clone())).chain(
-        axes.iter().flat_map(|a| match &a.target {
-            Target::Parameters(n) => n
-                .iter()
-                .map(|n| (format!("axis '{}'", a.name), n.clone()))
-                .collect(),
-            _ => Vec::new(),
-        }),
-    );
+    let names = sweep
+        .spec
+        .set
+        .keys()
+        .map(|k| ("[set]".to_string(), k.clone()))
+        .chain(axes.iter().flat_map(|a| {
+            match &a.target {
+                Target::Parameters(n) => n
+                    .iter()
+                    .map(|n| (format!("axis '{}'", a.name), n.clone()))
+                    .collect(),
+                _ => Vec::new(),
+            }
+        }));
     for (place, name) in names {
         if system.parameters.iter().any(|p| p.name == name) {
             continue;
         }
         let found = name.split_once('.').and_then(|(c, v)| {
             let ci = system.component_index(c)?;
-            system.model_description(ci).variable(v).map(|(_, var)| var.is_settable())
+            system
+                .model_description(ci)
+                .variable(v)
+                .map(|(_, var)| var.is_settable())
         });
         match found {
             Some(true) => {}
-            Some(false) => return Err(format!("{place}: '{name}' cannot be set (not a parameter or input)")),
+            Some(false) => {
+                return Err(format!(
+                    "{place}: '{name}' cannot be set (not a parameter or input)"
+                ));
+            }
             None => {
-                let parameters: Vec<&str> = system.parameters.iter().map(|p| p.name.as_str()).collect();
+                let parameters: Vec<&str> =
+                    system.parameters.iter().map(|p| p.name.as_str()).collect();
                 return Err(format!(
                     "{place}: '{name}' is neither a system parameter{} nor component.variable of a component of the base system",
                     if parameters.is_empty() {
@@ -1046,12 +1062,18 @@ mod tests {
         let sys = dir.join("sys");
         std::fs::create_dir_all(&sys).unwrap();
         let mut zip = zip::ZipWriter::new(std::fs::File::create(sys.join("a.fmu")).unwrap());
-        zip.start_file("modelDescription.xml", zip::write::SimpleFileOptions::default())
-            .unwrap();
+        zip.start_file(
+            "modelDescription.xml",
+            zip::write::SimpleFileOptions::default(),
+        )
+        .unwrap();
         zip.write_all(crate::testing::gain_md().as_bytes()).unwrap();
         // Never loaded: only the file is looked for.
-        zip.start_file("binaries/linux64/Gain.so", zip::write::SimpleFileOptions::default())
-            .unwrap();
+        zip.start_file(
+            "binaries/linux64/Gain.so",
+            zip::write::SimpleFileOptions::default(),
+        )
+        .unwrap();
         zip.finish().unwrap();
         std::fs::write(
             sys.join("SystemStructure.ssd"),
@@ -1107,14 +1129,20 @@ mod tests {
             }
         };
         assert!(plan(&source(text.clone())).is_ok());
-        let e = plan(&source(text.replace("\"a.k\"", "\"a.kk\""))).err().unwrap();
+        let e = plan(&source(text.replace("\"a.k\"", "\"a.kk\"")))
+            .err()
+            .unwrap();
         assert!(
             e.contains("axis 'a.kk': 'a.kk' is neither a system parameter nor component.variable"),
             "{e}"
         );
-        let e = plan(&source(text.replace("\"a.k\"", "\"gain\""))).err().unwrap();
+        let e = plan(&source(text.replace("\"a.k\"", "\"gain\"")))
+            .err()
+            .unwrap();
         assert!(e.contains("'gain' is neither a system parameter"), "{e}");
-        let e = plan(&source(format!("{text}[set]\n\"a.y\" = 1.0\n"))).err().unwrap();
+        let e = plan(&source(format!("{text}[set]\n\"a.y\" = 1.0\n")))
+            .err()
+            .unwrap();
         assert!(e.contains("[set]: 'a.y' cannot be set"), "{e}");
     }
 
