@@ -14,20 +14,9 @@ use rigid_body::{MAX_JOINTS, RobotModel, Workspace, forward_kinematics};
 use crate::geometry::Capsule;
 use crate::urdf_collision::{CollisionCapsule, Frame};
 
-/// Link radii (m) of a shipped robot, link 0 (the base) first, one per link; `None` for another
-/// name. Estimates of the casings' half widths (rounded up to the next 5 mm), not measured and not
-/// from a maker's drawing: see the crate README.
-pub fn shipped_link_radii_m(robot: &str) -> Option<&'static [f64]> {
-    match robot {
-        // Franka Emika Panda: ~0.13 m wide shoulder and elbow housings, ~0.11 m wrist.
-        "panda" => Some(&[0.075, 0.07, 0.07, 0.07, 0.07, 0.065, 0.06, 0.055]),
-        // Kinova Gen3: ~0.10 m large actuators (joints 1-4), ~0.08 m small ones (5-7).
-        "kinova_gen3" => Some(&[0.06, 0.055, 0.055, 0.055, 0.055, 0.045, 0.045, 0.045]),
-        // UR10: ~0.15 m base and shoulder, ~0.12 m elbow, ~0.09 m wrists.
-        "ur10" => Some(&[0.08, 0.08, 0.065, 0.06, 0.05, 0.05, 0.05]),
-        _ => None,
-    }
-}
+/// Link radii (m) of a shipped robot, link 0 (the base) first: the one table, in crate `scene`
+/// (the orchestrator's 3-D view draws the same capsules).
+pub use scene::shipped_link_radii_m;
 
 /// Where a volume's end point sits: a frame of the robot and a point in it (m).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -31,6 +31,24 @@ use serde::Deserialize;
 /// checked against every robot link each step, so the bound keeps that work small.
 pub const MAX_OBSTACLES: usize = 64;
 
+/// Link radii (m) of a shipped robot's collision capsules, link 0 (the base) first, one per link
+/// (capsules between consecutive joint frame origins: base to joint 1, joint i to joint i + 1, the
+/// last joint to the flange); `None` for another name. The one table of them: the Safety FMU
+/// checks these capsules and the orchestrator's 3-D view draws them. Estimates of the casings' half
+/// widths (rounded up to the next 5 mm), not measured and not from a maker's drawing: see the
+/// Safety crate's README.
+pub fn shipped_link_radii_m(robot: &str) -> Option<&'static [f64]> {
+    match robot {
+        // Franka Emika Panda: ~0.13 m wide shoulder and elbow housings, ~0.11 m wrist.
+        "panda" => Some(&[0.075, 0.07, 0.07, 0.07, 0.07, 0.065, 0.06, 0.055]),
+        // Kinova Gen3: ~0.10 m large actuators (joints 1-4), ~0.08 m small ones (5-7).
+        "kinova_gen3" => Some(&[0.06, 0.055, 0.055, 0.055, 0.055, 0.045, 0.045, 0.045]),
+        // UR10: ~0.15 m base and shoulder, ~0.12 m elbow, ~0.09 m wrists.
+        "ur10" => Some(&[0.08, 0.08, 0.065, 0.06, 0.05, 0.05, 0.05]),
+        _ => None,
+    }
+}
+
 /// The environment of a scan, world frame.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Environment {
