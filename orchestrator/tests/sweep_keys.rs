@@ -493,20 +493,15 @@ fn after_a_typo_is_fixed_the_table_has_no_failures_left() {
         "stop = 0.5\n\n[set]\n\"ctrl.kk\" = -3.0\n",
         1,
     ));
+    // A misspelt name is refused before any case runs (exit 3), naming the key.
+    let refused = s.orchestrator(&["--quiet"]);
+    assert_eq!(refused.status.code(), Some(3));
     assert_has(
-        &s.sweep(EXIT_CASES_FAILED),
-        "2 ran now (2 new): 0 ok, 0 stopped, 2 failed",
-    );
-    assert!(
-        s.column("message")
-            .iter()
-            .all(|m| m.contains("has no variable 'kk'"))
+        &String::from_utf8_lossy(&refused.stderr),
+        "[set]: 'ctrl.kk' is neither a system parameter nor component.variable",
     );
     s.edit_sweep("\"ctrl.kk\"", "\"plant.x0\"");
-    assert_has(
-        &s.sweep(0),
-        "2 ran now (2 re-run: run settings changed): 2 ok, 0 stopped, 0 failed",
-    );
+    assert_has(&s.sweep(0), "2 ok, 0 stopped, 0 failed");
     assert_eq!(s.column("status"), vec!["ok", "ok"]);
     assert!(s.column("message").iter().all(|m| !m.contains("kk")));
 }

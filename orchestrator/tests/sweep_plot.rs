@@ -278,12 +278,56 @@ fn sweep_plot_heat_maps_share_one_scale_and_show_it() {
     }
 }
 
-/// A sweep file read into a plan (no system is needed for parameter axes) and its outputs
+/// A base system the plan can resolve (its names are checked before any case runs): component
+/// `a` of an FMU holding only a modelDescription with parameters m, p, h and output y.
+fn parameter_system(dir: &std::path::Path) {
+    use std::io::Write;
+    let sys = dir.join("sys");
+    std::fs::create_dir_all(&sys).unwrap();
+    let var = |name: &str, vr: u32, causality: &str| {
+        let (variability, start) = if causality == "parameter" {
+            (" variability=\"fixed\"", " start=\"0\"")
+        } else {
+            ("", "")
+        };
+        format!("<ScalarVariable name=\"{name}\" valueReference=\"{vr}\" causality=\"{causality}\"{variability}><Real{start}/></ScalarVariable>")
+    };
+    let md = format!(
+        "<?xml version=\"1.0\"?><fmiModelDescription fmiVersion=\"2.0\" modelName=\"A\" guid=\"{{a}}\"><CoSimulation modelIdentifier=\"A\"/><ModelVariables>{}{}{}{}</ModelVariables><ModelStructure><Outputs><Unknown index=\"4\"/></Outputs></ModelStructure></fmiModelDescription>",
+        var("m", 0, "parameter"),
+        var("p", 1, "parameter"),
+        var("h", 2, "parameter"),
+        var("y", 3, "output")
+    );
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(sys.join("a.fmu")).unwrap());
+    let options = zip::write::SimpleFileOptions::default();
+    zip.start_file("modelDescription.xml", options).unwrap();
+    zip.write_all(md.as_bytes()).unwrap();
+    zip.start_file("binaries/linux64/A.so", options).unwrap(); // never loaded
+    zip.finish().unwrap();
+    std::fs::write(
+        sys.join("SystemStructure.ssd"),
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0" name="t">
+  <ssd:System name="t"><ssd:Elements>
+    <ssd:Component name="a" source="a.fmu"><ssd:Connectors>
+      <ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector>
+    </ssd:Connectors></ssd:Component>
+  </ssd:Elements></ssd:System>
+</ssd:SystemStructureDescription>
+"#,
+    )
+    .unwrap();
+}
+
+/// A sweep file read into a plan (its base system resolved, nothing run) and its outputs
 /// written from rows made here: the zipped plot is one curve with every point drawn, the heat
 /// maps' files exist, every PNG is small.
 #[test]
 fn sweep_plot_a_plan_writes_the_plots() {
     let dir = tempfile::tempdir().unwrap();
+    parameter_system(dir.path());
     let file = dir.path().join("sweep.toml");
     std::fs::write(
         &file,

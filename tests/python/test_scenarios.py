@@ -18,7 +18,6 @@ scan.toml (its readable copy), run with the working directory in another tempora
 import csv
 import importlib.util
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -459,12 +458,15 @@ def test_time_scaling_settles_within_10_percent_of_the_desired_error(orchestrato
 
 
 @pytest.mark.parametrize("name", ["dual_panda_xray", "panda_kinova_xray"])
-def test_plants_start_at_the_ik_solution_in_libcosim(tmp_path, name):
-    """Thesis 4.1.4 in another FMI 2.0 master: libcosimpy 0.0.6 runs the committed folder (FMUs
-    under resources/) with each component's .ssv applied, String and Boolean values included,
+def test_plants_start_at_the_ik_solution_in_libcosim(tmp_path, name, packed_ssps):
+    """Thesis 4.1.4 in another FMI 2.0 master: libcosimpy 0.0.6 runs the example's flat archive
+    (`cargo xtask ssp`: the system parameters bound on the components, the FMUs under
+    resources/) with each component's bindings applied, String and Boolean values included,
     transfers ik.q_des -> plant.q_init in initialization mode, and so starts every plant at its
     IK's initial solution. terminate_at_end = false: libcosim treats fmi2Discard as a failure."""
     pytest.importorskip("libcosimpy")
+    import zipfile
+
     from fmpy import read_model_description
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
@@ -472,10 +474,8 @@ def test_plants_start_at_the_ik_solution_in_libcosim(tmp_path, name):
 
     require_fmus(*FMUS)
     folder = tmp_path / name
-    shutil.copytree(EXAMPLES / name, folder)
-    (folder / "resources").mkdir()
-    for m in FMUS:
-        shutil.copy(FMU_DIR / f"{m}.fmu", folder / "resources")
+    with zipfile.ZipFile(packed_ssps / f"{name}-flat.ssp") as z:
+        z.extractall(folder)
     vr = {m: {v.name: v.valueReference for v in read_model_description(str(FMU_DIR / f"{m}.fmu")).modelVariables}
           for m in ("MainController", "RobotPlant", "InverseKinematics")}
     ex = CosimExecution.from_ssp_file(ssp_path=str(folder), step_size=1_000_000)

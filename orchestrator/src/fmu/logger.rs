@@ -103,7 +103,12 @@ unsafe fn c_text(p: *const c_char) -> String {
 
 /// The text of a log line from what the shim passes.
 fn message_text(text: String, full_length: usize, format_failed: bool) -> String {
-    let mut message = text;
+    // FMI 2.0 writes a literal '#' as "##" ('#' alone opens a variable reference, #r12#).
+    let mut message = if text.contains("##") {
+        text.replace("##", "#")
+    } else {
+        text
+    };
     if format_failed {
         message.push_str(" [unformatted: vsnprintf refused the format]");
     } else if full_length >= LOG_CAPACITY {
@@ -161,6 +166,14 @@ unsafe extern "C" fn sink(
 mod tests {
     use super::*;
     use std::ffi::CString;
+
+    #[test]
+    fn an_escaped_hash_is_shown_as_one() {
+        assert_eq!(
+            message_text("capsule link##2 at 0.01 m".into(), 10, false),
+            "capsule link#2 at 0.01 m"
+        );
+    }
 
     /// Calls the shim the way a C FMU does (a variadic call) and returns the instance's last
     /// error message.
