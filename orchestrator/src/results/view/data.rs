@@ -4,10 +4,14 @@
 
 use super::frames::{self, FrameTimes, RobotFrames};
 use super::input::{ViewInput, ViewRobot};
+use super::meshes::{self, MeshData};
 use super::table::Table;
 use crate::results::decimate::min_max_indices;
+use crate::results::plot::{FOLLOWER_COLOUR, LEADER_COLOUR, OTHER_COLOURS};
+use plotters::style::RGBColor;
 use rigid_body::nalgebra::{Point3, Vector3};
 use serde::Serialize;
+use std::collections::BTreeMap;
 
 /// Most points of one drawn tool path (a stride over the rows beyond it: paths are smooth).
 pub const MAX_PATH_POINTS: usize = 3000;
@@ -18,10 +22,24 @@ pub const MAX_CURVE_BUCKETS: usize = 1000;
 /// The scan's position tolerance (SPEC: within 1 mm of where they should be), m.
 pub const POSITION_TOLERANCE_M: f64 = 1e-3;
 
-/// Colours of the robots, in order (leader orange, follower blue, then others).
-const ROBOT_COLOURS: [&str; 6] = [
-    "#e8742c", "#2f6fd6", "#3aa655", "#a23ad6", "#d6c12f", "#d63a6a",
-];
+/// Colours of the robots: the leader's and the follower's are the plots' (`results::plot`), so a
+/// robot has one colour in every figure and the view; other robots take the plots' other colours.
+fn robot_colour(index: usize, label: &str) -> String {
+    let c = match label {
+        "leader" => LEADER_COLOUR,
+        "follower" => FOLLOWER_COLOUR,
+        _ => OTHER_COLOURS[index % OTHER_COLOURS.len()],
+    };
+    hex(c)
+}
+
+fn hex(c: RGBColor) -> String {
+    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
+}
+
+/// Drawing radius of the link capsules of a robot for which no Safety radii are known (a user's
+/// URDF without a Safety component), m: a drawing aid, not a collision model.
+pub const DEFAULT_LINK_RADIUS_M: f64 = 0.05;
 
 #[derive(Serialize)]
 pub struct PageData {
@@ -36,6 +54,8 @@ pub struct PageData {
     /// where not (base64 Float32); absent when not recorded (the beam is then always drawn).
     pub beam_defined: Option<String>,
     pub environment: Option<EnvironmentData>,
+    /// The link meshes of each shipped robot drawn (once per robot type), by robot name.
+    pub meshes: BTreeMap<String, Vec<MeshData>>,
     pub panels: Vec<Panel>,
     /// Why some part is missing (shown on the page).
     pub notes: Vec<String>,
@@ -46,18 +66,40 @@ pub struct RobotData {
     pub label: String,
     pub component: String,
     pub robot: String,
-    pub colour: &'static str,
-    pub link_radius_m: f64,
+    pub colour: String,
+    /// Key into `PageData::meshes`; `None`: no meshes (a user's URDF), the capsules are the arm.
+    pub mesh_set: Option<String>,
+    pub capsules: Capsules,
     pub points_per_frame: usize,
     pub elbow_point: usize,
     pub wrist_point: usize,
     /// Per frame: points (x y z, m, world) then the tool quaternion (x y z w), base64 Float32.
     pub frames: String,
+    /// Per frame: the world orientation of the base frame and of each joint frame (`dof + 1`
+    /// quaternions x y z w, base64 Float32); positions are the frame's first `dof + 1` points.
+    pub frame_rotations: String,
     /// x y z per point, m, world, base64 Float32.
     pub actual_path_world_m: String,
     pub intended_path_world_m: Option<String>,
     /// The columns the intended path comes from.
     pub intended_path_source: Option<String>,
+}
+
+/// The robot's collision volumes as the Safety checks them: a capsule per link between
+/// consecutive frame origins (base, joints, flange), the tool capsule from the flange to the tool
+/// frame origin, the device sphere at the tool frame origin.
+#[derive(Serialize)]
+pub struct Capsules {
+    /// One radius per link (`dof + 1`), m.
+    pub link_radii_m: Vec<f64>,
+    pub tool_radius_m: Option<f64>,
+    pub device_name: Option<String>,
+    pub device_radius_m: Option<f64>,
+    /// True when these are the radii a Safety component (or the shipped table it reads) checks;
+    /// false for the drawing radius of a robot the Safety knows nothing about.
+    pub from_safety: bool,
+    /// Where the radii come from, in words (the page's legend).
+    pub source: String,
 }
 
 #[derive(Serialize)]
@@ -96,6 +138,10 @@ pub struct Panel {
 #[derive(Serialize)]
 pub struct Curve {
     pub label: String,
+    /// CSS colour: the robot's for its curves.
+    pub colour: String,
+    /// Dashed (a path deviation beside its robot's solid position error).
+    pub dashed: bool,
     /// s, base64 Float32.
     pub t: String,
     /// In the panel's unit, base64 Float32.
@@ -178,6 +224,94 @@ pub fn wanted_column(input: &ViewInput, name: &str) -> bool {
         })
 }
 
+/// The capsules of a robot: the Safety component's volumes for it when the system has one, else
+/// the shipped robot's table the Safety would use; `notes` gets what the page should say.
+fn capsules(robot: &ViewRobot, dof: usize, notes: &mut Vec<String>) -> Capsules {
+    let shipped = || {
+        scene::shipped_link_radii_m(&robot.robot)
+            .filter(|r| robot.urdf_path.is_empty() && r.len() == dof + 1)
+            .map(<[f64]>::to_vec)
+    };
+    let label = &robot.label;
+    let Some(s) = &robot.safety else {
+        return match shipped() {
+            Some(r) => Capsules {
+                link_radii_m: r,
+                tool_radius_m: None,
+                device_name: None,
+                device_radius_m: None,
+                from_safety: true,
+                source: format!("the Safety's link radii of the {}", robot.robot),
+            },
+            None => Capsules {
+                link_radii_m: vec![DEFAULT_LINK_RADIUS_M; dof + 1],
+                tool_radius_m: None,
+                device_name: None,
+                device_radius_m: None,
+                from_safety: false,
+                source: format!("drawing radius {DEFAULT_LINK_RADIUS_M} m (no Safety radii)"),
+            },
+        };
+    };
+    if s.robot != robot.robot || s.urdf_path != robot.urdf_path {
+        notes.push(format!(
+            "{}: {label}_robot = \"{}\"{} but the plant {} models \"{}\"{}: the capsules are \
+             drawn on the plant's arm",
+            s.component,
+            s.robot,
+            if s.urdf_path.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", s.urdf_path)
+            },
+            robot.component,
+            robot.robot,
+            if robot.urdf_path.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", robot.urdf_path)
+            },
+        ));
+    }
+    let (link_radii_m, from_safety, source) = if s.link_radius_m > 0.0 {
+        (
+            vec![s.link_radius_m; dof + 1],
+            true,
+            format!(
+                "{}.{label}_link_radius = {} m",
+                s.component, s.link_radius_m
+            ),
+        )
+    } else if let Some(r) = shipped() {
+        (
+            r,
+            true,
+            format!("{}: the {}'s link radii", s.component, robot.robot),
+        )
+    } else {
+        notes.push(format!(
+            "{}: the {label}'s URDF collision elements are what it checks; the capsules drawn \
+             have the drawing radius {DEFAULT_LINK_RADIUS_M} m",
+            s.component
+        ));
+        (
+            vec![DEFAULT_LINK_RADIUS_M; dof + 1],
+            false,
+            format!("drawing radius {DEFAULT_LINK_RADIUS_M} m"),
+        )
+    };
+    let device = (s.device_radius_m > 0.0).then(|| (s.device_name.clone(), s.device_radius_m));
+    Capsules {
+        link_radii_m,
+        tool_radius_m: Some(s.tool_radius_m),
+        device_name: device.as_ref().map(|d| d.0.clone()),
+        device_radius_m: device.map(|d| d.1),
+        from_safety,
+        source,
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
 fn robot_data(
     index: usize,
     robot: &ViewRobot,
@@ -185,6 +319,8 @@ fn robot_data(
     table: &Table,
     main: &str,
     base_pose: &rigid_body::nalgebra::Isometry3<f64>,
+    mesh_set: Option<String>,
+    capsules: Capsules,
 ) -> RobotData {
     let actual = match table.vector(&format!("{}.tool_p_world", robot.component), 3) {
         Some(c) => path(&c, |p| p),
@@ -221,20 +357,41 @@ fn robot_data(
         } else {
             robot.urdf_path.clone()
         },
-        colour: ROBOT_COLOURS[index % ROBOT_COLOURS.len()],
-        link_radius_m: frames::link_radius_m(robot),
+        colour: robot_colour(index, &robot.label),
+        mesh_set,
+        capsules,
         points_per_frame: robot_frames.points_per_frame,
         elbow_point: robot_frames.elbow_point,
         wrist_point: robot_frames.wrist_point,
         frames: base64_f32(robot_frames.data),
+        frame_rotations: base64_f32(robot_frames.rotations),
         actual_path_world_m: actual,
         intended_path_world_m: intended,
         intended_path_source: source,
     }
 }
 
-fn curve(table: &Table, column: &str, label: &str, scale: f64) -> Option<Curve> {
-    Some(curve_of(table, table.column(column)?, label, scale))
+/// How a curve is drawn: its CSS colour and whether dashed.
+#[derive(Clone)]
+struct Style {
+    colour: String,
+    dashed: bool,
+}
+
+fn style(colour: RGBColor, dashed: bool) -> Style {
+    Style {
+        colour: hex(colour),
+        dashed,
+    }
+}
+
+fn curve(table: &Table, column: &str, label: &str, scale: f64, s: &Style) -> Option<Curve> {
+    let values = table.column(column)?;
+    // A column with no number (NaN throughout) is no curve: nothing to scale a chart by.
+    values
+        .iter()
+        .any(|v| v.is_finite())
+        .then(|| curve_of(table, values, label, scale, s))
 }
 
 /// The curve of `a - b` (both recorded), else of `a` alone.
@@ -245,53 +402,76 @@ fn difference_curve(
     label_difference: &str,
     label_a: &str,
     scale: f64,
+    s: &Style,
 ) -> Option<Curve> {
     let va = table.column(a)?;
-    match table.column(b) {
-        Some(vb) => {
-            let d: Vec<f64> = va.iter().zip(vb).map(|(x, y)| x - y).collect();
-            Some(curve_of(table, &d, label_difference, scale))
-        }
-        None => Some(curve_of(table, va, label_a, scale)),
-    }
+    let (values, label) = match table.column(b) {
+        Some(vb) => (
+            va.iter().zip(vb).map(|(x, y)| x - y).collect::<Vec<f64>>(),
+            label_difference,
+        ),
+        None => (va.to_vec(), label_a),
+    };
+    values
+        .iter()
+        .any(|v| v.is_finite())
+        .then(|| curve_of(table, &values, label, scale, s))
 }
 
-fn curve_of(table: &Table, values: &[f64], label: &str, scale: f64) -> Curve {
+fn curve_of(table: &Table, values: &[f64], label: &str, scale: f64, s: &Style) -> Curve {
     let kept = min_max_indices(&table.times_s, values, MAX_CURVE_BUCKETS);
     Curve {
         label: label.to_string(),
+        colour: s.colour.clone(),
+        dashed: s.dashed,
         t: base64_f32(kept.iter().map(|&i| table.times_s[i] as f32)),
         v: base64_f32(kept.iter().map(|&i| (values[i] * scale) as f32)),
     }
 }
 
 /// The charts: tool position errors (mm) with the 1 mm tolerance, beam distances (mm) and the
-/// beam axis angle error (deg), each only when its columns were recorded.
-fn panels(input: &ViewInput, table: &Table) -> Vec<Panel> {
+/// beam axis angle error (deg), each only when its columns were recorded; the beam charts only
+/// when the view has a beam (a leader and a follower). Each robot's curves in its colour
+/// (`colours`, in the order of the robots), the path deviation dashed.
+fn panels(input: &ViewInput, table: &Table, colours: &[String], has_beam: bool) -> Vec<Panel> {
     let main = input.main_component.as_deref().unwrap_or("main");
     let mm = 1e3;
     let mut errors = Vec::new();
-    for r in &input.robots {
+    for (r, colour) in input.robots.iter().zip(colours) {
         let l = &r.label;
+        let solid = Style {
+            colour: colour.clone(),
+            dashed: false,
+        };
+        let dashed = Style {
+            colour: colour.clone(),
+            dashed: true,
+        };
         errors.extend(curve(
             table,
             &format!("{main}.{l}_position_error"),
             &format!("{l} position error"),
             mm,
+            &solid,
         ));
         errors.extend(curve(
             table,
             &format!("{main}.{l}_path_deviation"),
             &format!("{l} path deviation"),
             mm,
+            &dashed,
         ));
     }
-    errors.extend(curve(
-        table,
-        &format!("{main}.total_error"),
-        "total error",
-        mm,
-    ));
+    if has_beam {
+        // The total error is the beam's (sender and receiver): a one-robot scan has none.
+        errors.extend(curve(
+            table,
+            &format!("{main}.total_error"),
+            "total error",
+            mm,
+            &style(OTHER_COLOURS[2], false),
+        ));
+    }
     // The approach aims the beam off the isocentre by plan: the error is the offset beyond the
     // plan's (beam_isocentre_offset_planned) when the MainController records it.
     let beam: Vec<Curve> = [
@@ -300,6 +480,7 @@ fn panels(input: &ViewInput, table: &Table) -> Vec<Panel> {
             &format!("{main}.beam_distance_error"),
             "source-detector distance error",
             mm,
+            &style(OTHER_COLOURS[0], false),
         ),
         difference_curve(
             table,
@@ -308,18 +489,22 @@ fn panels(input: &ViewInput, table: &Table) -> Vec<Panel> {
             "isocentre offset beyond plan",
             "isocentre offset from the beam",
             mm,
+            &style(OTHER_COLOURS[1], false),
         ),
     ]
     .into_iter()
     .flatten()
+    .filter(|_| has_beam)
     .collect();
     let angle: Vec<Curve> = curve(
         table,
         &format!("{main}.beam_axis_angle_error"),
         "beam axis angle error",
         180.0 / std::f64::consts::PI,
+        &style(OTHER_COLOURS[0], false),
     )
     .into_iter()
+    .filter(|_| has_beam)
     .collect();
     let mut out = Vec::new();
     if !errors.is_empty() {
@@ -368,13 +553,47 @@ pub fn page_data(input: &ViewInput, table: &Table) -> Result<PageData, String> {
     }
     let main = input.main_component.as_deref().unwrap_or("main");
     let mut robots = Vec::new();
+    let mut notes = Vec::new();
+    let mut mesh_sets = BTreeMap::new();
     for (i, robot) in input.robots.iter().enumerate() {
         let model = frames::robot_model(robot)?;
         let robot_frames = frames::robot_frames(robot, &model, table, &frame_times)?;
         let base = model.options().base_pose_in_world;
-        robots.push(robot_data(i, robot, robot_frames, table, main, &base));
+        let mesh_set = if robot.urdf_path.is_empty() {
+            if !mesh_sets.contains_key(&robot.robot)
+                && let Some(m) = meshes::robot_meshes(&robot.robot, &model)?
+            {
+                mesh_sets.insert(robot.robot.clone(), m);
+            }
+            mesh_sets
+                .contains_key(&robot.robot)
+                .then(|| robot.robot.clone())
+        } else {
+            None
+        };
+        if mesh_set.is_none() {
+            notes.push(format!(
+                "{}: no link meshes for {}: drawn as capsules",
+                robot.label,
+                if robot.urdf_path.is_empty() {
+                    &robot.robot
+                } else {
+                    &robot.urdf_path
+                }
+            ));
+        }
+        let capsules = capsules(robot, model.dof(), &mut notes);
+        robots.push(robot_data(
+            i,
+            robot,
+            robot_frames,
+            table,
+            main,
+            &base,
+            mesh_set,
+            capsules,
+        ));
     }
-    let mut notes = Vec::new();
     let environment = match &input.scenario_text {
         Some(text) => scene::environment_from_scenario(text, &input.scenario_source)?,
         None => {
@@ -413,17 +632,21 @@ pub fn page_data(input: &ViewInput, table: &Table) -> Result<PageData, String> {
     });
     let source = input.robots.iter().position(|r| r.label == "leader");
     let detector = input.robots.iter().position(|r| r.label == "follower");
+    let beam = source.zip(detector).map(|(s, d)| [s, d]);
+    let colours: Vec<String> = robots.iter().map(|r| r.colour.clone()).collect();
+    let panels = panels(input, table, &colours, beam.is_some());
     Ok(PageData {
         title: input.system.clone(),
         frame_count: frame_times.times_s.len(),
         frame_times_s: base64_f32(frame_times.times_s.iter().map(|&t| t as f32)),
         robots,
-        beam: source.zip(detector).map(|(s, d)| [s, d]),
+        beam,
         beam_defined: table
             .column(&format!("{main}.beam_defined"))
             .map(|c| base64_f32(frame_times.rows.iter().map(|&r| c[r] as f32))),
         environment,
-        panels: panels(input, table),
+        meshes: mesh_sets,
+        panels,
         notes,
     })
 }

@@ -4,7 +4,7 @@
 
 use super::input::ViewRobot;
 use super::table::Table;
-use rigid_body::nalgebra::{Isometry3, Point3, Vector3};
+use rigid_body::nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rigid_body::{ChainSpec, RobotModel, RobotSpec};
 
 /// Displayed frames per second of simulated time.
@@ -15,7 +15,7 @@ pub const FRAMES_PER_SIMULATED_SECOND: f64 = 60.0;
 pub const MAX_VIEW_FRAMES: usize = 18_000;
 
 /// The shipped robots' descriptions, embedded so a view needs neither the FMUs nor the repo.
-const SHIPPED_URDFS: [(&str, &str); 3] = [
+pub(super) const SHIPPED_URDFS: [(&str, &str); 3] = [
     ("panda", include_str!("../../../../robots/panda.urdf")),
     (
         "kinova_gen3",
@@ -23,15 +23,6 @@ const SHIPPED_URDFS: [(&str, &str); 3] = [
     ),
     ("ur10", include_str!("../../../../robots/ur10.urdf")),
 ];
-
-/// Radius of the capsules drawn for a shipped robot's links (m), chosen to look like the arm:
-/// about half its casting's width (Panda ~0.12 m, Kinova Gen3 ~0.10 m, UR10 ~0.15 m). A drawing
-/// aid, not a collision model. A user URDF gets [`DEFAULT_LINK_RADIUS_M`].
-pub const LINK_RADIUS_M: [(&str, f64); 3] =
-    [("panda", 0.06), ("kinova_gen3", 0.05), ("ur10", 0.075)];
-
-/// Link capsule radius for a user's URDF (m).
-pub const DEFAULT_LINK_RADIUS_M: f64 = 0.05;
 
 /// The model of one robot as its plant's parameters describe it.
 pub fn robot_model(robot: &ViewRobot) -> Result<RobotModel, String> {
@@ -67,17 +58,6 @@ pub fn robot_model(robot: &ViewRobot) -> Result<RobotModel, String> {
         )
     };
     model.map_err(|e| format!("component {name}: {e}"))
-}
-
-/// Capsule radius for the robot's links (m).
-pub fn link_radius_m(robot: &ViewRobot) -> f64 {
-    if !robot.urdf_path.is_empty() {
-        return DEFAULT_LINK_RADIUS_M;
-    }
-    LINK_RADIUS_M
-        .iter()
-        .find(|(n, _)| *n == robot.robot)
-        .map_or(DEFAULT_LINK_RADIUS_M, |(_, r)| *r)
 }
 
 /// The displayed frames: their times (s) and, for each, the nearest recorded row.
@@ -129,6 +109,9 @@ pub struct RobotFrames {
     /// Per frame: the points' world positions (m, x y z each), then the tool orientation in the
     /// world (unit quaternion x y z w, three.js order).
     pub data: Vec<f32>,
+    /// Per frame: the orientation in the world of the base frame and of each joint frame
+    /// (`dof + 1` unit quaternions x y z w): the frames the link meshes move with.
+    pub rotations: Vec<f32>,
 }
 
 /// Forward kinematics of the recorded `q[i]` at every frame.
@@ -148,6 +131,10 @@ pub fn robot_frames(
     let base: Isometry3<f64> = model.options().base_pose_in_world;
     let points_per_frame = dof + 3;
     let mut data = Vec::with_capacity(frames.rows.len() * (points_per_frame * 3 + 4));
+    let mut rotations = Vec::with_capacity(frames.rows.len() * (dof + 1) * 4);
+    let quaternion = |rotations: &mut Vec<f32>, r: &UnitQuaternion<f64>| {
+        rotations.extend([r.i as f32, r.j as f32, r.k as f32, r.w as f32]);
+    };
     let mut ws = model.workspace();
     let mut q = vec![0.0; dof];
     let push = |data: &mut Vec<f32>, p: Vector3<f64>| {
@@ -165,10 +152,13 @@ pub fn robot_frames(
         }
         rigid_body::forward_kinematics(model, &mut ws, &q);
         push(&mut data, base.translation.vector);
+        quaternion(&mut rotations, &base.rotation);
         for j in 0..dof {
             // A point (rotated and translated), not a free vector.
-            let p = Point3::from(ws.link_pose_in_base(j).translation.vector);
+            let link = ws.link_pose_in_base(j);
+            let p = Point3::from(link.translation.vector);
             push(&mut data, (base * p).coords);
+            quaternion(&mut rotations, &(base.rotation * link.rotation));
         }
         push(&mut data, ws.flange_pose_in_world(model).translation.vector);
         let tool = ws.tool_pose_in_world(model);
@@ -182,6 +172,7 @@ pub fn robot_frames(
         elbow_point: 1 + elbow_joint,
         wrist_point: 1 + dof.saturating_sub(2),
         data,
+        rotations,
     })
 }
 

@@ -40,6 +40,30 @@ pub struct ViewRobot {
     pub tool_p_flange_m: [f64; 3],
     /// Tool orientation in the flange frame, URDF roll-pitch-yaw, rad.
     pub tool_rpy_flange_rad: [f64; 3],
+    /// The volumes a Safety component checks for this robot (its `<label>_*` parameters), when
+    /// the system has one; the view draws them as the capsules.
+    #[serde(default)]
+    pub safety: Option<SafetyVolumes>,
+}
+
+/// One robot's collision volumes as the Safety component's parameters set them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SafetyVolumes {
+    /// The Safety component (`safety`).
+    pub component: String,
+    /// Its `<label>_robot` and `<label>_urdf_path`: the robot it models (should be the plant's).
+    pub robot: String,
+    pub urdf_path: String,
+    /// `<label>_link_radius`, m: every link capsule's radius when > 0, else the shipped robot's
+    /// table (`scene::shipped_link_radii_m`).
+    pub link_radius_m: f64,
+    /// `<label>_tool_radius`, m: the capsule from the flange to the tool frame origin.
+    pub tool_radius_m: f64,
+    /// `<label>_device_name` and `<label>_device_radius` (m; 0: none): the sphere at the tool
+    /// frame origin.
+    pub device_name: String,
+    pub device_radius_m: f64,
 }
 
 /// Everything the view reads besides `results.csv`.
@@ -84,6 +108,14 @@ fn text_parameter(system: &ResolvedSystem, component: usize, name: &str) -> Stri
     }
 }
 
+fn real_parameter(system: &ResolvedSystem, component: usize, name: &str) -> f64 {
+    match parameter(system, component, name) {
+        Some(Value::Real(x)) => x,
+        Some(Value::Integer(x)) => f64::from(x),
+        _ => 0.0,
+    }
+}
+
 fn vector3_parameter(system: &ResolvedSystem, component: usize, name: &str) -> [f64; 3] {
     let mut out = [0.0; 3];
     for (i, v) in out.iter_mut().enumerate() {
@@ -104,6 +136,7 @@ pub fn view_input(system: &ResolvedSystem) -> Result<ViewInput, String> {
     let mut scenario_text = None;
     let mut scenario_source = String::new();
     let mut main_component = None;
+    let mut safety = None;
     for (ci, c) in system.components.iter().enumerate() {
         let model = system.model_description(ci).model_name.as_str();
         if model == "RobotPlant" {
@@ -130,12 +163,39 @@ pub fn view_input(system: &ResolvedSystem) -> Result<ViewInput, String> {
                 base_rpy_world_rad: vector3_parameter(system, ci, "base_rpy_world"),
                 tool_p_flange_m: vector3_parameter(system, ci, "tool_p_flange"),
                 tool_rpy_flange_rad: vector3_parameter(system, ci, "tool_rpy_flange"),
+                safety: None,
             });
+        } else if model == "Safety" && safety.is_none() {
+            safety = Some(ci);
         } else if model == "MainController" && scenario_text.is_none() {
             main_component = Some(c.name.clone());
             let value = text_parameter(system, ci, "scenario");
             scenario_source = format!("{}.scenario", c.name);
             scenario_text = scenario_from_parameter(&value, &mut scenario_source);
+        }
+    }
+    // The Safety's volumes of each robot it models (leader, follower: the plants' labels).
+    if let Some(ci) = safety {
+        for robot in &mut robots {
+            let p = |name: &str| format!("{}_{name}", robot.label);
+            if system.model_description(ci).variable(&p("robot")).is_none() {
+                continue;
+            }
+            let mut urdf_path = text_parameter(system, ci, &p("urdf_path"));
+            if !urdf_path.is_empty()
+                && let Ok(abs) = std::path::absolute(&urdf_path)
+            {
+                urdf_path = abs.to_string_lossy().into_owned();
+            }
+            robot.safety = Some(SafetyVolumes {
+                component: system.components[ci].name.clone(),
+                robot: text_parameter(system, ci, &p("robot")),
+                urdf_path,
+                link_radius_m: real_parameter(system, ci, &p("link_radius")),
+                tool_radius_m: real_parameter(system, ci, &p("tool_radius")),
+                device_name: text_parameter(system, ci, &p("device_name")),
+                device_radius_m: real_parameter(system, ci, &p("device_radius")),
+            });
         }
     }
     Ok(ViewInput {

@@ -10,12 +10,14 @@
 mod data;
 mod frames;
 mod input;
+mod meshes;
 mod table;
 
-pub use data::{MAX_CURVE_BUCKETS, MAX_PATH_POINTS, POSITION_TOLERANCE_M};
-pub use frames::{FRAMES_PER_SIMULATED_SECOND, LINK_RADIUS_M, MAX_VIEW_FRAMES};
+pub use data::{DEFAULT_LINK_RADIUS_M, MAX_CURVE_BUCKETS, MAX_PATH_POINTS, POSITION_TOLERANCE_M};
+pub use frames::{FRAMES_PER_SIMULATED_SECOND, MAX_VIEW_FRAMES};
 pub use input::{
-    MAX_VIEW_ROBOTS, VIEW_INPUT_FILE, ViewInput, ViewRobot, view_input, write_view_input,
+    MAX_VIEW_ROBOTS, SafetyVolumes, VIEW_INPUT_FILE, ViewInput, ViewRobot, view_input,
+    write_view_input,
 };
 pub use table::MAX_VIEW_ROWS;
 
@@ -57,12 +59,30 @@ fn html_escape(text: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// JSON text that is inert as the content of a `<script>` element: `<`, `>` and `&` as `\u`
+/// escapes, so no `</script`, `<!--`, `<script` or `-->` can form and the HTML tokenizer never
+/// leaves the script data state (in the escaped states, "<!--<script>" in a string would make
+/// a later `</script>` not end the element, swallowing the page's module script); U+2028 and
+/// U+2029 too (line terminators to older JavaScript). Outside strings JSON has none of these
+/// characters, and inside them `\uXXXX` is the same character, so the value is unchanged.
+pub fn script_json(json: &str) -> String {
+    let mut out = String::with_capacity(json.len());
+    for c in json.chars() {
+        match c {
+            '<' => out.push_str("\\u003c"),
+            '>' => out.push_str("\\u003e"),
+            '&' => out.push_str("\\u0026"),
+            '\u{2028}' => out.push_str("\\u2028"),
+            '\u{2029}' => out.push_str("\\u2029"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
 /// The page for the given data.
 fn page(data: &data::PageData) -> Result<String, String> {
-    // Inside <script> only "</" could end the element early; JSON allows "<\/".
-    let json = serde_json::to_string(data)
-        .map_err(|e| e.to_string())?
-        .replace("</", "<\\/");
+    let json = script_json(&serde_json::to_string(data).map_err(|e| e.to_string())?);
     let title = html_escape(&data.title);
     Ok(format!(
         r#"<!DOCTYPE html>
@@ -77,7 +97,7 @@ window.addEventListener('unhandledrejection', e => window.viewErrors.push('unhan
 </script>
 <script type="importmap">{map}</script>
 </head><body>
-<div id="layout"><div id="scene"><div id="title"></div><div id="legend"></div></div><div id="side"><div id="notes"></div></div></div>
+<div id="layout"><div id="scene"><div id="title"></div><div id="controls"></div><div id="legend"></div></div><div id="side"><div id="notes"></div></div></div>
 <div id="bar"><button id="play">play</button><input id="slider" type="range" min="0" value="0"><span id="time"></span>
 <label>speed <select id="speed"><option value="0.1">0.1×</option><option value="0.25">0.25×</option><option value="0.5">0.5×</option><option value="1">1×</option><option value="2">2×</option><option value="4">4×</option></select></label></div>
 <pre id="view-status">{{"ready": false}}</pre>
@@ -129,6 +149,7 @@ mod tests {
             base_rpy_world_rad: [0.0, 0.0, 1.5],
             tool_p_flange_m: [0.0, 0.0, 0.1],
             tool_rpy_flange_rad: [0.0, 0.0, 0.0],
+            safety: None,
         }
     }
 
@@ -297,6 +318,108 @@ mod tests {
         // 0.3 mm in the chart's mm, to f32 precision of the page data.
         for v in decode_f32(&beam.curves[0].v) {
             assert!((v - 0.3).abs() < 1e-4, "{v}");
+        }
+    }
+
+    /// Strings that once ended or escaped the data element: "<!--<script>" puts the HTML
+    /// tokenizer in the script data double-escaped state, where the next `</script>` does not end
+    /// the element; `</script>` ends it at once; U+2028/9 end a JavaScript line.
+    const HOSTILE: [&str; 8] = [
+        "<!--<script>",
+        "</script><script>alert(1)</script>",
+        "<!-- -->",
+        "</SCRIPT >",
+        "<script",
+        "&amp;&lt;",
+        "\u{2028}\u{2029}",
+        "-->",
+    ];
+
+    /// The text of the `<script id="view-data">` element of `html`, as far as a `</script`.
+    fn data_element(html: &str) -> &str {
+        let open = r#"<script id="view-data" type="application/json">"#;
+        let start = html.find(open).unwrap() + open.len();
+        let len = html[start..].find("</script").unwrap();
+        &html[start..start + len]
+    }
+
+    #[test]
+    fn hostile_names_stay_inside_the_data_element() {
+        let dir = tempfile::tempdir().unwrap();
+        write_results(dir.path(), true);
+        let mut input = input();
+        let name = HOSTILE.concat();
+        input.system = name.clone();
+        input.robots[0].label = format!("leader{name}");
+        input.scenario_text = Some(format!(
+            "[environment]\n[[environment.box]]\nname = \"{}\"\ncenter = [0, 0, 0.75]\nsize = [2, 0.6, 0.1]\n",
+            name.replace('\\', "\\\\").replace('"', "\\\"")
+        ));
+        let table = table::Table::read(&dir.path().join("results.csv"), |n| {
+            data::wanted_column(&input, n)
+        })
+        .unwrap();
+        let html = page(&data::page_data(&input, &table).unwrap()).unwrap();
+        let body = data_element(&html);
+        // The element runs to the page's own end tag: what follows it is the module script.
+        assert!(
+            html[html.find(body).unwrap() + body.len()..]
+                .starts_with("</script>\n<script type=\"module\">")
+        );
+        for c in ['<', '>', '&', '\u{2028}', '\u{2029}'] {
+            assert!(!body.contains(c), "{c:?} in the data element");
+        }
+        let value: serde_json::Value = serde_json::from_str(body).unwrap();
+        assert_eq!(value["title"], name.as_str());
+        assert_eq!(
+            value["robots"][0]["label"],
+            format!("leader{name}").as_str()
+        );
+        assert_eq!(value["environment"]["boxes"][0]["name"], name.as_str());
+        // The title is element text, escaped.
+        assert!(html.contains(&format!("<title>{}: 3-D view</title>", html_escape(&name))));
+    }
+
+    #[test]
+    fn the_page_s_own_scripts_hold_nothing_that_ends_a_script_element() {
+        for (what, text) in [
+            ("view.js", VIEW_JS),
+            ("the import map", import_map()),
+            ("view.css", VIEW_CSS),
+        ] {
+            let lower = text.to_ascii_lowercase();
+            for bad in ["<!--", "-->", "<script", "</script", "</style"] {
+                assert!(!lower.contains(bad), "{what} holds {bad}");
+            }
+        }
+    }
+
+    #[test]
+    fn script_json_round_trips_any_string_and_leaves_no_markup() {
+        // Deterministic pseudo-random strings of markup fragments and characters (an LCG: no
+        // dependency, the same cases on every machine).
+        let pieces = [
+            "<", ">", "&", "!", "-", "/", "script", "SCRIPT", "<!--", "-->", "</", "\\", "\"",
+            "\u{2028}", "\u{2029}", "\u{0}", "\n", "é", "😀", "a", " ",
+        ];
+        let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 33) as usize
+        };
+        for _ in 0..3000 {
+            let len = next() % 24;
+            let text: String = (0..len).map(|_| pieces[next() % pieces.len()]).collect();
+            let json = serde_json::to_string(&serde_json::json!({ "name": text })).unwrap();
+            let safe = script_json(&json);
+            assert!(
+                !safe.contains(['<', '>', '&', '\u{2028}', '\u{2029}']),
+                "{safe}"
+            );
+            let back: serde_json::Value = serde_json::from_str(&safe).unwrap();
+            assert_eq!(back["name"], text.as_str());
         }
     }
 }
