@@ -130,8 +130,10 @@ struct Holder {
     component: usize,
     prefix: &'static str,
     value: FactValue,
-    /// Where the value is bound (`None`: the FMU's start value).
-    location: Option<Location>,
+    /// Where its values are bound, each place once (none: the FMU's start values).
+    locations: Vec<Location>,
+    /// The variables that hold the fact.
+    ports: Vec<Port>,
     /// The parameter as the user writes it (`safety.follower_base_p_world`).
     parameter: String,
 }
@@ -268,43 +270,75 @@ fn disagreement(
 ) -> Problem {
     let plant = &system.components[reference.component].name;
     let cname = &system.components[h.component].name;
-    let place = |x: &Holder| match &x.location {
-        Some(l) => format!("bound at {l}"),
-        None => "the FMU's start value".to_string(),
+    // Where each value is bound, as far as the two differ (the shared files say nothing).
+    let place = |x: &Holder, other: &Holder| {
+        let own: Vec<String> = x
+            .locations
+            .iter()
+            .filter(|l| !other.locations.contains(l))
+            .map(|l| l.to_string())
+            .collect();
+        match (own.as_slice(), x.locations.first()) {
+            ([], None) => "the FMU's start value".to_string(),
+            ([], Some(l)) => format!("bound at {l}"),
+            (own, _) => format!("bound at {}", own.join(", ")),
+        }
     };
     let mut message = format!(
         "robot '{plant}': {cname} and {plant} disagree on its {}: {} ({}) against {} ({}){apart}.",
         fact.words(),
         h.shown(),
-        place(h),
+        place(h, reference),
         reference.shown(),
-        place(reference),
+        place(reference, h),
     );
-    let shared: Vec<&str> = system
+    // The system parameters that give the plant this fact, by name without the index.
+    let shared: Vec<_> = system
         .parameters
         .iter()
-        .filter(|p| p.targets.iter().any(|t| t.component == reference.component))
-        .map(|p| p.name.as_str())
+        .filter(|p| p.targets.iter().any(|t| reference.ports.contains(t)))
         .collect();
-    if shared.is_empty() {
-        let _ = write!(message, " Give it once");
+    let mut names: Vec<String> = Vec::new();
+    for p in &shared {
+        let stem = p.name.split('[').next().unwrap_or(&p.name).to_string();
+        if !names.contains(&stem) {
+            names.push(stem);
+        }
+    }
+    let unconnected: Vec<String> = h
+        .ports
+        .iter()
+        .filter(|port| !system.parameters.iter().any(|p| p.targets.contains(port)))
+        .map(|&port| system.port_name(port))
+        .collect();
+    if names.is_empty() {
+        let _ = write!(message, " Give it once (a system parameter connected to both)");
+    } else if !unconnected.is_empty() {
+        let _ = write!(
+            message,
+            " Connect {} to the system parameters {} that give {plant} its value",
+            unconnected.join(", "),
+            names.join(", ")
+        );
     } else {
         let _ = write!(
             message,
-            " Connect {cname} to the system parameters that give {plant} its values ({})",
-            shared.join(", ")
+            " {cname}'s own value replaces the one of the system parameters {} it is connected to",
+            names.join(", ")
         );
     }
     let _ = write!(
         message,
         ", or allow this deliberate difference with --allow-difference {cname}.{allowance_name}"
     );
-    Problem::new(
-        h.location
-            .clone()
-            .or_else(|| Some(system.structure.components[h.component].location.clone())),
-        message,
-    )
+    let location = h
+        .locations
+        .iter()
+        .find(|l| !reference.locations.contains(l))
+        .or(h.locations.first())
+        .cloned()
+        .unwrap_or_else(|| system.structure.components[h.component].location.clone());
+    Problem::new(Some(location), message)
 }
 
 fn role_of(system: &ResolvedSystem, ci: usize) -> Option<&'static Role> {
@@ -399,44 +433,54 @@ fn effective(system: &ResolvedSystem, ci: usize, name: &str) -> Option<(Value, O
 
 fn holder(system: &ResolvedSystem, ci: usize, prefix: &'static str, fact: Fact) -> Option<Holder> {
     let cname = &system.components[ci].name;
-    let text = |name: &str| match effective(system, ci, &format!("{prefix}{name}")) {
-        Some((Value::String(s), location)) => (s, location),
-        _ => (String::new(), None),
-    };
-    let vector = |name: &str| -> Option<([f64; 3], Option<Location>)> {
-        let mut out = [0.0; 3];
-        let mut location = None;
-        for (i, x) in out.iter_mut().enumerate() {
-            let (v, l) = effective(system, ci, &format!("{prefix}{name}[{}]", i + 1))?;
-            *x = match v {
-                Value::Real(x) => x,
-                Value::Integer(x) => f64::from(x),
-                _ => return None,
-            };
-            location = location.or(l);
-        }
-        Some((out, location))
-    };
-    let pose = |p: &str, rpy: &str| -> Option<Holder> {
-        let (p_m, lp) = vector(p)?;
-        let (rpy_rad, lr) = vector(rpy)?;
-        Some(Holder {
+    let mut locations: Vec<Location> = Vec::new();
+    let mut ports: Vec<Port> = Vec::new();
+    // The value of one variable, noting where it is bound and which variable it is.
+    let mut read = |name: &str| -> Option<Value> {
+        let full = format!("{prefix}{name}");
+        let (vi, _) = system.model_description(ci).variable(&full)?;
+        ports.push(Port {
             component: ci,
-            prefix,
-            value: FactValue::Pose { p_m, rpy_rad },
-            location: lp.or(lr),
-            // Two names, one space apart (see `Holder::shown`).
-            parameter: format!("{cname}.{prefix}{p} {cname}.{prefix}{rpy}"),
-        })
+            variable: vi,
+        });
+        let (value, location) = effective(system, ci, &full)?;
+        if let Some(l) = location
+            && !locations.contains(&l)
+        {
+            locations.push(l);
+        }
+        Some(value)
     };
-    match fact {
-        Fact::BasePose => pose("base_p_world", "base_rpy_world"),
-        Fact::ToolOffset => pose("tool_p_flange", "tool_rpy_flange"),
+    let value = match fact {
+        Fact::BasePose | Fact::ToolOffset => {
+            let (p, rpy) = match fact {
+                Fact::BasePose => ("base_p_world", "base_rpy_world"),
+                _ => ("tool_p_flange", "tool_rpy_flange"),
+            };
+            let mut vector = |name: &str| -> Option<[f64; 3]> {
+                let mut out = [0.0; 3];
+                for (i, x) in out.iter_mut().enumerate() {
+                    *x = match read(&format!("{name}[{}]", i + 1))? {
+                        Value::Real(x) => x,
+                        Value::Integer(x) => f64::from(x),
+                        _ => return None,
+                    };
+                }
+                Some(out)
+            };
+            let p_m = vector(p)?;
+            let rpy_rad = vector(rpy)?;
+            // Two names, one space apart (see `Holder::shown`).
+            let parameter = format!("{cname}.{prefix}{p} {cname}.{prefix}{rpy}");
+            (FactValue::Pose { p_m, rpy_rad }, parameter)
+        }
         Fact::Description => {
-            let (urdf, lu) = text("urdf_path");
-            let (robot, lr) = text("robot");
-            let (base, lb) = text("base_link");
-            let (tip, lt) = text("tip_link");
+            let mut text = |name: &str| match read(name) {
+                Some(Value::String(s)) => s,
+                _ => String::new(),
+            };
+            let (urdf, robot) = (text("urdf_path"), text("robot"));
+            let (base, tip) = (text("base_link"), text("tip_link"));
             let (what, parameter) = if urdf.is_empty() {
                 (format!("\"{robot}\""), format!("{cname}.{prefix}robot"))
             } else {
@@ -446,15 +490,18 @@ fn holder(system: &ResolvedSystem, ci: usize, prefix: &'static str, fact: Fact) 
                 (true, true) => String::new(),
                 _ => format!(", base_link \"{base}\", tip_link \"{tip}\""),
             };
-            Some(Holder {
-                component: ci,
-                prefix,
-                value: FactValue::Text(format!("{what}{links}")),
-                location: if urdf.is_empty() { lr } else { lu }.or(lb).or(lt),
-                parameter,
-            })
+            (FactValue::Text(format!("{what}{links}")), parameter)
         }
-    }
+    };
+    let (value, parameter) = value;
+    Some(Holder {
+        component: ci,
+        prefix,
+        value,
+        locations,
+        ports,
+        parameter,
+    })
 }
 
 /// The blocks that read the scene (the `[environment]` of their `scenario`) must read the same
