@@ -312,7 +312,10 @@ fn disagreement(
         .map(|&port| system.port_name(port))
         .collect();
     if names.is_empty() {
-        let _ = write!(message, " Give it once (a system parameter connected to both)");
+        let _ = write!(
+            message,
+            " Give it once (a system parameter connected to both)"
+        );
     } else if !unconnected.is_empty() {
         let _ = write!(
             message,
