@@ -13,6 +13,12 @@ use crate::results::glob_match;
 
 /// Most lanes one expression may produce (a bound on what a pattern can ask for).
 pub const MAX_LANES: usize = 4096;
+/// Most tokens in one expression: the parse tree's depth, and so the recursion of parsing,
+/// evaluating and dropping it, stays far below any thread's stack whatever the text.
+pub const MAX_EXPRESSION_TOKENS: usize = 1000;
+/// Most levels of nesting (parentheses, bars, function calls, unary minus, `^`) in one
+/// expression.
+pub const MAX_EXPRESSION_NESTING: usize = 64;
 
 #[derive(Debug, Clone, PartialEq)]
 enum Node {
@@ -152,6 +158,8 @@ struct Parser {
     at: usize,
     /// Depth of `|...|` being parsed: inside, a `|` closes rather than opens.
     bars: usize,
+    /// Nesting levels open now (see [`MAX_EXPRESSION_NESTING`]).
+    nesting: usize,
 }
 
 impl Parser {
@@ -238,7 +246,21 @@ impl Parser {
         }
     }
 
+    /// Every nesting level passes through here (a parenthesis, bar or call argument is an `or`
+    /// that reaches `unary`; `-` and `^` recurse into it), so the depth is counted once.
     fn unary(&mut self) -> Result<Node, String> {
+        if self.nesting == MAX_EXPRESSION_NESTING {
+            return Err(format!(
+                "nested more than MAX_EXPRESSION_NESTING = {MAX_EXPRESSION_NESTING} levels deep"
+            ));
+        }
+        self.nesting += 1;
+        let node = self.unary_inner();
+        self.nesting -= 1;
+        node
+    }
+
+    fn unary_inner(&mut self) -> Result<Node, String> {
         if self.eat_sym("-") {
             return Ok(Node::Neg(Box::new(self.unary()?)));
         }
@@ -340,16 +362,32 @@ impl Parser {
 
 impl Expr {
     pub fn parse(text: &str) -> Result<Expr, String> {
-        let tokens = tokens(text).map_err(|e| format!("expression '{text}': {e}"))?;
+        // Messages quote a long text by its start only.
+        let shown: String = if text.chars().count() > 80 {
+            format!("{}...", text.chars().take(80).collect::<String>())
+        } else {
+            text.to_owned()
+        };
+        let tokens = tokens(text).map_err(|e| format!("expression '{shown}': {e}"))?;
+        if tokens.len() > MAX_EXPRESSION_TOKENS {
+            return Err(format!(
+                "expression '{shown}': {} tokens, more than MAX_EXPRESSION_TOKENS = {MAX_EXPRESSION_TOKENS}",
+                tokens.len()
+            ));
+        }
         let mut p = Parser {
             tokens,
             at: 0,
             bars: 0,
+            nesting: 0,
         };
-        let root = p.or().map_err(|e| format!("expression '{text}': {e}"))?;
+        let text_for_errors = &shown;
+        let root = p
+            .or()
+            .map_err(|e| format!("expression '{text_for_errors}': {e}"))?;
         if p.at != p.tokens.len() {
             return Err(format!(
-                "expression '{text}': unexpected {:?} after a complete expression",
+                "expression '{text_for_errors}': unexpected {:?} after a complete expression",
                 p.tokens[p.at]
             ));
         }
@@ -609,5 +647,30 @@ mod tests {
             .evaluate(&t)
             .unwrap_err();
         assert!(err.contains("2 signals cannot be paired with 3"), "{err}");
+    }
+
+    #[test]
+    fn deep_or_long_expressions_are_refused_not_overflowing_a_stack() {
+        let nested =
+            |open: &str, close: &str, n: usize| format!("{}1{}", open.repeat(n), close.repeat(n));
+        for (text, needle) in [
+            (nested("(", ")", 10_000), "MAX_EXPRESSION_TOKENS"),
+            (nested("(", ")", 100), "MAX_EXPRESSION_NESTING = 64"),
+            (nested("abs(", ")", 100), "MAX_EXPRESSION_NESTING"),
+            (format!("{}1", "-".repeat(100_000)), "MAX_EXPRESSION_TOKENS"),
+            (format!("{}1", "-".repeat(200)), "MAX_EXPRESSION_NESTING"),
+            (vec!["2"; 200].join("^"), "MAX_EXPRESSION_NESTING"),
+            (vec!["1"; 5_000].join(" + "), "MAX_EXPRESSION_TOKENS"),
+        ] {
+            let e = Expr::parse(&text).unwrap_err();
+            assert!(e.contains(needle), "{}: {e}", &text[..20.min(text.len())]);
+            assert!(e.len() < 300, "the message quotes the start only: {e}");
+        }
+        // Within the limits: parsed and evaluated.
+        assert_eq!(eval_text(&nested("(", ")", 60)), vec![vec![1.0, 1.0]]);
+        assert_eq!(
+            eval_text(&vec!["1"; 400].join(" + ")),
+            vec![vec![400.0, 400.0]]
+        );
     }
 }
