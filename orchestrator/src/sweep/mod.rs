@@ -144,6 +144,25 @@ pub fn plan(source: &Source) -> Result<Plan, String> {
     let here = |e: String| format!("{}: {e}", sweep.file.display());
     let axes = cases::axes(&sweep.spec.axes).map_err(here)?;
     let cases = cases::expand(&axes).map_err(here)?;
+    // Plots name axes: a misspelt one fails now, not after every case has run.
+    let axis_names: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
+    let known_axis = |name: &str, what: String| -> Result<(), String> {
+        if axis_names.contains(&name) {
+            Ok(())
+        } else {
+            Err(here(format!(
+                "{what}: no axis named '{name}' (axes: {})",
+                axis_names.join(", ")
+            )))
+        }
+    };
+    for p in &sweep.spec.plots {
+        known_axis(&p.x, format!("plot of {}", p.y.join(", ")))?;
+    }
+    for h in &sweep.spec.heatmaps {
+        known_axis(&h.x, format!("heatmap of '{}'", h.z))?;
+        known_axis(&h.y, format!("heatmap of '{}'", h.z))?;
+    }
     let mut by_key = HashMap::with_capacity(cases.len());
     for c in &cases {
         if let Some(first) = by_key.insert(c.key.clone(), c.index) {
@@ -205,7 +224,21 @@ pub fn plan(source: &Source) -> Result<Plan, String> {
                 .parent()
                 .map(Path::to_path_buf)
                 .unwrap_or_default();
-            Some(scenario::scenario_text(&text, &ssd_dir).map_err(here)?)
+            let base = scenario::scenario_text(&text, &ssd_dir).map_err(here)?;
+            // The field paths exist in the base scenario: checked with the first case's values.
+            if let Some(first) = cases.first() {
+                let edits: Vec<(String, toml::Value)> = axes
+                    .iter()
+                    .zip(&first.values)
+                    .filter_map(|(a, v)| match &a.target {
+                        Target::Scenario(f) => Some((f.clone(), v.clone())),
+                        _ => None,
+                    })
+                    .collect();
+                scenario::edited(&base, &edits)
+                    .map_err(|e| here(format!("scenario axes on '{name}': {e}")))?;
+            }
+            Some(base)
         }
         _ => None,
     };

@@ -228,6 +228,27 @@ pub fn read(file: &Path) -> Result<Sweep, String> {
     if spec.workers == Some(0) {
         return Err(here("workers = 0: at least one worker is needed".into()));
     }
+    // The run settings every case gets, checked once here rather than failing every case.
+    for (key, value) in [
+        ("stop", spec.stop),
+        ("step", spec.step),
+        ("output_interval", spec.output_interval),
+    ] {
+        if let Some(v) = value
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(here(format!(
+                "{key} = {v}: a time in seconds must be finite and above 0"
+            )));
+        }
+    }
+    if let Some(a) = &spec.algorithm
+        && !["sorted", "jacobi"].contains(&a.as_str())
+    {
+        return Err(here(format!(
+            "algorithm = \"{a}\" is neither sorted nor jacobi"
+        )));
+    }
     let mut metrics = Vec::new();
     for m in &spec.metrics {
         let expr = Expr::parse(&m.expr).map_err(|e| here(format!("metric '{}': {e}", m.name)))?;
