@@ -212,3 +212,49 @@ def test_dask_local_cluster_gives_the_local_table(orchestrator_exe, fmu_dir, tmp
     pending = [json.loads(line) for line in plan.stdout.splitlines()]
     assert [(p["index"], p["reason"]) for p in pending] == [(4, "re-run: failed before"), (5, "re-run: failed before")]
     assert "6 runs: 4 reused, 2 to run (2 re-run: failed before)" in plan.stderr, plan.stderr
+
+
+def test_sigint_stops_a_sweep_soon_and_the_same_command_runs_the_rest(orchestrator_exe, fmu_dir, tmp_path):
+    """SIGINT to the sweep alone (as `kill -INT` sends it; a terminal's Ctrl-C reaches the runs
+    too): no new run starts, the running ones get the signal and stop, what finished is stored
+    and tabled, the sweep exits 130; the same command then runs only the rest."""
+    import signal
+    import time
+
+    folder = tmp_path / "s"
+    folder.mkdir()
+    cases = 40
+    (folder / "sweep.toml").write_text(f"""
+system = "{(REPO / 'examples' / 'single_panda_move').as_posix()}"
+workers = 1
+fmu_dirs = ["{fmu_dir.as_posix()}"]
+out = "out"
+[[axis]]
+parameter = "plant.payload_mass"
+values = [{", ".join(str(0.5 + 0.01 * i) for i in range(cases))}]
+[[metric]]
+name = "peak_tau4"
+expr = "|plant.tau_applied[4]|"
+""")
+    proc = subprocess.Popen([str(orchestrator_exe), "sweep", str(folder / "sweep.toml"), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    rows = folder / "out" / "work" / "rows.jsonl"
+    deadline = time.monotonic() + 300
+    while (not rows.is_file() or len(rows.read_text().splitlines()) < 2) and time.monotonic() < deadline:
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, out + err
+    assert "SIGINT:" in err and "not started" in err, err
+    stored = len(rows.read_text().splitlines())
+    assert 2 <= stored < cases, f"{stored} rows stored of {cases}: the sweep did not stop early"
+    with open(folder / "out" / "sweep.csv", newline="") as f:
+        table = list(csv.DictReader(f))
+    assert len(table) == stored and all(r["status"] == "ok" for r in table)
+    again = subprocess.run([str(orchestrator_exe), "sweep", str(folder / "sweep.toml"), "--quiet"],
+                           capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0, again.stderr
+    assert f"{stored} reused" in again.stdout, again.stdout
+    with open(folder / "out" / "sweep.csv", newline="") as f:
+        assert len(list(csv.DictReader(f))) == cases

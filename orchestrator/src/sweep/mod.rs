@@ -904,6 +904,7 @@ pub fn sweep(options: &SweepOptions) -> Result<SweepReport, String> {
     let next = AtomicUsize::new(0);
     let (tx, rx) = std::sync::mpsc::channel::<Row>();
     let mut counts = (0usize, 0usize, 0usize);
+    let mut interrupted_runs = 0usize;
     let mut store_error = None;
     std::thread::scope(|scope| {
         for _ in 0..workers {
@@ -911,6 +912,10 @@ pub fn sweep(options: &SweepOptions) -> Result<SweepReport, String> {
             let (plan, pending, next, inputs) = (&plan, &pending, &next, &inputs);
             scope.spawn(move || {
                 loop {
+                    // An interrupted sweep starts no more runs (the running ones get the signal).
+                    if crate::interrupt::received() != 0 {
+                        break;
+                    }
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(case) = pending.get(k) else { break };
                     let row = plan.run_case(
@@ -928,6 +933,11 @@ pub fn sweep(options: &SweepOptions) -> Result<SweepReport, String> {
         }
         drop(tx);
         for row in rx {
+            // A run cut short by the interrupt is no result: not stored (it runs next time).
+            if crate::interrupt::received() != 0 && row.status == Status::Failed {
+                interrupted_runs += 1;
+                continue;
+            }
             match row.status {
                 Status::Ok => counts.0 += 1,
                 Status::Stopped => counts.1 += 1,
@@ -946,6 +956,18 @@ pub fn sweep(options: &SweepOptions) -> Result<SweepReport, String> {
     bar.finish_and_clear();
     if let Some(e) = store_error {
         return Err(format!("storing the sweep's rows: {e}"));
+    }
+    let signal = crate::interrupt::received();
+    if signal != 0 {
+        crate::log::warn(&format!(
+            "{}: {} of {} runs done and stored, {interrupted_runs} cut short and not stored, {} not started; the table holds the stored rows, and the same command runs the rest",
+            crate::interrupt::signal_name(signal),
+            counts.0 + counts.1 + counts.2,
+            pending.len(),
+            pending
+                .len()
+                .saturating_sub(counts.0 + counts.1 + counts.2 + interrupted_runs)
+        ));
     }
     let wall_time_s = started.elapsed().as_secs_f64();
     let stored = table::load(plan.out_dir())?;

@@ -24,6 +24,31 @@ pub struct Outcome {
     pub wall_time_s: f64,
 }
 
+/// Waits for the child; a signal the sweep receives meanwhile (SIGINT, SIGTERM, SIGHUP) is
+/// passed on to it once, so the run stops with its complete rows kept (a `kill -INT` of the
+/// sweep alone reaches no child otherwise, and the sweep would wait for every run to end).
+fn wait_passing_signals(
+    child: &mut std::process::Child,
+) -> std::io::Result<std::process::ExitStatus> {
+    let mut passed = false;
+    loop {
+        if let Some(status) = child.try_wait()? {
+            return Ok(status);
+        }
+        let signal = crate::interrupt::received();
+        if signal != 0 && !passed {
+            passed = true;
+            if let Ok(pid) = libc::pid_t::try_from(child.id()) {
+                // SAFETY: kill(2) on our own child's pid, which is not reaped yet.
+                unsafe {
+                    libc::kill(pid, signal);
+                }
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
 /// Runs `orchestrator run <args>` and waits for it.
 pub fn run_case(orchestrator: &Path, args: &[String]) -> Outcome {
     let started = Instant::now();
@@ -50,9 +75,13 @@ pub fn run_case(orchestrator: &Path, args: &[String]) -> Outcome {
         .stdout
         .take()
         .map(|out| std::thread::spawn(move || tail_of(out)));
-    let tail = child.stderr.take().map(tail_of).unwrap_or_default();
+    let stderr = child
+        .stderr
+        .take()
+        .map(|err| std::thread::spawn(move || tail_of(err)));
+    let status = wait_passing_signals(&mut child);
+    let tail = stderr.and_then(|t| t.join().ok()).unwrap_or_default();
     let out_tail = stdout.and_then(|t| t.join().ok()).unwrap_or_default();
-    let status = child.wait();
     let wall_time_s = started.elapsed().as_secs_f64();
     let out_text = String::from_utf8_lossy(&out_tail);
     let ended = out_text
