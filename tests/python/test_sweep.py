@@ -152,17 +152,17 @@ def test_sweep_file_errors_name_the_file_and_the_key(orchestrator_exe, fmu_dir, 
     file.write_text(file.read_text().replace("[[axis]]\nname = \"mass\"", "[[axis]]\nnmae = \"mass\""))
     proc = run(orchestrator_exe, "sweep", file)
     assert proc.returncode == 3 and "unknown field `nmae`" in proc.stderr, proc.stderr
-    # a misspelled parameter is a failed row naming it, from the run's own check
+    # a misspelled parameter is refused before any case runs, naming the key (issue 25.4)
     file = sweep_file(tmp_path, fmu_dir)
     file.write_text(file.read_text().replace('"plant.integration_step"', '"plant.integration_stpe"'))
     proc = run(orchestrator_exe, "sweep", file, "--quiet")
-    assert proc.returncode == EXIT_CASES_FAILED and "0 ok" in proc.stdout, proc.stdout
-    rows = read_table(tmp_path / "payload.results" / "sweep.csv")
-    assert all("has no variable 'integration_stpe'" in r["message"] for r in rows), rows[0]["message"]
-    # The typo fixed: every case runs again (other settings) and the table holds no trace of it.
+    assert proc.returncode == 3, proc.stdout + proc.stderr
+    assert "[set]: 'plant.integration_stpe' is neither a system parameter nor component.variable" in proc.stderr, proc.stderr
+    assert not (tmp_path / "payload.results" / "sweep.csv").exists(), "nothing ran"
+    # The typo fixed: every case runs and the table holds no trace of it.
     file = sweep_file(tmp_path, fmu_dir)
     proc = run(orchestrator_exe, "sweep", file, "--quiet")
-    assert "0 reused, 6 ran now (6 re-run: run settings changed): 4 ok" in proc.stdout, proc.stdout
+    assert "0 reused, 6 ran now (6 new): 4 ok" in proc.stdout, proc.stdout
     rows = read_table(tmp_path / "payload.results" / "sweep.csv")
     assert not any("integration_stpe" in r["message"] for r in rows)
 
