@@ -3,6 +3,7 @@ of its limit (issue 10, study h), found two ways, beside eq. 5.3's prediction.
 
     .venv/bin/python studies/auto_acceleration/find_limit.py [ORCHESTRATOR] [--fraction 0.8 0.9 1.0]
                                                              [--speed 0.5 1.0] [--payload 3.5]
+                                                             [--fmu-dir target/fmus]
 
 The case: the Panda of examples/single_panda with a 3.5 kg end effector at the thesis's 0.5 m/s
 and at 1.0 m/s, limits off so that the required torque is what is measured. The required torque
@@ -32,6 +33,7 @@ import pinocchio as pin
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
+FMU_DIR = REPO / "target" / "fmus"  # --fmu-dir
 LIMITS = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])  # Panda, Table B.1, N m
 PAYLOAD_KG = 3.5
 SPEED = 0.5  # m/s
@@ -65,7 +67,7 @@ def sweep_file(path: Path, values, out: Path):
     share = "max(max(max(s1, s2), max(s3, s4)), max(max(s5, s6), s7))"
     sets = "".join(f'"{k}" = {v!r}\n'.replace("'", '"') for k, v in SETS.items())
     path.write_text(f"""system = "{SYSTEM.as_posix()}"
-fmu_dirs = ["{(REPO / 'target' / 'fmus').as_posix()}"]
+fmu_dirs = ["{FMU_DIR.as_posix()}"]
 out = "{out.as_posix()}"
 workers = 2
 
@@ -105,7 +107,7 @@ def bisect(orchestrator, fraction, lo=1.0, hi=30.0, rounds=4, work=None):
 def record(orchestrator, a, out):
     signals = ["leader_ik.q_des[*]", "leader_ik.dq_des[*]", "leader_ik.ddq_des[*]", "leader_tg.ref_v[*]",
                "leader_tg.ref_a[*]", "leader_jc.tau_feedforward[*]"]
-    args = [str(orchestrator), "--fmu-dir", str(REPO / "target" / "fmus"), "run", str(SYSTEM),
+    args = [str(orchestrator), "--fmu-dir", str(FMU_DIR), "run", str(SYSTEM),
             "--out", str(out), "--quiet", "--no-default-plots", "--no-view", "--set", f"main.leader_acceleration={a}"]
     args += [f"--set={k}={v}" for k, v in SETS.items()]
     subprocess.run(args + ["--signals", *signals], check=True, stdout=subprocess.DEVNULL)
@@ -231,6 +233,7 @@ def solve(orchestrator, fraction, bisection, out):
 
 
 def main():
+    global FMU_DIR
     p = argparse.ArgumentParser()
     p.add_argument("orchestrator", nargs="?", default=str(REPO / "target" / "release" / "orchestrator"))
     p.add_argument("--fraction", type=float, nargs="+", default=[0.9], help="share of every joint's limit")
@@ -239,7 +242,9 @@ def main():
     p.add_argument("--speed", type=float, nargs="+", default=[SPEED], help="leader cruise speed (m/s)")
     p.add_argument("--no-bisection", action="store_true", help="the model's answer only (two runs)")
     p.add_argument("--out", default=str(HERE / "results"), help="limits.csv here, the runs in its work/")
+    p.add_argument("--fmu-dir", default=str(FMU_DIR), help="the packed FMUs (default: target/fmus)")
     args = p.parse_args()
+    FMU_DIR = Path(args.fmu_dir).resolve()
     out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     for speed in args.speed:
