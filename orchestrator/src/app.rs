@@ -495,8 +495,20 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     // From here an FMU calling exit() makes the process fail (exit code 4), not succeed.
     let _guard = crate::interrupt::RunGuard::new();
     let mut slaves = instantiate(system, &prepared.loaded, options)?;
-    let csv = options.out_dir.join("results.csv");
-    let mut writer = open_results(options, &plan, &outputs, &settings, &csv)?;
+    // Everything is written into a staging folder, published at the end with its run record
+    // (crate::run_folder): a run that fails or is killed never replaces the last finished one.
+    let started_unix_s = crate::run_folder::unix_now_s();
+    let staging =
+        crate::run_folder::Staging::create(&options.out_dir).map_err(Error::Simulation)?;
+    let out = staging.path().to_path_buf();
+    let csv = out.join("results.csv");
+    let mut writer = match open_results(&plan, &outputs, &settings, &csv) {
+        Ok(w) => w,
+        Err(e) => {
+            staging.discard();
+            return Err(e);
+        }
+    };
     let mut timer = match options.timings {
         Some(_) if options.step_timings => {
             master::StepTimer::new(slaves.len(), settings.step_count())
@@ -515,20 +527,93 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
     // Plots and the view also after a failure: what was simulated is worth seeing. The
     // simulation's error, if any, is the one reported.
     let plots_started = Instant::now();
-    let (plots, plot_error) = draw_plots(options, &outputs, &writer);
+    let (plots, plot_error) = draw_plots(&out, &outputs, &writer);
     let signal = crate::interrupt::received();
     let view = if signal == 0 {
-        write_view_after(system, options, &mut writer)
+        write_view_after(system, options, &out, &mut writer)
     } else {
         None
     };
-    if signal != 0 {
-        return Err(interrupted(signal, &writer, &csv));
-    }
-    let summary = outcome?;
-    if let Some(e) = plot_error {
-        return Err(e);
-    }
+    let _ = crate::master::Observer::finish(&mut writer);
+    // The outcome, then the folder published where it belongs.
+    let (rows, last_time) = (writer.rows, writer.times.last().copied());
+    drop(writer);
+    let result: Result<Summary> = match (signal, outcome, plot_error) {
+        (0, Ok(summary), None) => Ok(summary),
+        (0, Ok(_), Some(e)) | (0, Err(e), _) => Err(e),
+        (signal, _, _) => Err(interrupted(signal, rows, last_time)),
+    };
+    let (status, exit_code, message) = match &result {
+        Ok(summary) => {
+            let report = RunReport {
+                summary: summary.clone(),
+                step_size: settings.step_size,
+                csv: PathBuf::new(),
+                plots: Vec::new(),
+                view: None,
+            };
+            let code = report.exit_code();
+            let status = if code == crate::exit_code::STOPPED {
+                crate::run_folder::RunStatus::Stopped
+            } else {
+                crate::run_folder::RunStatus::Finished
+            };
+            (
+                status,
+                code,
+                report.end_line().unwrap_or_else(|| report.summary_line()),
+            )
+        }
+        Err(e @ Error::Interrupted(..)) => (
+            crate::run_folder::RunStatus::Interrupted,
+            e.exit_code(),
+            e.to_string(),
+        ),
+        Err(e) => (
+            crate::run_folder::RunStatus::Failed,
+            e.exit_code(),
+            e.to_string(),
+        ),
+    };
+    let record = crate::run_folder::RunRecord {
+        status,
+        exit_code,
+        input: options.input.display().to_string(),
+        simulated_s: last_time.unwrap_or(0.0),
+        steps: result.as_ref().map_or(0, |s| s.steps),
+        started_unix_s,
+        ended_unix_s: crate::run_folder::unix_now_s(),
+        message,
+        orchestrator_version: env!("CARGO_PKG_VERSION"),
+        folder_owned: false,
+    };
+    let published = staging.publish(&record).map_err(Error::Simulation)?;
+    let moved = |p: &Path| published.join(p.strip_prefix(&out).unwrap_or(p));
+    let csv = moved(&csv);
+    let summary = match result {
+        Ok(summary) => summary,
+        Err(Error::Interrupted(signal, m)) => {
+            return Err(Error::Interrupted(
+                signal,
+                format!("{m}; {rows} complete rows kept in {}", csv.display()),
+            ));
+        }
+        Err(Error::Simulation(m)) => {
+            return Err(Error::Simulation(format!(
+                "{m} (the rows up to the failure are in {}{})",
+                csv.display(),
+                if published != std::path::absolute(&options.out_dir).unwrap_or_default() {
+                    format!(
+                        "; {} keeps the last finished run",
+                        options.out_dir.display()
+                    )
+                } else {
+                    String::new()
+                }
+            )));
+        }
+        Err(e) => return Err(e),
+    };
     if let Some(path) = &options.timings {
         write_timings(
             path,
@@ -543,8 +628,8 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
         summary,
         step_size: settings.step_size,
         csv,
-        plots,
-        view,
+        plots: plots.iter().map(|p| moved(p)).collect(),
+        view: view.map(|v| moved(&v)),
     })
 }
 
@@ -670,15 +755,11 @@ fn instantiate(
 }
 
 fn open_results(
-    options: &RunOptions,
     plan: &master::Plan,
     outputs: &Outputs,
     settings: &Settings,
     csv: &Path,
 ) -> Result<ResultsWriter> {
-    std::fs::create_dir_all(&options.out_dir).map_err(|e| {
-        Error::Simulation(format!("cannot create {}: {e}", options.out_dir.display()))
-    })?;
     let kept = &outputs.kept;
     let rows = settings.step_count() / settings.record_every + 2;
     if !kept.is_empty() && rows > MAX_PLOT_ROWS {
@@ -736,7 +817,7 @@ fn simulate(
 
 /// Each plot as PNG and SVG; the files written and the first error.
 fn draw_plots(
-    options: &RunOptions,
+    out: &Path,
     outputs: &Outputs,
     writer: &ResultsWriter,
 ) -> (Vec<PathBuf>, Option<Error>) {
@@ -793,14 +874,11 @@ fn draw_plots(
     }
     let mut plots = Vec::new();
     let mut plot_error = None;
-    for (figure, result) in figures
-        .iter()
-        .zip(write_figures(&options.out_dir, &figures))
-    {
+    for (figure, result) in figures.iter().zip(write_figures(out, &figures)) {
         match result {
             Ok(()) => {
-                plots.push(options.out_dir.join(format!("{}.png", figure.name)));
-                plots.push(options.out_dir.join(format!("{}.svg", figure.name)));
+                plots.push(out.join(format!("{}.png", figure.name)));
+                plots.push(out.join(format!("{}.svg", figure.name)));
             }
             Err(m) => plot_error = plot_error.or(Some(Error::Simulation(m))),
         }
@@ -820,6 +898,7 @@ fn draw_plots(
 fn write_view_after(
     system: &ResolvedSystem,
     options: &RunOptions,
+    out: &Path,
     writer: &mut ResultsWriter,
 ) -> Option<PathBuf> {
     if !options.view || writer.rows == 0 {
@@ -828,7 +907,7 @@ fn write_view_after(
     // The rows on disk before the view reads them (flushing again is harmless).
     let _ = crate::master::Observer::finish(writer);
     let started = Instant::now();
-    match write_view_of_run(system, &options.out_dir) {
+    match write_view_of_run(system, out) {
         Ok(Some(path)) => {
             log::info(&format!(
                 "view: {} in {:.3} s",
@@ -845,19 +924,16 @@ fn write_view_after(
     }
 }
 
-fn interrupted(signal: i32, writer: &ResultsWriter, csv: &Path) -> Error {
-    let last = writer.times.last().copied();
+fn interrupted(signal: i32, rows: u64, last_time: Option<f64>) -> Error {
     Error::Interrupted(
         signal,
         format!(
-            "interrupted by {}: the run stopped {}; {} complete rows kept in {}",
+            "interrupted by {}: the run stopped {} ({rows} rows)",
             crate::interrupt::signal_name(signal),
-            match last {
+            match last_time {
                 Some(t) => format!("after the row at t = {} s", rounded(t)),
                 None => "before the first row".to_string(),
             },
-            writer.rows,
-            csv.display()
         ),
     )
 }

@@ -34,7 +34,10 @@ extern "C" fn at_exit() {
     if RUNNING.load(Ordering::SeqCst) {
         const MESSAGE: &[u8] =
             b"error: an FMU ended the process (exit() called during the run); the run failed\n";
-        // SAFETY: write() and _exit() are async-signal-safe; nothing else runs here.
+        // exit() runs this in the calling thread's normal context (not a signal handler): the
+        // rows written so far are published as a killed run before the process ends.
+        crate::run_folder::publish_after_exit(EXIT_DURING_RUN);
+        // SAFETY: write() and _exit() are async-signal-safe.
         unsafe {
             libc::write(2, MESSAGE.as_ptr().cast(), MESSAGE.len());
             libc::_exit(EXIT_DURING_RUN);

@@ -17,6 +17,7 @@ pub mod log;
 pub mod master;
 pub mod overrides;
 pub mod results;
+pub mod run_folder;
 pub mod ssp;
 pub mod sweep;
 pub mod system;

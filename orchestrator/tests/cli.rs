@@ -891,10 +891,14 @@ fn a_signal_stops_the_run_with_complete_rows_and_no_temporary_folders() {
             .stderr(std::process::Stdio::piped())
             .spawn()
             .unwrap();
-        // Wait for rows (the first row renames the file to results.csv), or for the run to end
-        // early (then the assertions below say why); no wall-clock limit, which a slow debug
-        // build on a loaded machine could exceed.
-        while !out.join("results.csv").exists() && child.try_wait().unwrap().is_none() {
+        // Wait for rows (the first row renames the file to results.csv, in the run's staging
+        // folder beside `out`), or for the run to end early (then the assertions below say
+        // why); no wall-clock limit, which a slow debug build on a loaded machine could exceed.
+        let staged = dir
+            .path()
+            .join(format!(".out.running-{}", child.id()))
+            .join("results.csv");
+        while !staged.exists() && child.try_wait().unwrap().is_none() {
             std::thread::sleep(std::time::Duration::from_millis(20));
         }
         if let Some(status) = child.try_wait().unwrap() {
@@ -965,13 +969,39 @@ fn an_fmu_that_exits_or_crashes_cannot_look_successful_and_rows_are_kept() {
             None => assert_eq!(o.status.code(), None, "{label}: killed by a signal: {err}"),
         }
         assert!(!o.status.success());
+        // exit(): the exit handler published the rows (status killed); a crash leaves them in
+        // the staging folder, which the next run into `out` publishes.
+        if expect_code.is_none() {
+            let again = orchestrator(&[
+                "run",
+                labelled_folder(&dir.path().join("again"), "slow", 0.0)
+                    .to_str()
+                    .unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--stop",
+                "0.05",
+            ]);
+            assert!(again.status.success(), "{}", stderr(&again));
+            let failed = dir.path().join("out.failed");
+            let (_, rows) = read_csv(&failed.join("results.csv"));
+            assert!(!rows.is_empty(), "{label}: the crashed run's rows are kept");
+            let record = fs::read_to_string(failed.join("run.json")).unwrap();
+            assert!(record.contains("\"status\": \"killed\""), "{record}");
+            continue;
+        }
         let (_, rows) = read_csv(&out.join("results.csv"));
         assert!(!rows.is_empty(), "{label}: the first rows are on disk");
+        let record = fs::read_to_string(out.join("run.json")).unwrap();
+        assert!(
+            record.contains("\"status\": \"killed\""),
+            "{label}: {record}"
+        );
     }
 }
 
 #[test]
-fn older_results_stay_until_the_new_run_has_rows() {
+fn older_results_stay_when_a_new_run_fails_and_a_finished_one_replaces_them() {
     require_gcc!();
     let dir = tempfile::tempdir().unwrap();
     let sys = feedback_folder(dir.path(), &[]);
@@ -991,7 +1021,8 @@ fn older_results_stay_until_the_new_run_has_rows() {
         fs::read_to_string(out.join("results.csv")).unwrap(),
         "time\n0\n"
     );
-    // One that dies (exit) after its first row replaces them: its rows are what is on disk.
+    // One that dies (exit) after its first row keeps them too: its rows go to out.failed,
+    // with a run record that says it did not finish.
     let dying = labelled_folder(&dir.path().join("x"), "exit", 0.5);
     let o = orchestrator(&[
         "run",
@@ -1000,8 +1031,18 @@ fn older_results_stay_until_the_new_run_has_rows() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
-    let (_, rows) = read_csv(&out.join("results.csv"));
+    assert_eq!(
+        fs::read_to_string(out.join("results.csv")).unwrap(),
+        "time\n0\n"
+    );
+    let failed = dir.path().join("out.failed");
+    let (_, rows) = read_csv(&failed.join("results.csv"));
     assert!(!rows.is_empty() && rows.len() <= 51, "{} rows", rows.len());
+    assert!(
+        fs::read_to_string(failed.join("run.json"))
+            .unwrap()
+            .contains("\"status\": \"killed\"")
+    );
     let o = orchestrator(&["run", sys.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let (_, rows) = read_csv(&out.join("results.csv"));
