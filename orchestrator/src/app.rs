@@ -220,7 +220,8 @@ fn loop_problem(system: &ResolvedSystem, l: &master::AlgebraicLoop) -> Problem {
 
 /// `orchestrator check`: every problem of the SSD and its FMUs that `run` would refuse before
 /// its first step (archives, modelDescriptions, binaries and their FMI functions, connections,
-/// bindings, algebraic loops, the SSD's run settings), or a short summary.
+/// bindings, blocks that disagree, algebraic loops, the SSD's run settings, and what an FMU
+/// refuses in initialization with the bound values), or a short summary.
 pub fn check(
     input: &Path,
     fmu_dirs: &[PathBuf],
@@ -233,26 +234,48 @@ pub fn check(
     if let Err(l) = master::build(&system, Algorithm::Sorted, &[]) {
         return Err(Error::Input(vec![loop_problem(&system, &l)]));
     }
-    // Each component instantiated once (and freed): a binary that refuses its own GUID or
-    // resources is found here, as `run` would find it before its first step.
-    let mut problems = Vec::new();
-    for (c, declared) in system.components.iter().zip(&system.structure.components) {
-        if let Err(m) = loaded[c.fmu].instantiate(&c.name, false) {
-            problems.push(Problem::at(
-                declared.location.clone(),
-                format!("component {}: {m}", c.name),
-            ));
-        }
-    }
-    if !problems.is_empty() {
-        return Err(Error::Input(problems));
-    }
     // The run settings as the SSD gives them (a missing stop time or step size is not a problem
     // here: `run` takes them from --stop and --step).
     let de = &system.structure.default_experiment;
-    if de.stop_time.is_some() && de.step_size.is_some() {
-        settings(&system, &RunOptions::for_input(input))?;
-    }
+    let given = if de.stop_time.is_some() && de.step_size.is_some() {
+        Some(settings(&system, &RunOptions::for_input(input))?)
+    } else {
+        None
+    };
+    // Each component instantiated and taken through initialization with its bound values,
+    // then terminated and freed: a binary that refuses its GUID or resources, a parameter value
+    // an FMU refuses (NaN, an unknown enumeration item, a scenario typo) is found here, as
+    // `run` would find it before its first step.
+    let options = RunOptions::for_input(input);
+    let mut slaves = instantiate(&system, &loaded, &options).map_err(|e| {
+        Error::Input(vec![Problem::new(
+            Some(Location::file(&system.structure.ssd_file)),
+            e.to_string(),
+        )])
+    })?;
+    let start_time = given.map_or(de.start_time.unwrap_or(0.0), |s| s.start_time);
+    let initialization_only = Settings {
+        start_time,
+        stop_time: start_time,
+        step_size: given.map_or(1e-3, |s| s.step_size),
+        record_every: 1,
+    };
+    let plan = master::build(&system, Algorithm::Sorted, &[])
+        .map_err(|l| Error::Input(vec![loop_problem(&system, &l)]))?;
+    master::simulate_timed(
+        &plan,
+        &mut slaves,
+        initialization_only,
+        &mut NoRows,
+        &mut |_, _| {},
+        &mut master::StepTimer::disabled(),
+    )
+    .map_err(|e| {
+        Error::Input(vec![Problem::new(
+            Some(Location::file(&system.structure.ssd_file)),
+            format!("initialization with the bound values: {e}"),
+        )])
+    })?;
     Ok(format!(
         "ok: {} components, {} FMUs, {} connections, {} parameter bindings, {} system parameters",
         system.components.len(),
@@ -270,6 +293,22 @@ fn refuse_disagreements(system: &ResolvedSystem, allowance: &Allowance) -> Resul
         Ok(())
     } else {
         Err(Error::Input(problems))
+    }
+}
+
+/// An observer that keeps nothing (`check` initializes without recording).
+struct NoRows;
+
+impl master::Observer for NoRows {
+    fn record(
+        &mut self,
+        _time: f64,
+        _buffers: &master::Buffers,
+    ) -> std::result::Result<(), String> {
+        Ok(())
+    }
+    fn finish(&mut self) -> std::result::Result<(), String> {
+        Ok(())
     }
 }
 

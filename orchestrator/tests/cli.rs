@@ -1236,6 +1236,36 @@ fn check_instantiates_every_component() {
     zip.finish().unwrap();
     expect_input_error(
         &["check", sys.to_str().unwrap()],
-        &["SystemStructure.ssd:", "component ctrl", "fmi2Instantiate"],
+        &[
+            "SystemStructure.ssd:",
+            "component 'ctrl'",
+            "fmi2Instantiate",
+        ],
+    );
+}
+
+/// `check` takes every component through initialization with its bound values: a value an FMU
+/// refuses there fails `check` (exit 3) as it fails `run`, not only the run.
+#[test]
+fn check_initializes_with_the_bound_values() {
+    require_gcc!();
+    let dir = tempfile::tempdir().unwrap();
+    let good = labelled_folder(dir.path(), "slow", 0.0);
+    let o = orchestrator(&["check", good.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bad = labelled_folder(&dir.path().join("bad"), "refuse_init", 0.0);
+    let run = orchestrator(&[
+        "run",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.path().join("o").to_str().unwrap(),
+    ]);
+    assert!(!run.status.success(), "the run refuses it");
+    let o = orchestrator(&["check", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("initialization with the bound values"),
+        "{}",
+        stderr(&o)
     );
 }
