@@ -38,21 +38,40 @@ pub struct Settings {
 }
 
 impl Settings {
-    /// Number of steps so that t0 + n·h reaches the stop time (a ratio within 1e-9 of an integer
-    /// counts as that integer).
-    pub fn step_count(&self) -> u64 {
+    /// Whether the stop time is a whole number of steps after the start (a ratio within 1e-9 of
+    /// an integer counts as one).
+    fn whole_steps(&self) -> Option<u64> {
         let ratio = (self.stop_time - self.start_time) / self.step_size;
         let nearest = ratio.round();
-        if (ratio - nearest).abs() <= 1e-9 * nearest.max(1.0) {
-            nearest.max(0.0) as u64
-        } else {
-            ratio.ceil().max(0.0) as u64
-        }
+        ((ratio - nearest).abs() <= 1e-9 * nearest.max(1.0)).then(|| nearest.max(0.0) as u64)
     }
 
-    /// Communication point n: t0 + n·h, computed from n so rounding does not accumulate.
+    /// Number of steps so that the run reaches the stop time: t0 + n·h, the last step cut short
+    /// to end at the stop time when it is not a whole number of steps away.
+    pub fn step_count(&self) -> u64 {
+        self.whole_steps().unwrap_or_else(|| {
+            ((self.stop_time - self.start_time) / self.step_size)
+                .ceil()
+                .max(0.0) as u64
+        })
+    }
+
+    /// The communication point after `n` steps: t0 + n·h, and the stop time itself at the end
+    /// of a cut last step.
     pub fn time(&self, n: u64) -> f64 {
+        if self.whole_steps().is_none() && n >= self.step_count() {
+            return self.stop_time;
+        }
         self.start_time + n as f64 * self.step_size
+    }
+
+    /// The size of step `n` (0-based): h, or what is left to the stop time for a cut last step.
+    pub fn step_at(&self, n: u64) -> f64 {
+        if self.whole_steps().is_none() && n + 1 == self.step_count() {
+            self.stop_time - self.time(n)
+        } else {
+            self.step_size
+        }
     }
 }
 
@@ -446,6 +465,7 @@ impl Run<'_, '_> {
             &mut Buffers,
             f64,
             f64,
+            f64,
         ) -> Result<(), RunError>,
     ) -> Result<(), RunError> {
         self.record(slaves, b, settings.start_time)?;
@@ -454,7 +474,7 @@ impl Run<'_, '_> {
         self.state.start_loop();
         for n in 0..total {
             let (t, t_next) = (settings.time(n), settings.time(n + 1));
-            advance(self, slaves, b, t, t_next)?;
+            advance(self, slaves, b, t, t_next, settings.step_at(n))?;
             self.state.steps = n + 1;
             let ended = self.state.ended.is_some();
             if ended || (n + 1) % settings.record_every == 0 {
@@ -491,8 +511,7 @@ impl Run<'_, '_> {
             s.exit_initialization_mode().map_err(at(k, t0))?;
         }
         evaluate_sorted(plan, slaves, b, t0, None, self.timer)?;
-        let h = settings.step_size;
-        self.steps(slaves, settings, b, |run, slaves, b, t, t_next| {
+        self.steps(slaves, settings, b, |run, slaves, b, t, t_next, h| {
             for (k, s) in slaves.iter_mut().enumerate() {
                 if run.timer.time(k, || step_one(s.as_mut(), k, t, h))? {
                     note_end(&mut run.state.ended, s.as_ref(), k, t_next);
@@ -536,8 +555,7 @@ impl Run<'_, '_> {
             jacobi.get_component(k, s.as_mut(), b).map_err(at(k, t0))?;
         }
         jacobi.transfer_all(b);
-        let h = settings.step_size;
-        self.steps(slaves, settings, b, |run, slaves, b, t, t_next| {
+        self.steps(slaves, settings, b, |run, slaves, b, t, t_next, h| {
             for (k, s) in slaves.iter_mut().enumerate() {
                 let slave = s.as_mut();
                 let ended = run.timer.time(k, || -> Result<bool, Failure> {

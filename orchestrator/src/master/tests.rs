@@ -424,6 +424,40 @@ fn output_interval_and_step_count() {
 }
 
 #[test]
+fn a_stop_time_between_two_steps_ends_the_run_there() {
+    // 0.0105 s at 1 ms: ten whole steps, then one of 0.5 ms to the stop time (FMUs that check
+    // the stop time given in fmi2SetupExperiment refuse a step beyond it).
+    let s = Settings {
+        start_time: 0.0,
+        stop_time: 0.0105,
+        step_size: 0.001,
+        record_every: 1,
+    };
+    assert_eq!(s.step_count(), 11);
+    assert_eq!(s.time(10), 10.0 * 0.001);
+    assert_eq!(s.time(11), 0.0105, "the last point is the stop time");
+    assert_eq!(s.step_at(0), 0.001);
+    assert!((s.step_at(10) - 0.0005).abs() < 1e-15, "{}", s.step_at(10));
+    let system = chain();
+    let mut slaves = mocks(&system);
+    let recorded = select_signals(&system, &[]).unwrap();
+    let plan = build(&system, Algorithm::Sorted, &recorded).unwrap();
+    let mut observer = MemoryObserver::default();
+    simulate(&plan, &mut slaves, s, &mut observer, &mut |_, _| {}).unwrap();
+    let times: Vec<f64> = observer.rows.iter().map(|(t, _)| *t).collect();
+    assert_eq!(times.len(), 12);
+    assert_eq!(*times.last().unwrap(), 0.0105);
+    // A whole number of steps is t0 + n h at every point, the last one included.
+    let whole = Settings {
+        stop_time: 0.011,
+        ..s
+    };
+    assert_eq!(whole.step_count(), 11);
+    assert_eq!(whole.time(11), 11.0 * 0.001);
+    assert_eq!(whole.step_at(10), 0.001);
+}
+
+#[test]
 fn linear_transformation_and_unit_conversion_apply_to_connections() {
     let ssd = ssd(
         &[("clock", "Clock.fmu", &[("y", "output")]), ("g", "Gain.fmu", &[("u", "input"), ("y", "output")])],
