@@ -11,6 +11,7 @@ pub mod app;
 pub mod archive;
 pub mod consistency;
 pub mod error;
+pub mod files;
 pub mod fmu;
 pub mod interrupt;
 pub mod log;

@@ -3,44 +3,13 @@
 use crate::error::{Location, Problem};
 use roxmltree::{Document, Node};
 use std::cell::RefCell;
-use std::io::Read;
 use std::path::Path;
 
 /// Largest SSD or SSV file read (bytes): far above any real system description (the examples
 /// are a few tens of kB), so `/dev/zero` or a huge file is refused instead of read forever.
 pub const MAX_XML_FILE_BYTES: u64 = 64 << 20;
 
-/// Reads a regular file of at most `limit` bytes as UTF-8. Devices, FIFOs and folders are
-/// refused without being opened for reading (a FIFO would block), a longer file is refused
-/// naming `limit_name`, and the read itself is capped so a file that grows cannot run away.
-pub fn read_regular_file(path: &Path, limit: u64, limit_name: &str) -> Result<String, String> {
-    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
-    if !meta.is_file() {
-        return Err(format!(
-            "not a regular file ({})",
-            if meta.is_dir() {
-                "a folder"
-            } else {
-                "a device, FIFO or socket"
-            }
-        ));
-    }
-    if meta.len() > limit {
-        return Err(format!(
-            "the file has {} bytes, more than {limit_name} = {limit}",
-            meta.len()
-        ));
-    }
-    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
-    let mut bytes = Vec::new();
-    file.take(limit + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| e.to_string())?;
-    if bytes.len() as u64 > limit {
-        return Err(format!("the file grew beyond {limit_name} = {limit} bytes"));
-    }
-    String::from_utf8(bytes).map_err(|e| format!("not UTF-8 text: {e}"))
-}
+pub use crate::files::read_regular_file;
 
 /// Byte offsets of the line starts of one document text, so a node's line is a binary search
 /// (roxmltree's `text_pos_at` scans from the start: quadratic over a large file's problems).

@@ -31,10 +31,13 @@ impl Columns for Recorded {
 impl Recorded {
     pub fn read(csv_path: &Path) -> Result<Recorded, String> {
         let here = |e: String| format!("{}: {e}", csv_path.display());
-        let mut reader = csv::ReaderBuilder::new()
-            .flexible(false)
-            .from_path(csv_path)
-            .map_err(|e| here(e.to_string()))?;
+        let file = crate::files::open_bounded(
+            csv_path,
+            crate::results::view::MAX_RESULTS_BYTES,
+            "MAX_RESULTS_BYTES",
+        )
+        .map_err(here)?;
+        let mut reader = csv::ReaderBuilder::new().flexible(false).from_reader(file);
         let header: Vec<String> = reader
             .headers()
             .map_err(|e| here(e.to_string()))?

@@ -3,6 +3,9 @@
 
 use std::path::Path;
 
+/// Largest scenario file read (bytes).
+pub const MAX_SCENARIO_FILE_BYTES: u64 = 16 << 20;
+
 /// The scenario text a parameter value stands for: the value itself when it is a TOML document
 /// (it holds a line break or a `key = value`), else a file: a `file:` URI or an absolute path,
 /// or a path relative to the system's folder.
@@ -22,16 +25,8 @@ pub fn scenario_text(value: &str, system_dir: &Path) -> Result<String, String> {
     } else {
         system_dir.join(value)
     };
-    const MAX_BYTES: u64 = 16 << 20;
-    let meta =
-        std::fs::metadata(&path).map_err(|e| format!("scenario file {}: {e}", path.display()))?;
-    if !meta.is_file() || meta.len() > MAX_BYTES {
-        return Err(format!(
-            "scenario file {}: not a regular file of at most {MAX_BYTES} bytes",
-            path.display()
-        ));
-    }
-    std::fs::read_to_string(&path).map_err(|e| format!("scenario file {}: {e}", path.display()))
+    crate::files::read_regular_file(&path, MAX_SCENARIO_FILE_BYTES, "MAX_SCENARIO_FILE_BYTES")
+        .map_err(|e| format!("scenario file {}: {e}", path.display()))
 }
 
 /// Sets `field` (dotted keys; array elements by 1-based index, e.g. `phase.2.speed`) to `value`.

@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 
 /// Most runs one sweep may expand to (grids multiply quickly; the message names this bound).
 pub const MAX_CASES: usize = 100_000;
+/// Largest sweep file read (bytes); the studies' files are a few kB.
+pub const MAX_SWEEP_FILE_BYTES: u64 = 4 << 20;
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -202,7 +204,7 @@ pub struct Sweep {
 
 /// Reads and checks a sweep file; every message names the file.
 pub fn read(file: &Path) -> Result<Sweep, String> {
-    let text = std::fs::read_to_string(file)
+    let text = crate::files::read_regular_file(file, MAX_SWEEP_FILE_BYTES, "MAX_SWEEP_FILE_BYTES")
         .map_err(|e| format!("{}: cannot read the sweep file: {e}", file.display()))?;
     let spec: SweepFile = toml::from_str(&text)
         .map_err(|e| format!("{}: {}", file.display(), e.to_string().trim_end()))?;

@@ -222,7 +222,12 @@ fn scenario_from_parameter(value: &str, source: &mut String) -> Option<String> {
     if !path.is_absolute() {
         return None;
     }
-    let text = std::fs::read_to_string(path).ok()?;
+    let text = crate::files::read_regular_file(
+        path,
+        crate::sweep::scenario::MAX_SCENARIO_FILE_BYTES,
+        "MAX_SCENARIO_FILE_BYTES",
+    )
+    .ok()?;
     *source = path.display().to_string();
     Some(text)
 }
@@ -238,21 +243,14 @@ pub fn write_view_input(dir: &Path, input: &ViewInput) -> Result<(), String> {
 /// Reads `dir/view-input.json`.
 pub fn read_view_input(dir: &Path) -> Result<ViewInput, String> {
     let path = dir.join(VIEW_INPUT_FILE);
-    let size = std::fs::metadata(&path)
-        .map_err(|e| {
-            format!(
-                "{}: {e} (a run writes it next to results.csv; run the system again)",
-                path.display()
-            )
-        })?
-        .len();
-    if size > MAX_VIEW_INPUT_BYTES {
+    if !path.exists() {
         return Err(format!(
-            "{}: {size} bytes, more than MAX_VIEW_INPUT_BYTES = {MAX_VIEW_INPUT_BYTES}",
+            "{}: no such file (a run writes it next to results.csv; run the system again)",
             path.display()
         ));
     }
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = crate::files::read_regular_file(&path, MAX_VIEW_INPUT_BYTES, "MAX_VIEW_INPUT_BYTES")
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     let input: ViewInput =
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     if input.robots.len() > MAX_VIEW_ROBOTS {

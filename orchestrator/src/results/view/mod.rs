@@ -19,7 +19,7 @@ pub use input::{
     MAX_VIEW_ROBOTS, SafetyVolumes, VIEW_INPUT_FILE, ViewInput, ViewRobot, view_input,
     write_view_input,
 };
-pub use table::MAX_VIEW_ROWS;
+pub use table::{MAX_RESULTS_BYTES, MAX_VIEW_ROWS};
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

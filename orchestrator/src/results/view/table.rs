@@ -7,6 +7,9 @@ use std::path::Path;
 /// Most rows of `results.csv` the view reads (all kept in memory, 8 bytes per row and used
 /// column); a longer run is refused with a hint to record fewer rows.
 pub const MAX_VIEW_ROWS: usize = 2_000_000;
+/// Largest results.csv read (bytes), by the view and by a sweep's metrics: the dual scan
+/// writes about 10 MB per simulated 1.4 s of every output at every step.
+pub const MAX_RESULTS_BYTES: u64 = 4 << 30;
 
 /// Columns of `results.csv` by name, each as many values as `times_s`.
 pub struct Table {
@@ -19,10 +22,11 @@ impl Table {
     /// Reads `path`, keeping the columns for which `wanted(name)` holds.
     pub fn read(path: &Path, wanted: impl Fn(&str) -> bool) -> Result<Self, String> {
         let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+        let file = crate::files::open_bounded(path, MAX_RESULTS_BYTES, "MAX_RESULTS_BYTES")
+            .map_err(|e| at(&e))?;
         let mut reader = ::csv::ReaderBuilder::new()
             .has_headers(true)
-            .from_path(path)
-            .map_err(|e| at(&e))?;
+            .from_reader(file);
         let header = reader.headers().map_err(|e| at(&e))?.clone();
         if header.get(0) != Some("time") {
             return Err(at(&"the first column is not 'time'"));
