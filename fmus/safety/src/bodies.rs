@@ -33,6 +33,10 @@ enum AttachedTo {
     Tool,
 }
 
+/// Largest radius and distance of a volume's end points from its link frame (m): no arm link is
+/// near it, and every distance between such volumes stays far from overflow.
+pub const MAX_VOLUME_SIZE_M: f64 = 100.0;
+
 /// Settings of one robot's volumes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodySettings {
@@ -134,14 +138,37 @@ impl RobotBodies {
         names.push(format!("{role} tool"));
         ends.push((origin(AttachedTo::Flange), origin(AttachedTo::Tool)));
         radii_m.push(settings.tool_radius_m);
+        // Checked before the comparison below: a NaN radius must not drop the device.
+        let device = &settings.device_name;
+        let r = settings.device_radius_m;
+        if !(r.is_finite() && (0.0..=MAX_VOLUME_SIZE_M).contains(&r)) {
+            return Err(format!(
+                "{role} {device}: device radius {r:?} m must be finite, >= 0 and at most MAX_VOLUME_SIZE_M = {MAX_VOLUME_SIZE_M} m"
+            ));
+        }
         if settings.device_radius_m > 0.0 {
             names.push(format!("{role} {}", settings.device_name));
             ends.push((origin(AttachedTo::Tool), origin(AttachedTo::Tool)));
             radii_m.push(settings.device_radius_m);
         }
+        // Every volume measurable: a coordinate or radius that is not finite, or so large that
+        // a distance would overflow, would drop the volume from the check and overstate the
+        // clearance; refused, naming the volume and the value.
         for (name, r) in names.iter().zip(&radii_m) {
-            if !(r.is_finite() && *r >= 0.0) {
-                return Err(format!("{name}: radius {r} m must be finite and >= 0"));
+            if !(r.is_finite() && (0.0..=MAX_VOLUME_SIZE_M).contains(r)) {
+                return Err(format!(
+                    "{name}: radius {r:?} m must be finite, >= 0 and at most MAX_VOLUME_SIZE_M = {MAX_VOLUME_SIZE_M} m"
+                ));
+            }
+        }
+        for (name, (a, b)) in names.iter().zip(&ends) {
+            for p in [a.point_m, b.point_m] {
+                if !(p.iter().all(|x| x.is_finite()) && p.norm() <= MAX_VOLUME_SIZE_M) {
+                    return Err(format!(
+                        "{name}: end point [{:?}, {:?}, {:?}] m in its link frame must be finite and within MAX_VOLUME_SIZE_M = {MAX_VOLUME_SIZE_M} m of the frame",
+                        p.x, p.y, p.z
+                    ));
+                }
             }
         }
         let capsules: Vec<Capsule> = radii_m

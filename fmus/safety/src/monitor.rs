@@ -129,6 +129,10 @@ pub struct Clearances {
 impl Clearances {
     /// The smaller of the two (m).
     pub fn clearance_m(&self) -> f64 {
+        // NaN-propagating: a distance that could not be measured is never passed over.
+        if self.robot_robot_m.is_nan() || self.robot_environment_m.is_nan() {
+            return f64::NAN;
+        }
         self.robot_robot_m.min(self.robot_environment_m)
     }
 }
@@ -178,6 +182,20 @@ impl SafetyMonitor {
             robot_environment_m: NO_OBSTACLE_DISTANCE_M,
             robot_environment_pair: None,
         };
+        // A volume not placed at finite coordinates (a NaN or infinite joint position) has no
+        // distance to compare: the clearance is -inf (a stop), never a larger value from the
+        // volumes that remain.
+        let finite = |c: &Capsule| {
+            c.a_m.iter().chain(c.b_m.iter()).all(|x| x.is_finite()) && c.radius_m.is_finite()
+        };
+        let broken_leader = self.leader.capsules().iter().position(|c| !finite(c));
+        let broken_follower = self.follower.capsules().iter().position(|c| !finite(c));
+        if broken_leader.is_some() || broken_follower.is_some() {
+            out.robot_robot_m = f64::NEG_INFINITY;
+            out.robot_robot_pair = (broken_leader.unwrap_or(0), broken_follower.unwrap_or(0));
+            self.last = None;
+            return out;
+        }
         // The last step's closest pairs first: they are most likely closest again, and a small
         // best so far lets the bounds below skip most pairs.
         if let Some(last) = self.last {
@@ -333,6 +351,12 @@ impl Margins {
 
     /// Speed scale for a clearance (m): 1 at or above `slow_m`, linear to 0 at `stop_m`, 0 below.
     pub fn speed_scale(&self, clearance_m: f64) -> f64 {
+        // A clearance that is not a number is no clearance: stop.
+        let clearance_m = if clearance_m.is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            clearance_m
+        };
         if clearance_m >= self.slow_m {
             1.0
         } else if clearance_m <= self.stop_m {
@@ -343,11 +367,11 @@ impl Margins {
     }
 
     pub fn warns(&self, clearance_m: f64) -> bool {
-        clearance_m < self.warn_m
+        clearance_m.is_nan() || clearance_m < self.warn_m
     }
 
     pub fn stops(&self, clearance_m: f64) -> bool {
-        clearance_m < self.stop_m
+        clearance_m.is_nan() || clearance_m < self.stop_m
     }
 }
 
