@@ -295,6 +295,11 @@ pub struct ResultsWriter {
     /// run that dies right after (an FMU calling exit(), a crash) still leaves its first row.
     published: Option<Receiver<()>>,
     last_hand_over: Instant,
+    /// The Real columns (slot in the output buffer, index into `columns`) and whether each has
+    /// been reported not finite: a NaN or infinite output is warned about once per signal, with
+    /// its time, so it never reaches the results unnoticed.
+    real_columns: Vec<(usize, usize)>,
+    warned_not_finite: Vec<bool>,
 }
 
 impl ResultsWriter {
@@ -351,6 +356,13 @@ impl ResultsWriter {
             .map_err(|e| format!("cannot start the results writer: {e}"))?;
         let series = kept.iter().map(|_| Vec::new()).collect();
         let kept_rows = Vec::with_capacity(capacity.saturating_mul(kept.len()));
+        let real_columns: Vec<(usize, usize)> = columns
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.ty == ScalarType::Real)
+            .map(|(i, c)| (c.slot, i))
+            .collect();
+        let warned_not_finite = vec![false; real_columns.len()];
         Ok(Self {
             path: path.to_path_buf(),
             rows: 0,
@@ -366,7 +378,23 @@ impl ResultsWriter {
             sink: Some(sink),
             published: Some(published),
             last_hand_over: Instant::now(),
+            real_columns,
+            warned_not_finite,
         })
+    }
+
+    /// Warns once per signal about an output that is NaN or infinite at `time`.
+    fn check_finite(&mut self, time: f64, b: &Buffers) {
+        for (k, &(slot, ci)) in self.real_columns.iter().enumerate() {
+            let v = b.real_out[slot];
+            if !v.is_finite() && !self.warned_not_finite[k] {
+                self.warned_not_finite[k] = true;
+                crate::log::warn(&format!(
+                    "{} is {v} at t = {time} s (recorded as it is; further non-finite values of this signal are not reported)",
+                    self.columns[ci].name
+                ));
+            }
+        }
     }
 
     pub fn columns(&self) -> &[Column] {
@@ -640,6 +668,7 @@ impl Observer for ResultsWriter {
                 }
             }
         }
+        self.check_finite(time, b);
         let block = self.filling.as_mut().expect("a block to fill");
         block.push_row(time, b, &self.layout);
         let full = block.rows == ROWS_PER_BLOCK;
@@ -763,6 +792,43 @@ mod tests {
             ty,
             slot,
         }
+    }
+
+    #[test]
+    fn a_non_finite_output_is_reported_once_per_signal() {
+        let dir = tempfile::tempdir().unwrap();
+        let columns = vec![
+            column("a.x", ScalarType::Real, 0),
+            column("a.y", ScalarType::Real, 1),
+        ];
+        let mut w =
+            ResultsWriter::create(&dir.path().join("results.csv"), columns, vec![], 0).unwrap();
+        let mut b = Buffers {
+            real_out: vec![0.0; 2],
+            integer_out: vec![],
+            boolean_out: vec![],
+            string_out: vec![],
+            real_in: Vec::new(),
+            integer_in: Vec::new(),
+            boolean_in: Vec::new(),
+        };
+        w.record(0.0, &b).unwrap();
+        assert_eq!(w.warned_not_finite, vec![false, false]);
+        b.real_out[1] = f64::INFINITY;
+        w.record(0.001, &b).unwrap();
+        b.real_out[1] = f64::NAN;
+        w.record(0.002, &b).unwrap();
+        assert_eq!(
+            w.warned_not_finite,
+            vec![false, true],
+            "a.y once, a.x never"
+        );
+        w.finish().unwrap();
+        let text = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
+        assert!(
+            text.contains("inf") && text.contains("NaN"),
+            "recorded as it is: {text}"
+        );
     }
 
     #[test]
