@@ -1,56 +1,12 @@
 //! Reading a user's file: regular files only (a FIFO would block for ever, a device such as
 //! `/dev/zero` never ends), opened without blocking, and never more than a named byte limit, so
-//! a bad path gives a message and not a hang or an exhausted memory.
+//! a bad path gives a message and not a hang or an exhausted memory. The whole-file readers are
+//! rigid-body's (`rigid_body::user_file`, which the FMUs use too); streaming readers here.
 
 use std::io::Read;
-use std::os::unix::fs::OpenOptionsExt;
 use std::path::Path;
 
-/// Opens `path` for reading if it is a regular file (symbolic links followed): refused without
-/// a blocking open for a FIFO, device, socket or folder.
-fn open_regular(path: &Path) -> Result<std::fs::File, String> {
-    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
-    if !meta.is_file() {
-        return Err(format!(
-            "not a regular file ({})",
-            if meta.is_dir() {
-                "a folder"
-            } else {
-                "a device, FIFO or socket"
-            }
-        ));
-    }
-    // O_NONBLOCK: had the path been swapped for a FIFO since, the open does not wait.
-    let file = std::fs::OpenOptions::new()
-        .read(true)
-        .custom_flags(libc::O_NONBLOCK)
-        .open(path)
-        .map_err(|e| e.to_string())?;
-    if !file.metadata().map_err(|e| e.to_string())?.is_file() {
-        return Err("not a regular file".into());
-    }
-    Ok(file)
-}
-
-/// Reads a regular file of at most `limit` bytes as UTF-8; a longer file is refused naming
-/// `limit_name`, and the read itself is capped so a file that grows cannot run away.
-pub fn read_regular_file(path: &Path, limit: u64, limit_name: &str) -> Result<String, String> {
-    let file = open_regular(path)?;
-    let size = file.metadata().map_err(|e| e.to_string())?.len();
-    if size > limit {
-        return Err(format!(
-            "the file has {size} bytes, more than {limit_name} = {limit}"
-        ));
-    }
-    let mut bytes = Vec::new();
-    file.take(limit + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| e.to_string())?;
-    if bytes.len() as u64 > limit {
-        return Err(format!("the file grew beyond {limit_name} = {limit} bytes"));
-    }
-    String::from_utf8(bytes).map_err(|e| format!("not UTF-8 text: {e}"))
-}
+pub use rigid_body::user_file::{open_regular, read_regular_file};
 
 /// A reader of a regular file that fails (an I/O error naming `limit_name`) once more than
 /// `limit` bytes have been read: for streaming readers (CSV) of files that may be large.
@@ -98,42 +54,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn devices_fifos_and_folders_are_refused_and_limits_hold() {
+    fn a_streamed_file_fails_beyond_its_limit_and_devices_are_refused() {
         let dir = tempfile::tempdir().unwrap();
-        for p in ["/dev/zero", "/dev/null"] {
-            let e = read_regular_file(Path::new(p), 1 << 20, "L").unwrap_err();
-            assert!(e.contains("a device, FIFO or socket"), "{p}: {e}");
-            assert!(open_bounded(Path::new(p), 1 << 20, "L").is_err());
-        }
-        let fifo = dir.path().join("fifo");
-        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
-        // SAFETY: mkfifo on a path in our temporary folder.
-        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
-        assert!(
-            read_regular_file(&fifo, 10, "L")
-                .unwrap_err()
-                .contains("FIFO")
-        );
-        let link = dir.path().join("zero");
-        std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
-        assert!(
-            read_regular_file(&link, 10, "L")
-                .unwrap_err()
-                .contains("device")
-        );
-        assert!(
-            read_regular_file(dir.path(), 10, "L")
-                .unwrap_err()
-                .contains("a folder")
-        );
+        assert!(open_bounded(Path::new("/dev/zero"), 1 << 20, "L").is_err());
         let f = dir.path().join("f");
         std::fs::write(&f, "0123456789").unwrap();
-        assert_eq!(read_regular_file(&f, 10, "L").unwrap(), "0123456789");
-        assert!(
-            read_regular_file(&f, 9, "LIMIT")
-                .unwrap_err()
-                .contains("more than LIMIT = 9")
-        );
         let mut text = String::new();
         let e = open_bounded(&f, 9, "LIMIT")
             .unwrap()

@@ -78,6 +78,7 @@ pub mod spatial;
 pub mod test_support;
 mod trig;
 mod urdf;
+pub mod user_file;
 mod workspace;
 
 pub use aba::aba;

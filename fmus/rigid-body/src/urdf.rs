@@ -506,17 +506,21 @@ pub(crate) fn model_from_urdf_str(
     Ok(model)
 }
 
+/// Largest URDF file read (bytes): the shipped ones are tens of kB.
+pub const MAX_URDF_BYTES: u64 = 64 << 20;
+
 pub(crate) fn model_from_urdf_file(
     path: &Path,
     chain: &ChainSpec,
     options: &ModelOptions,
 ) -> Result<RobotModel, ModelError> {
     let source = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        ModelError::new(
-            ModelErrorKind::Io,
-            format!("{source}: cannot read URDF file: {e}"),
-        )
-    })?;
+    let text = crate::user_file::read_regular_file(path, MAX_URDF_BYTES, "MAX_URDF_BYTES")
+        .map_err(|e| {
+            ModelError::new(
+                ModelErrorKind::Io,
+                format!("{source}: cannot read URDF file: {e}"),
+            )
+        })?;
     model_from_urdf_str(&text, &source, chain, options)
 }

@@ -41,15 +41,8 @@ pub fn mesh_path(filename: &str, base_dir: Option<&Path>) -> Result<PathBuf, Str
 /// The bounds of the mesh at `path`, each vertex multiplied by `scale` per axis.
 pub fn mesh_bounds(path: &Path, scale: [f64; 3]) -> Result<Bounds, String> {
     let name = path.display();
-    let size = std::fs::metadata(path)
-        .map_err(|e| format!("mesh {name}: {e}"))?
-        .len();
-    if size > MAX_MESH_BYTES {
-        return Err(format!(
-            "mesh {name}: {size} bytes; at most MAX_MESH_BYTES = {MAX_MESH_BYTES}"
-        ));
-    }
-    let bytes = std::fs::read(path).map_err(|e| format!("mesh {name}: {e}"))?;
+    let bytes = rigid_body::user_file::read_regular_bytes(path, MAX_MESH_BYTES, "MAX_MESH_BYTES")
+        .map_err(|e| format!("mesh {name}: {e}"))?;
     let extension = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
