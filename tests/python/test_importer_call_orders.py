@@ -618,3 +618,27 @@ def test_main_controller_messages_of_a_whole_scan_are_well_formed(unpacked):
     (error,) = [m for m in inst.errors() if "parameter scenario is empty" in m]
     assert "#" not in error and "character references of code 10" in error, error
     inst.fmu.freeInstance()
+
+
+def test_a_refused_string_set_sets_none_of_its_values_and_states_stay_restorable(unpacked):
+    """fmi2SetString of several values with one refused (not UTF-8): none of the call's values
+    is set (issue 25.11), so the state serialized before it restores."""
+    import ctypes
+
+    from fmpy.fmi2 import fmi2String, fmi2ValueReference
+
+    inst = Instance(unpacked, "InverseKinematics", "atomic-strings")
+    robot, urdf = inst.vr("robot"), inst.vr("urdf_path")
+    inst.fmu.setupExperiment(startTime=0.0)
+    inst.fmu.enterInitializationMode()  # where parameters can be read back
+    state = inst.fmu.getFMUstate()
+    vrs = (fmi2ValueReference * 2)(robot, urdf)
+    values = (fmi2String * 2)(b"kinova_gen3", b"\xff\xfe")
+    with pytest.raises(FMICallException):
+        inst.fmu.fmi2SetString(inst.fmu.component, vrs, 2, values)
+    assert any("no value of this call was set" in m for m in inst.errors()), inst.messages
+    assert inst.fmu.getString([robot])[0].decode() == "panda", "the first value was not written"
+    inst.fmu.setFMUstate(state)
+    inst.fmu.freeFMUstate(state)
+    assert inst.fmu.getString([robot])[0].decode() == "panda"
+    inst.fmu.freeInstance()

@@ -431,16 +431,33 @@ pub unsafe fn set_string<B: Block>(
 ) -> fmi2Status {
     unsafe {
         with_slices_in::<B, _>(c, "fmi2SetString", vr, nvr, value, |inst, vrs, values| {
-            inst.set_values("fmi2SetString", VarType::String, vrs, values, |i, r, v| {
+            // All or nothing: every value checked before the first is written, so a refused
+            // call leaves the instance as it was (its serialized state stays restorable).
+            let check = |v: fmi2String| -> Result<(), &'static str> {
                 if v.is_null() {
                     return Err("null string");
                 }
                 // SAFETY: non-null strings from the importer are NUL-terminated.
-                let s = CStr::from_ptr(v as *const c_char);
-                if s.to_str().is_err() {
+                if CStr::from_ptr(v as *const c_char).to_str().is_err() {
                     return Err("not UTF-8");
                 }
-                i.core.vars.set_c_string(r, s);
+                Ok(())
+            };
+            if let Some((r, why)) = vrs
+                .iter()
+                .zip(values)
+                .find_map(|(&r, &v)| check(v).err().map(|why| (r, why)))
+            {
+                return inst.fail(
+                    "fmi2SetString",
+                    format_args!("value for vr {r}: {why}; no value of this call was set"),
+                );
+            }
+            inst.set_values("fmi2SetString", VarType::String, vrs, values, |i, r, v| {
+                // SAFETY: checked above: non-null, NUL-terminated UTF-8.
+                i.core
+                    .vars
+                    .set_c_string(r, CStr::from_ptr(v as *const c_char));
                 Ok(())
             })
         })
