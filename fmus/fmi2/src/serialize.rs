@@ -89,6 +89,18 @@ pub fn deserialize(
     let start_time_s = r.f64().map_err(e)?;
     let has_stop = r.bool().map_err(e)?;
     let stop = r.f64().map_err(e)?;
+    // Times that are not finite would be stepped from (a NaN time passes every comparison
+    // with a communication point): such a state is refused.
+    for (what, t) in [("time", time_s), ("start time", start_time_s)]
+        .into_iter()
+        .chain(has_stop.then_some(("stop time", stop)))
+    {
+        if !t.is_finite() {
+            return Err(format!(
+                "serialized FMU state has a {what} of {t} s, not a finite time"
+            ));
+        }
+    }
     let outputs_stale = r.bool().map_err(e)?;
     let needs_initialize = r.bool().map_err(e)?;
     let terminate_requested = r.bool().map_err(e)?;

@@ -401,6 +401,22 @@ fn fmu_states_round_trip_and_foreign_states_are_refused() {
         );
         assert!(restored.is_null());
 
+        // A serialized state whose time is not a number is refused, not stepped from (the
+        // state's time, 0.5 s, is the first f64 of that value in the bytes).
+        let half = 0.5f64.to_le_bytes().map(|b| b as fmi2Byte);
+        let at = bytes
+            .windows(8)
+            .position(|w| w == half)
+            .expect("the state's time in its bytes");
+        let mut nan_time = bytes.clone();
+        nan_time[at..at + 8].copy_from_slice(&f64::NAN.to_le_bytes().map(|b| b as fmi2Byte));
+        let mut refused: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(
+            abi::deserialize_fmu_state::<Integrator>(inst.0, nan_time.as_ptr(), size, &mut refused),
+            fmi2Status::fmi2Error
+        );
+        assert!(refused.is_null());
+
         // Another FMU (other GUID) refuses both the state object and the serialised bytes.
         let other = Handle::of(&OTHER_MODEL, "other");
         assert_eq!(
