@@ -1108,9 +1108,9 @@ pub fn settings(system: &ResolvedSystem, options: &RunOptions) -> Result<Setting
     if !stop_time.is_finite() {
         return Err(stop_origin.error(format!("{stop_time} s is not a finite number")));
     }
-    if stop_time < start_time {
+    if stop_time <= start_time {
         return Err(stop_origin.error(format!(
-            "{stop_time} s is before the start time {start_time} s"
+            "{stop_time} s is not after the start time {start_time} s: a run takes at least one step"
         )));
     }
     if !(step_size.is_normal() && step_size > 0.0) {
@@ -1119,11 +1119,18 @@ pub fn settings(system: &ResolvedSystem, options: &RunOptions) -> Result<Setting
         )));
     }
     let duration = stop_time - start_time;
-    if duration > 0.0 && step_size > duration * (1.0 + 1e-9) {
-        return Err(step_origin.error(format!(
-            "{} s is longer than the run ({start_time} s to {stop_time} s)",
-            number(step_size)
-        )));
+    if step_size > duration * (1.0 + 1e-9) {
+        // The value the user gave on the command line is the one to blame.
+        return Err(match (&step_origin, &stop_origin) {
+            (Origin::Ssd(..), Origin::Option(_)) => stop_origin.error(format!(
+                "{stop_time:e} s is less than one step after the start time {start_time} s (the step is {} s)",
+                number(step_size)
+            )),
+            _ => step_origin.error(format!(
+                "{} s is longer than the run ({start_time} s to {stop_time} s)",
+                number(step_size)
+            )),
+        });
     }
     let probe = Settings {
         start_time,

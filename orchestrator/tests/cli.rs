@@ -661,7 +661,15 @@ fn run_settings_that_cannot_finish_are_refused_before_the_run() {
         (vec!["--stop", "1e7"], "more than MAX_STEPS"),
         (
             vec!["--stop", "-1"],
-            "--stop -1 s is before the start time 0 s",
+            "--stop -1 s is not after the start time 0 s",
+        ),
+        (
+            vec!["--stop", "0"],
+            "--stop 0 s is not after the start time 0 s: a run takes at least one step",
+        ),
+        (
+            vec!["--stop", "1e-300"],
+            "--stop 1e-300 s is less than one step after the start time",
         ),
         (
             vec!["--step", "1e-300"],
