@@ -231,6 +231,11 @@ pub fn check(
     let (mut system, loaded) = load_system(input, fmu_dirs)?;
     crate::overrides::apply(&mut system, overrides)?;
     refuse_disagreements(&system, allowance)?;
+    // check instantiates in one process, as run does without --process-per-fmu.
+    let shared = system::single_instance_problems(&system);
+    if !shared.is_empty() {
+        return Err(Error::Input(shared));
+    }
     if let Err(l) = master::build(&system, Algorithm::Sorted, &[]) {
         return Err(Error::Input(vec![loop_problem(&system, &l)]));
     }
@@ -694,6 +699,13 @@ fn prepare_system(options: &RunOptions) -> Result<Prepared> {
         &system,
         &Allowance::new(options.allow_differences.iter().cloned()),
     )?;
+    // Safe with a process per FMU: each instance is alone in its process.
+    if !options.process_per_fmu {
+        let shared = system::single_instance_problems(&system);
+        if !shared.is_empty() {
+            return Err(Error::Input(shared));
+        }
+    }
     Ok(Prepared {
         system,
         loaded,

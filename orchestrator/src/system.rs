@@ -112,6 +112,36 @@ impl ResolvedSystem {
     }
 }
 
+/// Components that share an FMU which declares canBeInstantiatedOnlyOncePerProcess: a problem
+/// when they run in one process (not with a process per FMU, where each is alone).
+pub fn single_instance_problems(system: &ResolvedSystem) -> Vec<Problem> {
+    let mut problems = Vec::new();
+    for (fi, fmu) in system.fmus.iter().enumerate() {
+        let users: Vec<&str> = system
+            .components
+            .iter()
+            .filter(|c| c.fmu == fi)
+            .map(|c| c.name.as_str())
+            .collect();
+        let once = fmu
+            .model_description
+            .co_simulation
+            .as_ref()
+            .is_some_and(|cs| cs.only_one_instance);
+        if once && users.len() > 1 {
+            problems.push(Problem::new(
+                Some(Location::file(&system.structure.ssd_file)),
+                format!(
+                    "components {} share FMU {}, which declares canBeInstantiatedOnlyOncePerProcess=\"true\": run them with --process-per-fmu (each instance in its own process) or give each its own copy",
+                    users.join(", "),
+                    fmu.path.display()
+                ),
+            ));
+        }
+    }
+    problems
+}
+
 /// The distinct FMU files the components use, in first-use order.
 pub fn fmu_paths(structure: &SystemStructure) -> Vec<PathBuf> {
     let mut paths: Vec<PathBuf> = Vec::new();
@@ -130,8 +160,8 @@ pub fn fmu_paths(structure: &SystemStructure) -> Vec<PathBuf> {
 /// 2. [`Resolver::check_connectors`]: each connector is a variable of its FMU, of its kind and type;
 /// 3. [`Resolver::connections`]: each connection joins an output to an input (or a parameter,
 ///    set in initialization mode) of a compatible type, with its unit conversion;
-/// 4. [`Resolver::component_bindings`]: each binding names a settable variable of its type;
-/// 5. [`Resolver::system_parameters`]: each system parameter's value reaches every component
+/// 3. [`Resolver::component_bindings`]: each binding names a settable variable of its type;
+/// 4. [`Resolver::system_parameters`]: each system parameter's value reaches every component
 ///    parameter connected to it (one value, set once, for every block that uses it).
 pub fn resolve(
     structure: SystemStructure,
@@ -160,7 +190,6 @@ pub fn resolve(
         })
         .collect();
     let mut r = Resolver::new(&structure, &fmus, &components, unreadable);
-    r.check_single_instance();
     r.check_connectors();
     let connections = r.connections();
     let mut bindings = r.component_bindings();
@@ -228,32 +257,6 @@ impl<'s> Resolver<'s> {
 
     fn md(&self, ci: usize) -> &'s ModelDescription {
         &self.fmus[self.components[ci].fmu].model_description
-    }
-
-    fn check_single_instance(&mut self) {
-        for (fi, fmu) in self.fmus.iter().enumerate() {
-            let users: Vec<&str> = self
-                .components
-                .iter()
-                .filter(|c| c.fmu == fi)
-                .map(|c| c.name.as_str())
-                .collect();
-            let once = fmu
-                .model_description
-                .co_simulation
-                .as_ref()
-                .is_some_and(|cs| cs.only_one_instance);
-            if once && users.len() > 1 {
-                self.problems.push(Problem::new(
-                    Some(Location::file(&self.structure.ssd_file)),
-                    format!(
-                        "components {} share FMU {}, which declares canBeInstantiatedOnlyOncePerProcess=\"true\"",
-                        users.join(", "),
-                        fmu.path.display()
-                    ),
-                ));
-            }
-        }
     }
 
     fn check_connectors(&mut self) {
@@ -761,12 +764,15 @@ mod tests {
             "<CoSimulation ",
             "<CoSimulation canBeInstantiatedOnlyOncePerProcess=\"true\" ",
         );
-        let all = messages(resolve_text(&text, &[("Gain.fmu", once)]).unwrap_err());
+        let system = resolve_text(&text, &[("Gain.fmu", once)]).unwrap();
+        let all = messages(single_instance_problems(&system));
         assert!(
-            all.contains("components a, b share FMU m/Gain.fmu"),
+            all.contains("components a, b share FMU m/Gain.fmu")
+                && all.contains("--process-per-fmu"),
             "{all}"
         );
-        assert!(resolve_text(&text, &[("Gain.fmu", gain_md())]).is_ok());
+        let system = resolve_text(&text, &[("Gain.fmu", gain_md())]).unwrap();
+        assert!(single_instance_problems(&system).is_empty());
     }
 
     #[test]
