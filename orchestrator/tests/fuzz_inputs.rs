@@ -3,6 +3,10 @@
 //! duplicated; element names misspelled; attribute values replaced by hostile numbers), must
 //! give either a structure or problems that each name a file, never a panic, and quickly.
 //!
+//! Also the sweep reader (the studies' sweep files, mutated) and the metric expressions (random
+//! text of their alphabet, nested and long): a sweep or a named error, an expression or a
+//! message, never a panic or a stack overflow (issue 25).
+//!
 //! CI budget: 500 cases per reader (a few seconds). Longer run:
 //! `PROPTEST_CASES=20000 cargo test --release -p orchestrator --test fuzz_inputs`.
 
@@ -271,6 +275,50 @@ proptest! {
         prop_assert!(started.elapsed() < PER_CASE, "took {:?}", started.elapsed());
         if let Err(problems) = result {
             problems_are_named(&problems, md)?;
+        }
+    }
+}
+
+/// Text of the expressions' alphabet: operators, parentheses, bars, numbers, names, patterns.
+fn expression_text() -> impl Strategy<Value = String> {
+    let piece = prop::sample::select(vec![
+        "(", ")", "|", "-", "+", "*", "/", "^", ",", " ", "1", "2.5", "1e308", "nan", "abs(",
+        "sqrt(", "min(", "max(", "norm(", "time", "a.x", "a.y[*]", "and", "or", "==", "<", ">=",
+        "[", "]", "?", "((((((((", "))))))))", "--------",
+    ]);
+    prop::collection::vec(piece, 0..400).prop_map(|p| p.concat())
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn mutated_sweep_files_give_a_sweep_or_an_error_naming_the_file(
+        pick in any::<prop::sample::Index>(),
+        ms in prop::collection::vec(mutation(), 1..4),
+    ) {
+        let sweeps: Vec<PathBuf> = files(&repo().join("studies"), ".toml")
+            .into_iter()
+            .filter(|p| !p.to_string_lossy().ends_with(".template.toml"))
+            .collect();
+        let original = pick.get(&sweeps);
+        let mut text = std::fs::read_to_string(original).unwrap();
+        for m in &ms {
+            text = apply(&text, m);
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("mutated.toml");
+        std::fs::write(&path, &text).unwrap();
+        if let Err(e) = orchestrator::sweep::spec::read(&path) {
+            prop_assert!(e.contains("mutated.toml"), "the error names the file: {e}");
+        }
+    }
+
+    #[test]
+    fn any_expression_text_parses_or_gives_a_message(text in expression_text()) {
+        match orchestrator::sweep::expr::Expr::parse(&text) {
+            Ok(_) => {}
+            Err(e) => prop_assert!(e.starts_with("expression '") && e.len() < 400, "{e}"),
         }
     }
 }
