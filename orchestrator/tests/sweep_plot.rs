@@ -290,7 +290,9 @@ fn parameter_system(dir: &std::path::Path) {
         } else {
             ("", "")
         };
-        format!("<ScalarVariable name=\"{name}\" valueReference=\"{vr}\" causality=\"{causality}\"{variability}><Real{start}/></ScalarVariable>")
+        format!(
+            "<ScalarVariable name=\"{name}\" valueReference=\"{vr}\" causality=\"{causality}\"{variability}><Real{start}/></ScalarVariable>"
+        )
     };
     let md = format!(
         "<?xml version=\"1.0\"?><fmiModelDescription fmiVersion=\"2.0\" modelName=\"A\" guid=\"{{a}}\"><CoSimulation modelIdentifier=\"A\"/><ModelVariables>{}{}{}{}</ModelVariables><ModelStructure><Outputs><Unknown index=\"4\"/></Outputs></ModelStructure></fmiModelDescription>",
