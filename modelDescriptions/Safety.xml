@@ -17,7 +17,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
   <ModelVariables>
-    <!-- 1 --><ScalarVariable name="scenario" valueReference="1" causality="parameter" variability="fixed" initial="exact" description="the scenario&#x27;s TOML text, the same text as the MainController&#x27;s scenario parameter; only its [environment] section is read (world frame: floor_z, [[environment.box]], [[environment.capsule]]; format in fmus/scene); empty or without the section: no obstacles, only the robot-robot clearance is checked"><String start=""/></ScalarVariable>
+    <!-- 1 --><ScalarVariable name="scenario" valueReference="1" causality="parameter" variability="fixed" initial="exact" description="the scenario&#x27;s TOML text, the same text as the MainController&#x27;s scenario parameter; only its [environment] section is read (world frame: floor_z, [[environment.box]], [[environment.capsule]]; format in fmus/scene); empty: the scenario shipped in resources/ that scenario_choice names; without the section: no obstacles, only the robot-robot clearance is checked"><String start=""/></ScalarVariable>
     <!-- 2 --><ScalarVariable name="warn_margin" valueReference="2" causality="parameter" variability="fixed" initial="exact" description="below this clearance: warning = true and one log warning per approach naming the pair"><Real unit="m" start="0.05"/></ScalarVariable>
     <!-- 3 --><ScalarVariable name="slow_margin" valueReference="3" causality="parameter" variability="fixed" initial="exact" description="below this clearance speed_scale falls linearly from 1 to 0 at stop_margin; stop_margin &lt;= slow_margin &lt;= warn_margin"><Real unit="m" start="0.03"/></ScalarVariable>
     <!-- 4 --><ScalarVariable name="stop_margin" valueReference="4" causality="parameter" variability="fixed" initial="exact" description="below this clearance at two communication points in a row (one sample may be an importer&#x27;s start-up value): stop = true (latched) and stop_reason names the two bodies, the distance and the time"><Real unit="m" start="0.01"/></ScalarVariable>
@@ -85,6 +85,7 @@
     <!-- 66 --><ScalarVariable name="closest_pair_environment" valueReference="207" causality="output" variability="discrete" initial="calculated" description="the volume and obstacle of min_distance_robot_environment, e.g. &#x27;follower link6 – table&#x27;"><String/></ScalarVariable>
     <!-- 67 --><ScalarVariable name="closest_pair" valueReference="208" causality="output" variability="discrete" initial="calculated" description="the pair of clearance"><String/></ScalarVariable>
     <!-- 68 --><ScalarVariable name="stop_reason" valueReference="209" causality="output" variability="discrete" initial="calculated" description="empty until stop: then the two bodies, the distance and the time, e.g. &#x27;t = 0.512 s: follower detector – table at 0.0099 m, below stop_margin 0.01 m&#x27;"><String/></ScalarVariable>
+    <!-- 69 --><ScalarVariable name="scenario_choice" valueReference="210" causality="parameter" variability="fixed" initial="exact" description="the scene used while the String parameter scenario is empty (for importers that set no String: fmuCheck, OMSimulator, fmpy.ssp), the same numbers as the MainController&apos;s: 0 (default) none, only the robot-robot clearance (the MainController&apos;s default line has no [environment]); 1 dual_panda_xray, 2 panda_kinova_xray, 3 panda_ur10_xray, 4 single_panda, 5 time_scaling_panda (the [environment] of resources/scenarios/&lt;name&gt;.toml, the examples&apos; scan.toml); any other number is an error naming this parameter"><Integer start="0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -100,16 +101,16 @@
       <Unknown index="68" dependencies="45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="59" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
-      <Unknown index="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
-      <Unknown index="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
-      <Unknown index="62" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
-      <Unknown index="63" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
-      <Unknown index="64" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
-      <Unknown index="65" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
-      <Unknown index="66" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
-      <Unknown index="67" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
-      <Unknown index="68" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58"/>
+      <Unknown index="59" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 69"/>
+      <Unknown index="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 69"/>
+      <Unknown index="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 69"/>
+      <Unknown index="62" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 69"/>
+      <Unknown index="63" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 69"/>
+      <Unknown index="64" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 69"/>
+      <Unknown index="65" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 69"/>
+      <Unknown index="66" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 69"/>
+      <Unknown index="67" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 69"/>
+      <Unknown index="68" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 69"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -9,8 +9,8 @@ use anyhow::{Context as _, Result, bail};
 use fmi2_export::codegen;
 use zip::write::SimpleFileOptions;
 
-/// Packs one FMU. `resources` are (source directory, path under `resources/`) pairs copied
-/// recursively. The archive is written to a temporary file and renamed, so a failed pack
+/// Packs one FMU. `resources` are (source, path under `resources/`) pairs: a directory is
+/// copied recursively, a file is stored at that path. The archive is written to a temporary file and renamed, so a failed pack
 /// never leaves a truncated `.fmu` behind.
 pub fn pack_fmu(
     xml: &Path,
@@ -75,6 +75,18 @@ fn write_archive(
     )?;
     zip.add_directory("resources/", options)?;
     for (source, under) in resources {
+        if source.is_file() {
+            let bytes =
+                std::fs::read(source).with_context(|| format!("reading {}", source.display()))?;
+            let name = Path::new("resources").join(under);
+            add_file(
+                &mut zip,
+                &name.to_string_lossy().replace('\\', "/"),
+                &bytes,
+                options,
+            )?;
+            continue;
+        }
         if !source.is_dir() {
             bail!("resource directory {} does not exist", source.display());
         }
@@ -241,6 +253,30 @@ mod tests {
             method(&mut archive, "modelDescription.xml"),
             zip::CompressionMethod::Deflated
         );
+    }
+
+    #[test]
+    fn packs_a_single_file_resource_at_its_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let lib = fake_library(dir.path());
+        let scan = dir.path().join("scan.toml");
+        std::fs::write(&scan, b"[[phase]]\n").unwrap();
+        let fmu = dir.path().join("Fmi2TestBlock.fmu");
+        pack_fmu(
+            &test_block_xml(),
+            &lib,
+            &[(scan, PathBuf::from("scenarios/x.toml"))],
+            &fmu,
+        )
+        .unwrap();
+        let mut archive = zip::ZipArchive::new(File::open(&fmu).unwrap()).unwrap();
+        let mut text = String::new();
+        archive
+            .by_name("resources/scenarios/x.toml")
+            .unwrap()
+            .read_to_string(&mut text)
+            .unwrap();
+        assert_eq!(text, "[[phase]]\n");
     }
 
     #[test]

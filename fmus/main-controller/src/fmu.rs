@@ -14,6 +14,7 @@ use crate::scenario::{
     ParsedScenario, ScenarioDefaults, parse_scenario_with_paths, read_scenario_with_paths,
 };
 use crate::schedule::{MotionLimits, Profile};
+use crate::segment::SegmentCommand;
 use crate::time_scaling::TimeScalingConfig;
 use fmi2_export::{
     Block, BlockError, BlockResult, Context, StateReader, StateWriter, StepOutcome, Variables,
@@ -139,6 +140,24 @@ pub struct MainControllerFmu {
     quality: Option<PathQuality>,
     /// Revision of the summary last written to the output (written only when it changes).
     published_summary: u64,
+    /// The TrajectoryGenerator's profile (parameter tg_profile): the law an unconnected
+    /// reference input is replaced by (see [`Unconnected`]).
+    profile: Profile,
+    /// Which pose inputs have been reported as unconnected (one warning each).
+    unconnected: Unconnected,
+}
+
+/// Pose inputs that hold their start values exactly (p = 0 and the identity or zero
+/// quaternion: a tool or reference at the robot base's origin, which no arm reaches) are taken as
+/// not connected: an unconnected reference (`<r>_ref_p`, `<r>_ref_quat`) is replaced by the
+/// segment this block commands, sampled at the step's start time with the TrajectoryGenerator's
+/// own law (trajectory-law), and an unconnected measured tool pose (`<r>_tool_p`,
+/// `<r>_tool_quat`) by the reference: the robot is taken to track exactly. So the FMU alone
+/// (fmuCheck, no input file) runs its scenario to the end. One warning per robot and port pair.
+#[derive(Clone, Copy, Default)]
+struct Unconnected {
+    /// [leader, follower] x [reference, tool] reported.
+    reported: [[bool; 2]; 2],
 }
 
 impl Block for MainControllerFmu {
@@ -149,6 +168,8 @@ impl Block for MainControllerFmu {
             terminate_at_end: false,
             quality: None,
             published_summary: u64::MAX,
+            profile: Profile::Quintic,
+            unconnected: Unconnected::default(),
         })
     }
 
@@ -171,6 +192,8 @@ impl Block for MainControllerFmu {
             quality.without_follower()
         });
         self.published_summary = u64::MAX;
+        self.profile = config.profile;
+        self.unconnected = Unconnected::default();
         let mc = MainController::new(config, ctx.start_time_s).map_err(BlockError::new)?;
         let plans = mc.plans();
         ctx.log.event(format_args!(
@@ -233,10 +256,33 @@ impl Block for MainControllerFmu {
             .controller
             .as_mut()
             .ok_or("do_step before initialize")?;
-        let leader = read_robot(vars, &LEADER, "leader", ctx)?;
+        let commanded = arc.outputs();
+        let leader = read_robot(
+            vars,
+            &LEADER,
+            "leader",
+            ctx,
+            Commanded {
+                segment: &commanded.leader.segment,
+                profile: self.profile,
+                time_s,
+                reported: &mut self.unconnected.reported[0],
+            },
+        )?;
         // One robot: the follower inputs are not read (they may be left unconnected).
         let follower = if arc.follower_present() {
-            read_robot(vars, &FOLLOWER, "follower", ctx)?
+            read_robot(
+                vars,
+                &FOLLOWER,
+                "follower",
+                ctx,
+                Commanded {
+                    segment: &commanded.follower.segment,
+                    profile: self.profile,
+                    time_s,
+                    reported: &mut self.unconnected.reported[1],
+                },
+            )?
         } else {
             RobotInputs::ideal(Pose::identity())
         };
@@ -334,11 +380,63 @@ impl Block for MainControllerFmu {
     }
 }
 
+/// What an unconnected pose input is replaced by (see [`Unconnected`]).
+struct Commanded<'a> {
+    /// The segment this block publishes for the robot (what its TrajectoryGenerator gets).
+    segment: &'a SegmentCommand,
+    profile: Profile,
+    /// The start of the step (s).
+    time_s: f64,
+    /// [reference, tool] already reported as unconnected.
+    reported: &'a mut [bool; 2],
+}
+
+/// Whether a pose input holds its start values exactly: p = 0 and the identity quaternion (the
+/// modelDescription's start), or all zeros (a master that exchanged nothing yet).
+fn at_start_values(p: [f64; 3], q: [f64; 4]) -> bool {
+    p == [0.0; 3] && (q == [1.0, 0.0, 0.0, 0.0] || q == [0.0; 4])
+}
+
+/// The reference the TrajectoryGenerator computes at `time_s` from `segment` (its own law).
+fn sampled_reference(segment: &SegmentCommand, profile: Profile, time_s: f64) -> Option<Pose> {
+    use trajectory_law::segment::{BoundaryPose, Segment};
+    let boundary = |pose: &Pose, v, omega, a, alpha| BoundaryPose {
+        position_m: pose.translation.vector,
+        orientation: pose.rotation,
+        velocity_m_s: v,
+        angular_velocity_rad_s: omega,
+        acceleration_m_s2: a,
+        angular_acceleration_rad_s2: alpha,
+    };
+    let start = boundary(
+        &segment.start,
+        segment.start_v,
+        segment.start_omega,
+        segment.start_a,
+        segment.start_alpha,
+    );
+    let end = boundary(
+        &segment.end,
+        segment.end_v,
+        segment.end_omega,
+        segment.end_a,
+        segment.end_alpha,
+    );
+    let law = match profile {
+        Profile::Quintic => trajectory_law::profile::Profile::Quintic,
+        Profile::Septic => trajectory_law::profile::Profile::Septic,
+    };
+    let planned = Segment::plan(law, segment.t0_s, segment.duration_s, &start, &end).ok()?;
+    let r = planned.sample(time_s);
+    Some(Pose::from_parts(r.position_m.into(), r.orientation))
+}
+
 fn read_robot(
     vars: &Variables,
     ports: &RobotPorts,
     name: &str,
     ctx: &Context<'_>,
+    commanded: Commanded<'_>,
 ) -> BlockResult<RobotInputs> {
     let pose = |p: [f64; 3], q: [f64; 4], what: &str| -> BlockResult<Pose> {
         let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -349,13 +447,45 @@ fn read_robot(
         }
         pose_from_p_quat(p, q).ok_or_else(|| BlockError::new(format!("input {name}_{what}_p / {name}_{what}_quat is not finite or the quaternion is zero: p = {p:?}, quat = {q:?}")))
     };
+    let (ref_p, ref_quat) = (vars.reals(&ports.ref_p), vars.reals(&ports.ref_quat));
+    let reference = if at_start_values(ref_p, ref_quat) {
+        let sampled = sampled_reference(commanded.segment, commanded.profile, commanded.time_s)
+            .ok_or_else(|| {
+                BlockError::new(format!(
+                    "inputs {name}_ref_p / {name}_ref_quat hold their start values (not \
+                     connected?) and the commanded segment cannot be sampled"
+                ))
+            })?;
+        if !commanded.reported[0] {
+            commanded.reported[0] = true;
+            ctx.log.warning(format_args!(
+                "t = {} s: inputs {name}_ref_p / {name}_ref_quat hold their start values (the \
+                 base origin, not connected?): replaced by the commanded segment, sampled as \
+                 the TrajectoryGenerator does",
+                commanded.time_s
+            ));
+        }
+        sampled
+    } else {
+        pose(ref_p, ref_quat, "ref")?
+    };
+    let (tool_p, tool_quat) = (vars.reals(&ports.tool_p), vars.reals(&ports.tool_quat));
+    let tool = if at_start_values(tool_p, tool_quat) {
+        if !commanded.reported[1] {
+            commanded.reported[1] = true;
+            ctx.log.warning(format_args!(
+                "t = {} s: inputs {name}_tool_p / {name}_tool_quat hold their start values (the \
+                 base origin, not connected?): the {name} is taken to track its reference exactly",
+                commanded.time_s
+            ));
+        }
+        reference
+    } else {
+        pose(tool_p, tool_quat, "tool")?
+    };
     Ok(RobotInputs {
-        tool: pose(
-            vars.reals(&ports.tool_p),
-            vars.reals(&ports.tool_quat),
-            "tool",
-        )?,
-        reference: pose(vars.reals(&ports.ref_p), vars.reals(&ports.ref_quat), "ref")?,
+        tool,
+        reference,
         residual_position_m: vars.real(ports.residual_position),
         residual_orientation_rad: vars.real(ports.residual_orientation),
         reachable: vars.boolean(ports.reachable),
@@ -532,7 +662,7 @@ fn setup_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<Setup> {
         phases,
         paths,
         environment,
-    } = match scenario_source(vars.string(vr::SCENARIO), ctx.resources_dir)? {
+    } = match chosen_scenario(vars, ctx)? {
         ScenarioSource::Text(text) => parse_scenario_with_paths(
             text,
             "parameter scenario (TOML text)",
@@ -582,6 +712,52 @@ fn setup_from(vars: &Variables, ctx: &Context<'_>) -> BlockResult<Setup> {
         isocentre_world_m: environment.and_then(|e| e.isocentre_world_m),
     })
 }
+
+/// The scenario source: the String parameter `scenario` when it is not empty (a user's own
+/// scenario), else the copy shipped in resources/ that the Integer parameter `scenario_choice`
+/// names (0, the default: default_line.toml; k >= 1: `scene::SHIPPED_SCENARIOS[k - 1]`), for
+/// importers that set no String (fmuCheck, OMSimulator, fmpy.ssp).
+fn chosen_scenario<'a>(vars: &'a Variables, ctx: &Context<'_>) -> BlockResult<ScenarioSource<'a>> {
+    let text = vars.string(vr::SCENARIO);
+    let choice = vars.integer(vr::SCENARIO_CHOICE);
+    let shipped = scene::shipped_scenario_file(choice).ok_or_else(|| {
+        BlockError::new(format!(
+            "parameter scenario_choice = {choice}: expected 0 (default_line.toml) or one of {}",
+            scene::shipped_scenario_choices()
+        ))
+    })?;
+    let shipped = shipped.unwrap_or(DEFAULT_LINE_FILE);
+    if !text.trim().is_empty() {
+        ctx.log.event(format_args!(
+            "scenario: the String parameter scenario ({} bytes); scenario_choice = {choice} \
+             ({shipped}) is not used",
+            text.len()
+        ));
+        return scenario_source(text, ctx.resources_dir);
+    }
+    let Some(dir) = ctx.resources_dir else {
+        return Err(BlockError::new(format!(
+            "parameter scenario is empty and scenario_choice = {choice} names {shipped} in the \
+             FMU's resources/, but the importer gave no fmuResourceLocation: give the scenario \
+             as text in the parameter scenario"
+        )));
+    };
+    let path = dir.join(shipped);
+    if !path.is_file() {
+        return Err(BlockError::new(format!(
+            "parameter scenario_choice = {choice}: {shipped} is missing in the FMU's resources/ \
+             ({}); was the FMU packed by cargo xtask fmus?",
+            dir.display()
+        )));
+    }
+    ctx.log.event(format_args!(
+        "scenario: scenario_choice = {choice}, resources/{shipped} (the parameter scenario is empty)"
+    ));
+    Ok(ScenarioSource::File(path))
+}
+
+/// The scenario shipped in resources/ as the default (scenario_choice = 0).
+const DEFAULT_LINE_FILE: &str = "default_line.toml";
 
 /// Where the scenario comes from.
 #[derive(Debug, PartialEq)]

@@ -208,6 +208,52 @@ fn read_q(vars: &Variables, p: &RobotParams, dof: usize) -> BlockResult<[f64; MA
     Ok(q)
 }
 
+/// The scene: the `[environment]` of the String parameter `scenario` when it is not empty (a
+/// user's own scenario, the same text as the MainController's), else of the scenario shipped in
+/// resources/ that `scenario_choice` names (0, the default: none; k >= 1:
+/// `resources/scenarios/<scene::SHIPPED_SCENARIOS[k - 1]>.toml`), for importers that set no
+/// String (fmuCheck, OMSimulator, fmpy.ssp).
+fn scene_of(vars: &Variables, ctx: &Context<'_>) -> BlockResult<Option<scene::Environment>> {
+    let text = vars.string(vr::SCENARIO);
+    let choice = vars.integer(vr::SCENARIO_CHOICE);
+    let shipped = scene::shipped_scenario_file(choice).ok_or_else(|| {
+        BlockError::new(format!(
+            "parameter scenario_choice = {choice}: expected 0 (no scene) or one of {}",
+            scene::shipped_scenario_choices()
+        ))
+    })?;
+    if !text.trim().is_empty() {
+        return scene::environment_from_scenario(text, "scenario").map_err(BlockError::new);
+    }
+    let Some(file) = shipped else {
+        return Ok(None);
+    };
+    let Some(dir) = ctx.resources_dir else {
+        return Err(BlockError::new(format!(
+            "parameter scenario is empty and scenario_choice = {choice} names {file} in the \
+             FMU's resources/, but the importer gave no fmuResourceLocation: give the scenario \
+             as text in the parameter scenario"
+        )));
+    };
+    let path = dir.join(file);
+    let shipped_text = std::fs::read_to_string(&path).map_err(|e| {
+        BlockError::new(format!(
+            "parameter scenario_choice = {choice}: cannot read {} ({e}); was the FMU packed by \
+             cargo xtask fmus?",
+            path.display()
+        ))
+    })?;
+    ctx.log.event(format_args!(
+        "Safety: scenario_choice = {choice}, the scene of resources/{file} (the parameter \
+         scenario is empty)"
+    ));
+    scene::environment_from_scenario(
+        &shipped_text,
+        &format!("parameter scenario_choice = {choice} (resources/{file})"),
+    )
+    .map_err(BlockError::new)
+}
+
 impl Block for Safety {
     fn instantiate(_ctx: &Context<'_>) -> BlockResult<Self> {
         Ok(Self {
@@ -230,9 +276,7 @@ impl Block for Safety {
         .map_err(|e| BlockError::new(format!("Safety: {e}")))?;
         let (leader, leader_source) = read_robot(vars, &LEADER, ctx)?;
         let (follower, follower_source) = read_robot(vars, &FOLLOWER, ctx)?;
-        let environment = scene::environment_from_scenario(vars.string(vr::SCENARIO), "scenario")
-            .map_err(BlockError::new)?
-            .unwrap_or_default();
+        let environment = scene_of(vars, ctx)?.unwrap_or_default();
         let obstacles = obstacles_of(&environment);
         let monitor = SafetyMonitor::new(leader, follower, obstacles);
         ctx.log.event(format_args!(

@@ -31,6 +31,53 @@ use serde::Deserialize;
 /// checked against every robot link each step, so the bound keeps that work small.
 pub const MAX_OBSTACLES: usize = 64;
 
+/// The scenarios shipped in the MainController's and the Safety's resources/, in the order of
+/// their Integer parameter `scenario_choice` (1, 2, ...): choice k is
+/// `resources/scenarios/<SHIPPED_SCENARIOS[k - 1]>.toml`, a copy of `examples/<name>/scan.toml`
+/// that `cargo xtask fmus` packs, the same text as the example's String system parameter
+/// `scenario`. Choice 0 is each block's default: the MainController's default line
+/// (resources/default_line.toml), which has no `[environment]`, so the Safety's no scene. A tool
+/// that sets no String (fmuCheck, OMSimulator, fmpy.ssp) runs an example from its number. Append
+/// new scenarios at the end: a number, once shipped, keeps its scenario.
+pub const SHIPPED_SCENARIOS: &[&str] = &[
+    "dual_panda_xray",
+    "panda_kinova_xray",
+    "panda_ur10_xray",
+    "single_panda",
+    "time_scaling_panda",
+];
+
+/// The folder of resources/ that holds the shipped scenarios.
+pub const SHIPPED_SCENARIO_DIR: &str = "scenarios";
+
+/// The file under resources/ that `scenario_choice` names: `Some(None)` for 0 (the block's
+/// default), `Some(Some("scenarios/<name>.toml"))` for 1..=N, `None` for any other number.
+pub fn shipped_scenario_file(choice: i32) -> Option<Option<&'static str>> {
+    const FILES: &[&str] = &[
+        "scenarios/dual_panda_xray.toml",
+        "scenarios/panda_kinova_xray.toml",
+        "scenarios/panda_ur10_xray.toml",
+        "scenarios/single_panda.toml",
+        "scenarios/time_scaling_panda.toml",
+    ];
+    const _: () = assert!(FILES.len() == SHIPPED_SCENARIOS.len());
+    match choice {
+        0 => Some(None),
+        k if k >= 1 && (k as usize) <= FILES.len() => Some(Some(FILES[k as usize - 1])),
+        _ => None,
+    }
+}
+
+/// The valid choices in words, for messages: "1 (dual_panda_xray), 2 (...), ...".
+pub fn shipped_scenario_choices() -> String {
+    SHIPPED_SCENARIOS
+        .iter()
+        .enumerate()
+        .map(|(i, name)| format!("{} ({name})", i + 1))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Link radii (m) of a shipped robot's collision capsules, link 0 (the base) first, one per link
 /// (capsules between consecutive joint frame origins: base to joint 1, joint i to joint i + 1, the
 /// last joint to the flange); `None` for another name. The one table of them: the Safety FMU
@@ -226,6 +273,35 @@ fn finite(values: &[f64], what: &str) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_shipped_scenario_has_its_number_and_every_example_with_a_scan_is_shipped() {
+        assert_eq!(shipped_scenario_file(0), Some(None));
+        for (i, name) in SHIPPED_SCENARIOS.iter().enumerate() {
+            let file = format!("{SHIPPED_SCENARIO_DIR}/{name}.toml");
+            assert_eq!(
+                shipped_scenario_file(i as i32 + 1),
+                Some(Some(file.as_str()))
+            );
+        }
+        for bad in [-1, SHIPPED_SCENARIOS.len() as i32 + 1, i32::MIN, i32::MAX] {
+            assert_eq!(shipped_scenario_file(bad), None, "{bad}");
+        }
+        assert!(shipped_scenario_choices().starts_with("1 (dual_panda_xray), 2 ("));
+        // Every example folder with a scan.toml is shipped (the examples' scenario_choice
+        // refers to this list; a new example must be added at its end).
+        let examples = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+        let mut with_scan: Vec<String> = std::fs::read_dir(&examples)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.path().join("scan.toml").is_file())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        with_scan.sort();
+        let mut shipped: Vec<String> = SHIPPED_SCENARIOS.iter().map(|s| s.to_string()).collect();
+        shipped.sort();
+        assert_eq!(with_scan, shipped);
+    }
 
     const SCAN: &str = r#"
 spacing = 0.03
