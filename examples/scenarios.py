@@ -467,7 +467,9 @@ def safety_component():
     c = [(f"{r}_{x}", "input", "Real") for r in ("leader", "follower") for x in JOINT7("q")]
     c += [(x, "output", "Real") for x in SAFETY_REAL_OUT]
     c += [(x, "output", "Boolean") for x in SAFETY_BOOLEAN_OUT]
-    c += [(x, "output", "String") for x in SAFETY_STRING_OUT]
+    # No connectors for the String outputs (SAFETY_STRING_OUT): nothing connects them (not every
+    # FMI 2.0 master exchanges Strings), our orchestrator records every output of the FMU all
+    # the same, and fmpy.ssp reads every output connector each step and cannot read a String.
     return ("safety", "Safety", c)
 
 
@@ -577,6 +579,12 @@ def system_parameters(s: Scenario) -> list[tuple[str, str, str | None, object, l
     # The scenario text itself (scan.toml is its readable copy): nothing depends on the working
     # directory or on a file beside the SSD.
     out.append(("scenario", "String", None, toml_text(s), readers))
+    # The same scenario once more, as the number of its copy shipped in the MainController's and
+    # the Safety's resources/ (`cargo xtask fmus` packs scan.toml there): a tool that applies no
+    # String start value (OMSimulator, fmpy.ssp, fmuCheck) runs the same scan from it. The String
+    # wins when it is not empty (ours, libcosim), so a sweep's edited scenario still reaches
+    # both blocks; tests/python/test_scenario_choice.py checks that the copy is this text.
+    out.append(("scenario_choice", "Integer", None, scenario_choice(s), [r + "_choice" for r in readers]))
     robots = [("leader", s.leader)] + ([("follower", s.follower)] if s.follower else [])
     for r, robot in robots:
         strings = {"robot": robot.robot, "urdf_path": "", "base_link": "", "tip_link": ""}
@@ -593,6 +601,18 @@ def system_parameters(s: Scenario) -> list[tuple[str, str, str | None, object, l
                 suffix = f"[{i + 1}]"
                 out.append((f"{r}_{fact}{suffix}", "Real", unit, vectors[fact][i], targets(s, r, fact, suffix)))
     return [(n, t, u, s.overrides.get(n, v), tg) for n, t, u, v, tg in out]
+
+
+# The scenarios shipped in the MainController's and the Safety's resources/scenarios/<name>.toml,
+# in the order of their `scenario_choice` numbers (1, 2, ...; 0 is each FMU's default: the default
+# line, no scene). The one list is scene::SHIPPED_SCENARIOS (fmus/scene/src/lib.rs), which the
+# FMUs and `cargo xtask fmus` read; test_scenario_choice.py checks that this copy equals it.
+SHIPPED_SCENARIOS = ("dual_panda_xray", "panda_kinova_xray", "panda_ur10_xray", "single_panda", "time_scaling_panda")
+
+
+def scenario_choice(s: Scenario) -> int:
+    """The scenario_choice that selects this scenario's shipped copy."""
+    return SHIPPED_SCENARIOS.index(s.name) + 1
 
 
 def system_values(s: Scenario) -> list[tuple[str, object]]:
