@@ -64,7 +64,8 @@ struct Role {
     model_identifier: &'static str,
     prefixes: &'static [&'static str],
     facts: &'static [Fact],
-    /// Whether the block reads the scene (its String parameter `scenario`).
+    /// Whether the block reads the scene (its String parameter `scenario`, or while that is
+    /// empty the shipped scenario its Integer parameter `scenario_choice` names).
     reads_scene: bool,
 }
 
@@ -507,24 +508,78 @@ fn holder(system: &ResolvedSystem, ci: usize, prefix: &'static str, fact: Fact) 
     })
 }
 
-/// The blocks that read the scene (the `[environment]` of their `scenario`) must read the same
-/// one; the MainController's is the reference.
+/// A scene reader's scene as far as the check can tell.
+enum Scene {
+    /// Known: the `[environment]` section (`None`: the scenario has none).
+    Known(Option<toml::Value>),
+    /// A file reference in the String `scenario`: compared as written.
+    Reference(String),
+    /// The shipped scenario `scenario_choice` names, whose text the FMU's archive does not give
+    /// (not readable here): compared by number.
+    Choice(i32),
+}
+
+/// The scene component `ci` reads: its String `scenario` when not empty (inline TOML text
+/// parsed, a file reference as written), else the scenario shipped in its FMU's resources/ that
+/// its Integer `scenario_choice` names (scene::shipped_scenario_file; 0: the MainController's
+/// default line, the Safety's no scene), read from the FMU archive. `None`: nothing to compare
+/// (a choice the FMU itself refuses).
+fn scene_of(system: &ResolvedSystem, ci: usize, main: bool) -> Option<(Scene, Option<Location>)> {
+    let (text, location) = match effective(system, ci, "scenario")? {
+        (Value::String(s), l) => (s, l),
+        _ => return None,
+    };
+    let parse = |text: &str| -> Option<Option<toml::Value>> {
+        let doc: toml::Table = toml::from_str(text).ok()?;
+        Some(doc.get("environment").cloned())
+    };
+    if !text.trim().is_empty() {
+        // Only inline scenario text is compared: a file reference is compared as written.
+        if !text.contains('\n') && !text.contains('=') {
+            return Some((Scene::Reference(text), location));
+        }
+        return Some((
+            parse(&text).map_or(Scene::Reference(text), Scene::Known),
+            location,
+        ));
+    }
+    let (choice, location) = match effective(system, ci, "scenario_choice") {
+        Some((Value::Integer(k), l)) => (k, l.or(location)),
+        // An FMU without the choice: an empty scenario has no scene.
+        _ => return Some((Scene::Known(None), location)),
+    };
+    let file = match scene::shipped_scenario_file(choice)? {
+        Some(file) => file,
+        None if main => "default_line.toml",
+        None => return Some((Scene::Known(None), location)),
+    };
+    let fmu = &system.fmus[system.components[ci].fmu].path;
+    let shipped = crate::archive::read_text_entry(fmu, &format!("resources/{file}"), 1 << 20)
+        .ok()
+        .flatten()
+        .and_then(|t| parse(&t));
+    Some((
+        shipped.map_or(Scene::Choice(choice), Scene::Known),
+        location,
+    ))
+}
+
+/// The blocks that read the scene (the `[environment]` of their `scenario`, or of the shipped
+/// scenario their `scenario_choice` names) must read the same one; the MainController's is the
+/// reference.
 fn check_scene(
     system: &ResolvedSystem,
     allowance: &Allowance,
     known: &mut BTreeSet<String>,
 ) -> Vec<Problem> {
-    let mut readers: Vec<(usize, String, Option<Location>)> = (0..system.components.len())
+    let is_main =
+        |ci: usize| role_of(system, ci).is_some_and(|r| r.model_identifier == "MainController");
+    let mut readers: Vec<(usize, Scene, Option<Location>)> = (0..system.components.len())
         .filter(|&ci| role_of(system, ci).is_some_and(|r| r.reads_scene))
-        .filter_map(|ci| match effective(system, ci, "scenario")? {
-            (Value::String(s), l) => Some((ci, s, l)),
-            _ => None,
-        })
+        .filter_map(|ci| scene_of(system, ci, is_main(ci)).map(|(s, l)| (ci, s, l)))
         .collect();
     // The MainController's scene is the reference: it plans the motion in it.
-    readers.sort_by_key(|(ci, _, _)| {
-        role_of(system, *ci).is_none_or(|r| r.model_identifier != "MainController")
-    });
+    readers.sort_by_key(|(ci, _, _)| !is_main(*ci));
     for (ci, _, _) in &readers {
         known.insert(format!("{}.scene", system.components[*ci].name));
     }
@@ -532,29 +587,24 @@ fn check_scene(
         return Vec::new();
     };
     let mut problems = Vec::new();
-    let scene = |text: &str| -> Option<Option<toml::Value>> {
-        // Only inline scenario text is compared: a file reference is compared as written.
-        if !text.contains('\n') && !text.contains('=') {
-            return None;
-        }
-        let doc: toml::Table = toml::from_str(text).ok()?;
-        Some(doc.get("environment").cloned())
-    };
     let name = |ci: usize| system.components[ci].name.clone();
-    for (ci, text, location) in rest {
+    for (ci, scene, location) in rest {
         if allowance.allows(&name(*ci), "scene") {
             continue;
         }
-        let found = match (scene(&first.1), scene(text)) {
-            (Some(a), Some(b)) => match (&a, &b) {
+        let found = match (&first.1, scene) {
+            (Scene::Known(a), Scene::Known(b)) => match (a, b) {
                 (None, None) => None,
                 (Some(x), Some(y)) => first_difference(y, x, "environment"),
                 (Some(_), None) => Some(format!("{} has no [environment]", name(*ci))),
                 (None, Some(_)) => Some(format!("{} has no [environment]", name(first.0))),
             },
+            (Scene::Choice(a), Scene::Choice(b)) => (a != b).then(|| {
+                format!("scenario_choice = {b} against {a}, the String scenario empty in both")
+            }),
             // Not both inline: the same reference is the same scene.
-            _ if first.1 == *text => None,
-            (None, _) | (_, None) => None,
+            (Scene::Reference(a), Scene::Reference(b)) if a == b => None,
+            _ => None,
         };
         if let Some(what) = found {
             problems.push(Problem::new(
@@ -562,7 +612,7 @@ fn check_scene(
                     .clone()
                     .or_else(|| Some(system.structure.components[*ci].location.clone())),
                 format!(
-                    "{} and {} read different scenes: {what} ({}.scenario against {}.scenario{}). Give the scenario once (a system parameter connected to both) or allow this deliberate difference with --allow-difference {}.scene",
+                    "{} and {} read different scenes: {what} ({}.scenario against {}.scenario{}; an empty scenario is the shipped one its scenario_choice names). Give the scenario once (a system parameter connected to both) or allow this deliberate difference with --allow-difference {}.scene",
                     name(*ci),
                     name(first.0),
                     name(*ci),
@@ -629,6 +679,23 @@ mod tests {
     /// A plant, a JointController driving it and a Safety watching it as its follower, each with
     /// a base pose; `bindings` (Component.variable, value) go into a system-level binding.
     fn robot_system(bindings: &[(&str, f64)], safety_scene: Option<&str>) -> ResolvedSystem {
+        let scene =
+            |env: &str| format!("[[phase]]&#10;name = &quot;a&quot;&#10;[environment]&#10;{env}");
+        let scenes = safety_scene.map(|env| Scenes {
+            main: (scene("floor_z = 0.0"), None),
+            safety: (scene(env), None),
+        });
+        scene_system(bindings, scenes)
+    }
+
+    /// Each scene reader's `scenario` text (XML-escaped) and `scenario_choice` binding.
+    struct Scenes {
+        main: (String, Option<i32>),
+        safety: (String, Option<i32>),
+    }
+
+    fn scene_system(bindings: &[(&str, f64)], scenes: Option<Scenes>) -> ResolvedSystem {
+        let safety_scene = scenes.as_ref().map(|_| ());
         let pose = |prefix: &str| -> Vec<String> {
             (1..=3)
                 .flat_map(|i| {
@@ -657,17 +724,12 @@ mod tests {
         let plant = md("RobotPlant", "", &[("tau", "input"), ("q", "output")]);
         let jc = md("JointController", "", &[("tau", "output")]);
         let mut safety = md("Safety", "follower_", &[("follower_q", "input")]);
+        let scene_variables = "<ScalarVariable name=\"scenario\" valueReference=\"900\" causality=\"parameter\" variability=\"fixed\"><String start=\"\"/></ScalarVariable>\n<ScalarVariable name=\"scenario_choice\" valueReference=\"901\" causality=\"parameter\" variability=\"fixed\"><Integer start=\"0\"/></ScalarVariable>\n</ModelVariables>";
         if safety_scene.is_some() {
-            safety = safety.replace(
-                "</ModelVariables>",
-                "<ScalarVariable name=\"scenario\" valueReference=\"900\" causality=\"parameter\" variability=\"fixed\"><String start=\"\"/></ScalarVariable>\n</ModelVariables>",
-            );
+            safety = safety.replace("</ModelVariables>", scene_variables);
         }
         let mut main = md("MainController", "", &[("u", "input")]);
-        main = main.replace(
-            "</ModelVariables>",
-            "<ScalarVariable name=\"scenario\" valueReference=\"900\" causality=\"parameter\" variability=\"fixed\"><String start=\"\"/></ScalarVariable>\n</ModelVariables>",
-        );
+        main = main.replace("</ModelVariables>", scene_variables);
         let mut text = crate::testing::ssd(
             &[
                 ("plant", "Plant.fmu", &[("tau", "input"), ("q", "output")]),
@@ -686,17 +748,18 @@ mod tests {
                 format!("<ssv:Parameter name=\"{n}\"><ssv:Real value=\"{v}\"/></ssv:Parameter>")
             })
             .collect();
-        let scene =
-            |env: &str| format!("[[phase]]&#10;name = &quot;a&quot;&#10;[environment]&#10;{env}");
-        if let Some(env) = safety_scene {
-            values.push(format!(
-                "<ssv:Parameter name=\"main.scenario\"><ssv:String value=\"{}\"/></ssv:Parameter>",
-                scene("floor_z = 0.0")
-            ));
-            values.push(format!(
-                "<ssv:Parameter name=\"safety.scenario\"><ssv:String value=\"{}\"/></ssv:Parameter>",
-                scene(env)
-            ));
+        if let Some(scenes) = &scenes {
+            for (component, (text, choice)) in [("main", &scenes.main), ("safety", &scenes.safety)]
+            {
+                values.push(format!(
+                    "<ssv:Parameter name=\"{component}.scenario\"><ssv:String value=\"{text}\"/></ssv:Parameter>"
+                ));
+                if let Some(k) = choice {
+                    values.push(format!(
+                        "<ssv:Parameter name=\"{component}.scenario_choice\"><ssv:Integer value=\"{k}\"/></ssv:Parameter>"
+                    ));
+                }
+            }
         }
         text = text.replace(
             "<ssd:System name=\"sys\">\n",
@@ -810,6 +873,59 @@ mod tests {
             messages(
                 &robot_system(BASE, Some("floor_z = 0.1")),
                 &["safety.scene"]
+            ),
+            ""
+        );
+    }
+
+    #[test]
+    fn an_empty_scenario_is_the_shipped_one_its_scenario_choice_names() {
+        let scenes = |main: (&str, Option<i32>), safety: (&str, Option<i32>)| {
+            Some(Scenes {
+                main: (main.0.to_string(), main.1),
+                safety: (safety.0.to_string(), safety.1),
+            })
+        };
+        let inline = "[[phase]]&#10;name = &quot;a&quot;&#10;[environment]&#10;floor_z = 0.0";
+        // Both empty: the shipped scenarios are compared by number when the archive cannot be
+        // read (these FMUs are not on disk).
+        for k in [0, 1, 3] {
+            let same = scene_system(BASE, scenes(("", Some(k)), ("", Some(k))));
+            assert_eq!(messages(&same, &[]), "", "choice {k}");
+        }
+        let all = messages(
+            &scene_system(BASE, scenes(("", Some(1)), ("", Some(2)))),
+            &[],
+        );
+        assert!(
+            all.contains("safety and main read different scenes: scenario_choice = 2 against 1"),
+            "{all}"
+        );
+        assert!(all.contains("--allow-difference safety.scene"), "{all}");
+        assert_eq!(
+            messages(
+                &scene_system(BASE, scenes(("", Some(1)), ("", Some(2)))),
+                &["safety.scene"]
+            ),
+            ""
+        );
+        // The Safety's 0 is no scene: against a MainController scene with an [environment],
+        // refused (an empty Safety scenario used to pass unchecked).
+        let all = messages(&scene_system(BASE, scenes((inline, None), ("", None))), &[]);
+        assert!(all.contains("safety has no [environment]"), "{all}");
+        // A non-empty String wins over the choice: the same text with different choices passes.
+        assert_eq!(
+            messages(
+                &scene_system(BASE, scenes((inline, Some(1)), (inline, Some(4)))),
+                &[]
+            ),
+            ""
+        );
+        // A number the FMUs refuse is theirs to report, not a scene difference.
+        assert_eq!(
+            messages(
+                &scene_system(BASE, scenes(("", Some(1)), ("", Some(99)))),
+                &[]
             ),
             ""
         );
