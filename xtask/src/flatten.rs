@@ -18,9 +18,11 @@ use roxmltree::{Document, Node};
 const SSD_NS: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 const SSV_NS: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 
-/// The flattened SSD and the `.ssv` files it no longer references.
+/// The flattened SSD, the component `.ssv` files with the system values added (archive name
+/// -> text) and the `.ssv` files it no longer references.
 pub struct Flat {
     pub ssd: String,
+    pub ssvs: BTreeMap<String, String>,
     /// `source`s of the removed system-level bindings (archive-relative).
     pub dropped_sources: Vec<String>,
 }
@@ -143,7 +145,10 @@ pub fn flatten(folder: &Path, ssd_text: &str) -> Result<Option<Flat>> {
         }
     }
 
-    // The values bound on their components: one more ParameterBinding, inline.
+    // The values bound on their components: added to the component's own .ssv when it has one
+    // (libcosim applies one ParameterBinding per component, the first), else in a
+    // ParameterBinding of their own, inline.
+    let mut ssvs = BTreeMap::new();
     let elements =
         child(system, SSD_NS, "Elements").context("SystemStructure.ssd: no ssd:Elements")?;
     for component in elements.children().filter(|c| is(*c, SSD_NS, "Component")) {
@@ -151,6 +156,33 @@ pub fn flatten(folder: &Path, ssd_text: &str) -> Result<Option<Flat>> {
         let Some(params) = per_component.remove(name) else {
             continue;
         };
+        let lines: String = params
+            .iter()
+            .map(|(variable, value)| {
+                format!("    <ssv:Parameter name=\"{variable}\">{value}</ssv:Parameter>\n")
+            })
+            .collect();
+        let own_ssv = child(component, SSD_NS, "ParameterBindings")
+            .and_then(|b| b.children().find(|c| is(*c, SSD_NS, "ParameterBinding")))
+            .filter(|b| b.attribute("prefix").is_none())
+            .and_then(|b| b.attribute("source"));
+        if let Some(source) = own_ssv {
+            let path = folder.join(source);
+            let text = std::fs::read_to_string(&path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let close = "</ssv:Parameters>";
+            let at = text.rfind(close).with_context(|| {
+                format!(
+                    "{}: no </ssv:Parameters> to add the system values before",
+                    path.display()
+                )
+            })?;
+            let line_start = text[..at].rfind('\n').map_or(at, |i| i + 1);
+            let mut out = text.clone();
+            out.insert_str(line_start, &lines);
+            ssvs.insert(source.trim_start_matches("./").to_string(), out);
+            continue;
+        }
         let mut xml =
             String::from("          <ssd:ParameterBinding>\n            <ssd:ParameterValues>\n");
         xml.push_str(&format!(
@@ -211,6 +243,7 @@ pub fn flatten(folder: &Path, ssd_text: &str) -> Result<Option<Flat>> {
     out.insert_str(at, note);
     Ok(Some(Flat {
         ssd: out,
+        ssvs,
         dropped_sources,
     }))
 }
@@ -258,6 +291,11 @@ mod tests {
     fn system_parameters_become_component_bindings_and_nothing_else_changes() {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(
+            dir.path().join("a.ssv"),
+            "<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"a\">\n  <ssv:Parameters>\n    <ssv:Parameter name=\"k\"><ssv:Real value=\"2\"/></ssv:Parameter>\n  </ssv:Parameters>\n</ssv:ParameterSet>\n",
+        )
+        .unwrap();
+        std::fs::write(
             dir.path().join("system.ssv"),
             r#"<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="system"><ssv:Parameters>
 <ssv:Parameter name="base_y"><ssv:Real value="0.8"/></ssv:Parameter></ssv:Parameters></ssv:ParameterSet>"#,
@@ -281,9 +319,16 @@ mod tests {
                 .unwrap();
             parameter_values(c, &flat.ssd)
         };
+        // a has its own .ssv: the value is added there (libcosim applies one binding each).
+        assert!(bound("a").is_empty());
+        let a_ssv = &flat.ssvs["a.ssv"];
+        let a_doc = Document::parse(a_ssv).unwrap();
         assert_eq!(
-            bound("a"),
-            vec![("y".into(), "<ssv:Real value=\"0.8\"/>".into())]
+            parameter_values(a_doc.root_element(), a_ssv),
+            vec![
+                ("k".to_string(), "<ssv:Real value=\"2\"/>".to_string()),
+                ("y".to_string(), "<ssv:Real value=\"0.8\"/>".to_string())
+            ]
         );
         assert_eq!(
             bound("b"),
@@ -298,7 +343,7 @@ mod tests {
             .filter(|n| is(*n, SSD_NS, "ParameterBinding"))
             .map(|n| n.attribute("source"))
             .collect();
-        assert_eq!(sources, vec![Some("a.ssv"), None], "its own .ssv first");
+        assert_eq!(sources, vec![Some("a.ssv")], "one binding: its own .ssv");
         assert!(
             !flat.ssd.contains("\n\n"),
             "no blank lines left:\n{}",
