@@ -38,6 +38,29 @@ const BLOCKS: &[(&str, &str, bool)] = &[
     ("Safety", "fmus/safety", true),
 ];
 
+/// The blocks that read the scenario: they ship the examples' scenarios in resources/scenarios/.
+const SCENARIO_READERS: &[&str] = &["MainController", "Safety"];
+
+/// (example name, its scan.toml) of every example folder that has one, sorted by name.
+fn example_scans(root: &Path) -> Result<Vec<(String, PathBuf)>> {
+    let examples = root.join("examples");
+    let mut out = Vec::new();
+    for entry in
+        std::fs::read_dir(&examples).with_context(|| format!("reading {}", examples.display()))?
+    {
+        let entry = entry?;
+        let scan = entry.path().join("scan.toml");
+        if scan.is_file() {
+            out.push((entry.file_name().to_string_lossy().into_owned(), scan));
+        }
+    }
+    out.sort();
+    if out.is_empty() {
+        bail!("no examples/<name>/scan.toml in {}", examples.display());
+    }
+    Ok(out)
+}
+
 const TEST_BLOCK_ID: &str = "Fmi2TestBlock";
 const TEST_BLOCK_DIR: &str = "fmus/fmi2/tests/test-block";
 
@@ -334,6 +357,18 @@ fn build_and_pack(
     let own_resources = crate_dir.join("resources");
     if own_resources.is_dir() {
         resources.push((own_resources, PathBuf::new()));
+    }
+    // The blocks that read the scenario ship every example's (examples/<name>/scan.toml, the
+    // same text as its system parameter `scenario`) as resources/scenarios/<name>.toml, which
+    // their Integer parameter `scenario_choice` selects where no String can be set (the numbers:
+    // scene::SHIPPED_SCENARIOS, whose test checks it lists every example with a scan.toml).
+    if SCENARIO_READERS.contains(&id) {
+        for (name, scan) in example_scans(root)? {
+            resources.push((
+                scan,
+                PathBuf::from("scenarios").join(format!("{name}.toml")),
+            ));
+        }
     }
     let fmu = out_dir.join(format!("{id}.fmu"));
     pack::pack_fmu(xml, &library, &resources, &fmu)?;
