@@ -609,13 +609,15 @@ def test_main_controller_messages_of_a_whole_scan_are_well_formed(unpacked):
             assert well_formed(message), (inst.name, message)
     system.terminate()
     # The scenario help (the text of every scenario error) has no '#' to escape.
-    inst = Instance(unpacked, "MainController", "empty-scenario")
-    inst.set({"scenario": " "})
+    inst = Instance(unpacked, "MainController", "flat-scenario")
+    # (an empty scenario is the shipped default line since issue 21 item 1; TOML text that lost
+    # its line breaks is refused with the same help)
+    inst.set({"scenario": "[[phase]] shape = 'line'"})
     inst.fmu.setupExperiment(startTime=0.0)
     inst.fmu.enterInitializationMode()
     with pytest.raises(FMICallException):
         inst.fmu.exitInitializationMode()
-    (error,) = [m for m in inst.errors() if "parameter scenario is empty" in m]
+    (error,) = [m for m in inst.errors() if "without line breaks" in m]
     assert "#" not in error and "character references of code 10" in error, error
     inst.fmu.freeInstance()
 

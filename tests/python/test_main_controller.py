@@ -184,9 +184,26 @@ def _exit_init_error(mc_fmu, tmp_path, params):
 
 
 @pytest.mark.parametrize("value", ["", "   "])
-def test_empty_scenario_is_an_error_naming_the_parameter(mc_fmu, tmp_path, value):
-    """No silent default: a master that drops String parameters fails at initialization."""
-    assert _exit_init_error(mc_fmu, tmp_path, {"scenario": value}).startswith("parameter scenario is empty")
+def test_empty_scenario_is_the_shipped_choice_and_an_unknown_choice_an_error(mc_fmu, tmp_path, value):
+    """An empty scenario is the shipped one scenario_choice names (issue 21: masters that set no
+    String; 0, the default, is default_line.toml); a number that names none fails at
+    initialization, naming the parameter (tests/python/test_scenario_choice.py has the rest)."""
+    slave, vr = _open(mc_fmu, tmp_path / "default", {"scenario": value})
+    start_p = slave.getReal([vr[n] for n in _names("leader", "start_p", 3)])
+    assert np.allclose(start_p, [0.4, 0.0, 0.4]), "the default line"
+    slave.terminate()
+    slave.freeInstance()
+    md = read_model_description(str(mc_fmu))
+    unzip = extract(str(mc_fmu), unzipdir=str(tmp_path / "unknown"))
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier="MainController", instanceName="mc")
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.setString([vr["scenario"]], [value])
+    slave.setInteger([vr["scenario_choice"]], [99])
+    with pytest.raises(Exception):
+        slave.exitInitializationMode()
+    slave.freeInstance()
 
 
 def test_relative_scenario_path_is_not_resolved_against_the_working_directory(mc_fmu, tmp_path, monkeypatch):

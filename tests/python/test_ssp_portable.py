@@ -8,7 +8,9 @@
 - libcosim (libcosimpy 0.0.6) runs the extracted archive from another temporary directory; its
   values of every output (Real within 1e-8 of the signal's range, Integer and Boolean equal)
   agree with `orchestrator run --algorithm jacobi`, libcosim's own fixed-step scheme.
-- fmpy.ssp (0.3.32) runs the archives it can read: see test_fmpy_ssp_* for which and why.
+- fmpy.ssp (0.3.32) runs every archive, from the connections' start that an FMI master's
+  initialization gives: it sets no String, so the MainController examples take their scenario
+  from the Integer system parameter scenario_choice (issue 21); see test_fmpy_ssp_*.
 - An example with system parameters (each robot's description, base and tool and the scene,
   written once) is packed twice: <name>.ssp as written (our orchestrator, OMSimulator) and
   <name>-flat.ssp with the values bound on the components (libcosim refuses system-level
@@ -109,7 +111,6 @@ MAIN_CONTROLLER_EXAMPLES = [
     n for n in EXAMPLES
     if any(s.endswith("MainController.fmu") for _, s in ssd_components(REPO / "examples" / n / "SystemStructure.ssd"))
 ]
-FMPY_EXAMPLES = [n for n in EXAMPLES if n not in MAIN_CONTROLLER_EXAMPLES]
 
 
 def ssd_stop_time(folder):
@@ -425,9 +426,12 @@ def test_libcosim_fails_the_step_that_ends_the_scenario(packed_ssps, orchestrato
 # by one of our examples:
 # - it reads no SSD parameter binding: the values must come as its `parameter_set` (here read
 #   from the archive's bindings, .ssv and inline);
-# - it cannot set a String (its set_value raises "Unsupported type: String"): the MainController's
-#   `scenario`, `algorithm`, `sender`, ... are Strings, so no MainController example can run
-#   there;
+# - it cannot set a String (its set_value raises "Unsupported type: String"): the String
+#   bindings are left out; the MainController examples take their scenario from the Integer
+#   scenario_choice (the copy shipped in the FMUs, the same text), and their other Strings equal
+#   the FMUs' start values but those of LOST_STRINGS;
+# - it fails a step that returns fmi2Discard: the MainController runs with terminate_at_end =
+#   false, to our end;
 # - it starts every connection at 0.0 and exchanges nothing during initialization, so the first
 #   step of single_panda_move gets the reference quaternion (0, 0, 0, 0), which the IK refuses;
 #   with the connectors started at the values an FMI master's initialization gives (ours, from
@@ -487,56 +491,98 @@ def run_fmpy(ssp, stop, parameters, initial_inputs=None):
         sim.instantiate_fmu = original
 
 
-@pytest.mark.parametrize("name", FMPY_EXAMPLES)
+# The String bindings fmpy.ssp cannot set and that differ from the FMU's start value, per example,
+# beside the scenario (whose number, the Integer system parameter scenario_choice, is bound too):
+# the Safety's device names (only in its String outputs' texts) and, where the example needs
+# them, the follower's robot (panda_kinova_xray, panda_ur10_xray) and the plant integrator
+# (time_scaling_panda). fmpy.ssp runs the example with them at the FMUs' start values; ours,
+# compared against it, runs with the same values (--set).
+DEVICES = {"safety.leader_device_name", "safety.follower_device_name"}
+FOLLOWER_ROBOT = {"follower_ik.robot", "follower_jc.robot", "follower_plant.robot", "safety.follower_robot"}
+LOST_STRINGS = {
+    "dual_panda_xray": DEVICES,
+    "panda_kinova_xray": DEVICES | FOLLOWER_ROBOT,
+    "panda_ur10_xray": DEVICES | FOLLOWER_ROBOT,
+    "single_panda": set(),
+    "time_scaling_panda": {"leader_plant.integrator"},
+    "single_panda_move": set(),
+}
+
+
+def start_value(folder, component_variable):
+    component, variable = component_variable.split(".", 1)
+    md = fmpy.read_model_description(str(folder / dict(ssd_components(folder / "SystemStructure.ssd"))[component]))
+    return next(v.start for v in md.modelVariables if v.name == variable) or ""
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
 def test_fmpy_ssp_matches_orchestrator_jacobi_from_the_same_start(packed_ssps, orchestrator_exe, name, tmp_path, monkeypatch):
     ssp = for_other_tools(packed_ssps, name)
-    proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi", "--signals", "*")
-    assert proc.returncode == 0, proc.stderr
+    folder = extract(ssp, tmp_path / "extracted")
+    # fmpy cannot set Strings: the scenario comes from scenario_choice; every other String
+    # binding equals its FMU's start value but those of LOST_STRINGS.
+    params = archive_parameters(folder)
+    lost = {p.name: p.value for p in params if p.kind == "String" and p.value != start_value(folder, p.name)}
+    scenario_readers = {p.name for p in params if p.name.endswith(".scenario")}
+    assert set(lost) == scenario_readers | LOST_STRINGS[name], sorted(lost)
+    for reader in scenario_readers:
+        choice = next(p for p in params if p.name == reader + "_choice")
+        assert choice.kind == "Integer" and choice.value >= 1, reader
+    same_values = [a for k in sorted(set(lost) - scenario_readers) for a in ("--set", f"{k}={start_value(folder, k)}")]
+    proc = run_ours(orchestrator_exe, ssp, tmp_path / "ours", tmp_path, "--algorithm", "jacobi", "--signals", "*", *same_values)
+    # 5: the run stopped (panda_ur10_xray with a Panda follower: out of its reach at once)
+    assert proc.returncode in ((0, 5) if same_values else (0,)), proc.stderr
     ours = read_csv(tmp_path / "ours" / "results.csv")
     steps = len(ours["time"]) - 1
     stop = steps * STEP
-    folder = extract(ssp, tmp_path / "extracted")
-    # fmpy cannot set Strings: this example's String bindings equal the FMUs' start values
-    # (robot = panda, effort_limits = thesis), so leaving them out changes nothing.
-    params = archive_parameters(folder)
-    strings = [p for p in params if p.kind == "String"]
-    for p in strings:
-        md = fmpy.read_model_description(str(folder / dict(ssd_components(folder / "SystemStructure.ssd"))[p.name.split(".")[0]]))
-        start = next(v.start for v in md.modelVariables if v.name == p.name.split(".", 1)[1])
-        assert start == p.value, f"{p.name}: fmpy cannot set it and its start value differs"
     params = [p for p in params if p.kind != "String"]
+    if name in MAIN_CONTROLLER_EXAMPLES:
+        # fmpy.ssp fails a step that returns fmi2Discard: the MainController keeps stepping
+        # (terminate_at_end = false) and fmpy stops at our end.
+        params.append(types.SimpleNamespace(name="main.terminate_at_end", value=False, kind="Boolean"))
     tree = lxml_etree.parse(str(folder / "SystemStructure.ssd"))
     connectors = [(comp.get("name"), c) for comp in tree.iterfind(".//ssd:Component", NS)
                   for c in comp.iterfind("ssd:Connectors/ssd:Connector", NS)]
-    initial = {f"{n}.{c.get('name')}": ours[f"{n}.{c.get('name')}"][0] for n, c in connectors if c.get("kind") == "input"}
+    typed = {"Boolean": bool, "Integer": int}
+
+    def python_value(connector, value):
+        return typed.get(lxml_etree.QName(connector[0]).localname, float)(value)
+
+    # Each input starts at what its connection carries at t = 0 (the source output after our
+    # initialization; an input's own row 0 can still hold a value of the initialization pass,
+    # under Jacobi a JointController's torque from the plant's start pose before q_init).
+    source = {f"{c.get('endElement')}.{c.get('endConnector')}": f"{c.get('startElement')}.{c.get('startConnector')}"
+              for c in tree.iterfind(".//ssd:Connection", NS)}
+    initial = {}
+    for n, c in connectors:
+        key = f"{n}.{c.get('name')}"
+        if c.get("kind") == "input":
+            initial[key] = python_value(c, ours[source.get(key, key)][0])
     outputs = {f"{n}.{c.get('name')}" for n, c in connectors if c.get("kind") == "output"}
     elsewhere = outside_repo(tmp_path / "fmpy_cwd")
     elsewhere.mkdir()
     monkeypatch.chdir(elsewhere)
 
-    # unchanged, fmpy's 0.0 start of every connection fails the first step
-    with pytest.raises(Exception, match="fmi2DoStep failed"):
+    # unchanged, fmpy's 0.0 start of every connection fails the first step: the IK refuses the
+    # reference quaternion (0, 0, 0, 0), the TrajectoryGenerator a zero segment quaternion
+    with pytest.raises(Exception, match="fmi2(DoStep|GetReal) failed"):
         run_fmpy(ssp, 0.01, params)
 
-    result = run_fmpy(ssp, stop, params, initial)
+    # fmpy.ssp exchanges nothing in initialization: the inputs are set to those values before
+    # it (a RobotPlant with q_init_from_input takes its start there) and its connections start
+    # from them
+    inputs_in_init = [types.SimpleNamespace(name=k, value=v, kind="input") for k, v in initial.items()]
+    result = run_fmpy(ssp, stop, params + inputs_in_init, initial)
     theirs = {name_: np.asarray(result[name_], dtype=float) for name_ in result.dtype.names[1:] if name_ in outputs}
     # fmpy steps while t < stop with t accumulated: `steps` or one more rows, by rounding
     assert len(result) >= steps
     theirs = {k: v[:steps] for k, v in theirs.items()}
-    check_agreement(f"{name}: fmpy.ssp vs orchestrator --algorithm jacobi over {stop:.3f} s", ours, theirs, slice(1, None))
-
-
-@pytest.mark.parametrize("name", MAIN_CONTROLLER_EXAMPLES[:1])
-def test_fmpy_ssp_cannot_set_the_main_controller_strings(packed_ssps, name, tmp_path, monkeypatch, capfd):
-    """A finding, kept as a test: the MainController examples need String parameters (the
-    scenario first of all), which fmpy.ssp 0.3.32 cannot set."""
-    ssp = for_other_tools(packed_ssps, name)
-    params = archive_parameters(extract(ssp, tmp_path / "extracted"))
-    assert any(p.name == "main.scenario" and p.kind == "String" and p.value for p in params)
-    monkeypatch.chdir(outside_repo(tmp_path))
-    with pytest.raises(Exception, match="Unsupported type: String"):
-        run_fmpy(ssp, 0.01, params)
-    # without them the MainController refuses to leave initialization (empty scenario)
-    with pytest.raises(Exception, match="fmi2ExitInitializationMode failed"):
-        run_fmpy(ssp, 0.01, [p for p in params if p.kind != "String"])
-    assert "parameter scenario is empty" in capfd.readouterr().out
+    tolerance = SWITCHING_REL_TOL if name in MAIN_CONTROLLER_EXAMPLES else REL_TOL
+    check_agreement(f"{name}: fmpy.ssp vs orchestrator --algorithm jacobi over {stop:.3f} s", ours, theirs,
+                    slice(1, None), tolerance)
+    if name in MAIN_CONTROLLER_EXAMPLES:
+        end = "main.done" if ours["main.done"][-1] == 1 else "main.stopped"
+        assert ours[end][-1] == 1, "ours ends done or stopped"
+        assert theirs[end][-1] == 1 and theirs[end][:-1].max(initial=0) == 0, f"{end} at the same step"
+        print(f"  {name}: {end} at t = {ours['time'][-1]:.3f} s in both; Strings set to the FMUs' start "
+              f"values for fmpy and ours: {sorted(set(lost) - scenario_readers) or 'none'}")
