@@ -350,7 +350,18 @@ fn build_and_pack(
     let library = build::build_cdylib(&crate_dir.join("Cargo.toml"), &package, target_dir)?;
     let mut resources = Vec::new();
     if needs_robots {
-        resources.push((root.join("robots"), PathBuf::from("robots")));
+        // The robot descriptions and their provenance, not robots/meshes/ (the 3-D view's, about
+        // 1 MB, which no FMU reads).
+        let robots = root.join("robots");
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&robots)
+            .with_context(|| format!("reading {}", robots.display()))?
+            .map(|e| e.map(|e| e.path()))
+            .collect::<std::io::Result<_>>()?;
+        files.sort();
+        for f in files.into_iter().filter(|f| f.is_file()) {
+            let name = PathBuf::from("robots").join(f.file_name().expect("a file name"));
+            resources.push((f, name));
+        }
     }
     // A block's own resources (e.g. the MainController's named scenario files) go to the top of
     // resources/.
