@@ -154,11 +154,19 @@ fn push_line(out: &mut Vec<Pose>, a: &Pose, b: &Pose, spacing_m: f64) -> Result<
     Ok(())
 }
 
+/// Largest waypoint file read (bytes): a million waypoints of seven numbers.
+pub const MAX_WAYPOINT_FILE_BYTES: u64 = 128 << 20;
+
 /// Reads a waypoint CSV file (format in [`parse_waypoint_csv`]).
 pub fn read_waypoint_csv(path: &Path) -> Result<Vec<Pose>, PathError> {
-    let text = std::fs::read_to_string(path).map_err(|e| PathError::Io {
+    let text = rigid_body::user_file::read_regular_file(
+        path,
+        MAX_WAYPOINT_FILE_BYTES,
+        "MAX_WAYPOINT_FILE_BYTES",
+    )
+    .map_err(|message| PathError::Io {
         path: path.display().to_string(),
-        message: e.to_string(),
+        message,
     })?;
     parse_waypoint_csv(&text, &path.display().to_string())
 }

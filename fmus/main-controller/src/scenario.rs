@@ -89,6 +89,9 @@ pub struct ParsedScenario {
 }
 
 /// Reads a scenario file.
+/// Largest scenario file read (bytes).
+pub const MAX_SCENARIO_FILE_BYTES: u64 = 16 << 20;
+
 pub fn read_scenario(path: &Path, defaults: &ScenarioDefaults) -> Result<Vec<Phase>, String> {
     read_scenario_with_paths(path, defaults).map(|s| s.phases)
 }
@@ -98,8 +101,12 @@ pub fn read_scenario_with_paths(
     path: &Path,
     defaults: &ScenarioDefaults,
 ) -> Result<ParsedScenario, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read scenario {}: {e}", path.display()))?;
+    let text = rigid_body::user_file::read_regular_file(
+        path,
+        MAX_SCENARIO_FILE_BYTES,
+        "MAX_SCENARIO_FILE_BYTES",
+    )
+    .map_err(|e| format!("cannot read scenario {}: {e}", path.display()))?;
     parse_scenario_with_paths(&text, &path.display().to_string(), path.parent(), defaults)
 }
 

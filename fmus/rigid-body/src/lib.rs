@@ -94,6 +94,7 @@ pub use options::{ChainSpec, ModelOptions, Payload};
 pub use rnea::{gravity_torques, nonlinear_effects, rnea};
 pub use robot_spec::{EffortLimitSet, MAX_JOINTS, RobotSpec, RobotSpecError, pose_from_xyz_rpy};
 pub use shipped::{SHIPPED_ROBOTS, ShippedRobot, shipped_robot};
+pub use urdf::MAX_URDF_BYTES;
 pub use workspace::Workspace;
 
 impl RobotModel {

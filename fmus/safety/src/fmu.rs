@@ -138,7 +138,12 @@ fn read_robot(
     let collision = if link_radius > 0.0 || spec.urdf_path.is_empty() {
         Vec::new()
     } else {
-        let text = std::fs::read_to_string(&spec.urdf_path).map_err(|e| {
+        let text = rigid_body::user_file::read_regular_file(
+            std::path::Path::new(&spec.urdf_path),
+            rigid_body::MAX_URDF_BYTES,
+            "MAX_URDF_BYTES",
+        )
+        .map_err(|e| {
             BlockError::new(format!(
                 "parameter {} = \"{}\": {e}",
                 name("urdf_path"),
