@@ -643,18 +643,15 @@ pub fn run(options: &RunOptions) -> Result<RunReport> {
             ));
         }
         Err(Error::Simulation(m)) => {
-            return Err(Error::Simulation(format!(
-                "{m} (the rows up to the failure are in {}{})",
-                csv.display(),
-                if published != std::path::absolute(&options.out_dir).unwrap_or_default() {
-                    format!(
-                        "; {} keeps the last finished run",
-                        options.out_dir.display()
-                    )
-                } else {
-                    String::new()
-                }
-            )));
+            // Where the rows are, when not where they were asked for.
+            if published != std::path::absolute(&options.out_dir).unwrap_or_default() {
+                return Err(Error::Simulation(format!(
+                    "{m} (the rows up to the failure are in {}; {} keeps the last finished run)",
+                    csv.display(),
+                    options.out_dir.display()
+                )));
+            }
+            return Err(Error::Simulation(m));
         }
         Err(e) => return Err(e),
     };
