@@ -68,6 +68,46 @@ struct PhaseEntry {
     file: Option<String>,
 }
 
+/// Largest magnitude of a scenario coordinate (m) or axis component: no arm reaches further,
+/// and squares and products of such numbers stay far from overflow.
+pub const MAX_SCENARIO_COORDINATE_M: f64 = 100.0;
+/// The waypoint spacing a scenario may set (m): below, the waypoints (and the plan) explode;
+/// above, an arc's waypoint segments cut its corners by more than a scan tolerates.
+pub const SPACING_RANGE_M: (f64, f64) = (1e-4, 0.1);
+
+/// The numbers of a phase entry that must be finite and within
+/// [`MAX_SCENARIO_COORDINATE_M`], each named by its key.
+fn check_numbers(entry: &PhaseEntry) -> Result<(), String> {
+    let vectors = [
+        ("start_p", entry.start_p),
+        ("start_rpy", entry.start_rpy),
+        ("end_p", entry.end_p),
+        ("end_rpy", entry.end_rpy),
+        ("center", entry.center),
+        ("axis", entry.axis),
+    ];
+    for (key, v) in vectors {
+        if let Some(v) = v
+            && let Some(x) = v
+                .iter()
+                .find(|x| !(x.is_finite() && x.abs() <= MAX_SCENARIO_COORDINATE_M))
+        {
+            return Err(format!(
+                "{key} = [{:?}, {:?}, {:?}]: {x:?} is not a finite number within +-{MAX_SCENARIO_COORDINATE_M}",
+                v[0], v[1], v[2]
+            ));
+        }
+    }
+    if let Some(a) = entry.angle
+        && !(a.is_finite() && a.abs() <= 100.0)
+    {
+        return Err(format!(
+            "angle = {a:?} rad is not a finite angle within +-100 rad"
+        ));
+    }
+    Ok(())
+}
+
 /// Defaults a scenario falls back on (the FMU parameters).
 #[derive(Debug, Clone, Copy)]
 pub struct ScenarioDefaults {
@@ -133,6 +173,14 @@ pub fn parse_scenario_with_paths(
     // Refuse a malformed [environment] here too, so a scenario that reaches the MainController
     // is one every reader of the scene accepts.
     let environment = scene::environment_from_scenario(text, source)?;
+    if let Some(s) = file.spacing
+        && !(s.is_finite() && (SPACING_RANGE_M.0..=SPACING_RANGE_M.1).contains(&s))
+    {
+        return Err(format!(
+            "{source}: spacing = {s:?} m: a waypoint spacing must be within [{}, {}] m",
+            SPACING_RANGE_M.0, SPACING_RANGE_M.1
+        ));
+    }
     let spacing = file.spacing.unwrap_or(defaults.spacing_m);
     let mut phases: Vec<Phase> = Vec::with_capacity(file.phase.len());
     let mut paths: Vec<PathShape> = Vec::with_capacity(file.phase.len());
@@ -142,6 +190,7 @@ pub fn parse_scenario_with_paths(
             .clone()
             .unwrap_or_else(|| format!("phase {}", k + 1));
         let err = |m: String| format!("{source}: phase '{name}': {m}");
+        check_numbers(entry).map_err(err)?;
         let previous_end = phases
             .last()
             .map(|p: &Phase| *p.leader_waypoints.last().expect("non-empty"));
@@ -288,6 +337,43 @@ mod tests {
             algorithm: Algorithm::PerfectTransformation,
             leader: MotionLimits::THESIS,
             follower: MotionLimits::THESIS,
+        }
+    }
+
+    #[test]
+    fn numbers_that_would_be_silently_changed_are_refused_by_key() {
+        let arc = |extra: &str, axis: &str| {
+            format!(
+                "{extra}\n[[phase]]\nname = \"orbit\"\nshape = \"arc\"\nstart_p = [0.5, 0.0, 0.45]\n\
+                 start_rpy = [0.0, 1.5, 0.0]\ncenter = [0.8, 0.0, 0.3]\naxis = {axis}\nangle = 0.8\n"
+            )
+        };
+        assert!(
+            parse_scenario(
+                &arc("spacing = 0.03", "[0.0, -1.0, 0.0]"),
+                "s",
+                None,
+                &defaults()
+            )
+            .is_ok()
+        );
+        for (text, needle) in [
+            (
+                arc("spacing = 1e300", "[0.0, -1.0, 0.0]"),
+                "spacing = 1e300 m: a waypoint spacing must be within [0.0001, 0.1] m",
+            ),
+            (arc("spacing = 0.0", "[0.0, -1.0, 0.0]"), "spacing = 0.0 m"),
+            (
+                arc("", "[0.0, -1e300, 0.0]"),
+                "phase 'orbit': axis = [0.0, -1e300, 0.0]: -1e300 is not a finite number",
+            ),
+            (
+                arc("", "[0.0, nan, 0.0]"),
+                "axis = [0.0, NaN, 0.0]: NaN is not a finite number",
+            ),
+        ] {
+            let e = parse_scenario(&text, "s", None, &defaults()).unwrap_err();
+            assert!(e.contains(needle), "'{needle}' not in: {e}");
         }
     }
 
